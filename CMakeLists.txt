@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.16)
+project(pcc_lab C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(PCC_NATIVE "optimise for the build machine (-march=native)" ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(PCC_NATIVE)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=native>)
+endif()
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
+# sqrt without errno: lets the force loops vectorise (results stay IEEE; no -ffast-math)
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
+
+find_package(catkin REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(yaml-cpp REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES pcc_core
+)
+
+# ---------------------------------------------------------------- ROS-free core library (all physics)
+add_library(pcc_core
+  src/core/config.cpp
+  src/core/model.cpp
+  src/core/neighbor.cpp
+  src/core/simulation.cpp
+  src/core/genesis.cpp
+  src/core/biaxial.cpp
+  src/core/hdf5_io.cpp
+  src/core/bench.cpp
+  src/core/app.cpp
+)
+target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
+target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml")
+set_target_properties(pcc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---------------------------------------------------------------- CLI
+add_executable(pcc_lab_cli src/cli/main.cpp)
+target_link_libraries(pcc_lab_cli pcc_core)
+set_target_properties(pcc_lab_cli PROPERTIES OUTPUT_NAME pcc_lab
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS pcc_core pcc_lab_cli
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------- tests (CTest; README's test command)
+if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
+  foreach(t config contact_law engine genesis biaxial io)
+    add_executable(test_${t} test/test_${t}.cpp)
+    target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
+    target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_test(NAME unit_${t} COMMAND test_${t})
+  endforeach()
+  set_tests_properties(unit_biaxial PROPERTIES LABELS "regression")
+  add_test(NAME cli NAME cli COMMAND bash ${PROJECT_SOURCE_DIR}/test/test_cli.sh ${PCC_CLI} ${PROJECT_SOURCE_DIR})
+  add_test(NAME plot_result COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_plot_result.py)
+endif()

@@ -1,0 +1,47 @@
+// pcc_lab core: the jobs behind the CLI commands and the ROS services (same code path, so the same
+// config and seed give the same numbers through both).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pcc_lab/biaxial.hpp"
+#include "pcc_lab/config.hpp"
+#include "pcc_lab/genesis.hpp"
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc {
+
+struct AppStatus {
+  std::string phase;  ///< genesis, confining, loading, done
+  double fraction = 0;
+  std::int64_t step = 0;
+  std::string detail;
+  bool force = false;  ///< print regardless of throttling (phase changes)
+};
+using AppProgress = std::function<void(const AppStatus&)>;
+
+/// The shipped config/default.yaml if present (path fixed at build time), else built-in defaults.
+Config default_config();
+std::string default_config_path();
+
+struct BiaxialJob {
+  Config config;
+  std::string sample_file;  ///< reuse a saved sample instead of genesis (optional)
+  std::string result_file;  ///< HDF5 result (optional)
+};
+
+/// Genesis -> confinement -> loading -> analysis; returns the result JSON (keys documented in README).
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress = {});
+/// Genesis only; writes the sample file; returns a JSON summary.
+nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress = {});
+
+/// Summary JSON of a finished test (shared by CLI and ROS).
+nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds);
+
+/// Write a complete biaxial result file.
+void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+                  const nlohmann::ordered_json& summary);
+
+}  // namespace pcc

@@ -1,0 +1,27 @@
+// pcc_lab core: the shared peer benchmark case (../shared/bench/peer-2d-bonded): the same 10 000 disks,
+// 20 786 bonds and wall loading that LAMMPS, ESyS-Particle and Yade run, in our engine with the full
+// parallel-bond model (normal, shear, moment, breakage check every step; strengths set out of reach, as
+// the peers' bonds are unbreakable).
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace pcc {
+
+struct BenchResult {
+  int threads = 1;
+  std::size_t particles = 0, bonds = 0;
+  std::int64_t steps = 0;
+  double loop_seconds = 0;
+  double ns_per_particle_step = 0, ns_per_bond_step = 0;
+  std::int64_t neighbor_builds = 0;
+  double final_axial_strain = 0, top_wall_force = 0;
+  std::size_t intact_bonds = 0;
+};
+
+/// Case directory holds packing.txt (x y r), bonds.txt (i j r0) and walls.in (ybot, ytop0, H0).
+/// Reduced units of the case: density 1 (mass = pi r^2), kn = 1e5, friction 0.5, dt = 2e-4,
+/// top wall at strain rate 2.5e-3.
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps);
+
+}  // namespace pcc

@@ -1,0 +1,86 @@
+// pcc_lab core: the biaxial ("triaxial" in 2D) compression test and its analysis.
+//   confining: all four walls servo-controlled to the confining stress;
+//   loading:   platens at constant velocity (strain control), lateral walls servo-held at the
+//              confining stress, until the axial stress falls below stop_peak_fraction of its peak or
+//              the strain limit is reached.
+// Strains are measured from the wall gaps at the start of loading, compression positive.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc {
+
+struct StressStrainSample {
+  std::int64_t step = 0;
+  double time = 0;               ///< [s]
+  double axial_strain = 0;       ///< (H0 - H)/H0 [-]
+  double lateral_strain = 0;     ///< (W0 - W)/W0 [-] (negative when the sample bulges)
+  double volumetric_strain = 0;  ///< 1 - H*W/(H0*W0) (area strain in 2D) [-]
+  double axial_stress = 0;       ///< [Pa]
+  double lateral_stress = 0;     ///< [Pa]
+  double deviatoric_stress = 0;  ///< axial - lateral [Pa]
+  std::int64_t tensile_cracks = 0, shear_cracks = 0;  ///< cumulative, load-induced
+};
+
+struct BiaxialSummary {
+  double peak_axial_stress = 0;       ///< [Pa]
+  double peak_deviatoric_stress = 0;  ///< [Pa]
+  double strain_at_peak = 0;          ///< axial strain at peak deviatoric stress [-]
+  double youngs_modulus = 0;          ///< d(sigma_dev)/d(eps_a) around modulus_fraction of peak [Pa]
+  double poisson_ratio = 0;           ///< -d(eps_lat)/d(eps_a) in the same window [-]
+  double crack_initiation_stress = 0; ///< axial stress at the first load-induced bond break [Pa] (NaN: none)
+  std::int64_t tensile_cracks = 0, shear_cracks = 0;
+  std::int64_t loading_steps = 0, confining_steps = 0;
+  std::string stop_reason;
+};
+
+/// Steppable test (used by the CLI loop and by the ROS node's worker thread).
+class BiaxialTest {
+ public:
+  enum class Phase { confining, loading, done };
+  BiaxialTest(Simulation& sim, const TestConfig& tc);
+
+  /// One cycle of the current phase; returns false once the test is done.
+  bool advance();
+  /// Run to the end.
+  void run();
+  /// Ask the test to stop at the next cycle (operator stop).
+  void request_stop(const std::string& why) { stop_request_ = why; }
+
+  Phase phase() const { return phase_; }
+  const std::vector<StressStrainSample>& record() const { return record_; }
+  /// Current sample (not necessarily recorded).
+  StressStrainSample current() const;
+  BiaxialSummary summarize() const;
+  /// Index of the first crack event that belongs to the loading phase.
+  std::size_t first_loading_crack() const { return first_crack_; }
+
+  std::function<void(const StressStrainSample&)> on_sample;  ///< every recorded sample
+  std::function<void(Phase)> on_phase;                       ///< phase changes
+
+ private:
+  void start_loading();
+  void servo_lateral();
+  void take_sample();
+
+  Simulation& sim_;
+  TestConfig tc_;
+  Phase phase_ = Phase::confining;
+  std::vector<StressStrainSample> record_;
+  std::int64_t start_step_ = 0, loading_start_step_ = 0;
+  double H0_ = 0, W0_ = 0, next_record_ = 0;
+  double peak_axial_ = 0;
+  int held_ = 0;
+  std::size_t first_crack_ = 0;
+  std::string stop_reason_, stop_request_;
+};
+
+/// Fit E and nu from a record (exposed for tests): least squares over pre-peak samples whose
+/// deviatoric stress lies in [(f - w), (f + w)] * peak.
+void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu);
+
+}  // namespace pcc

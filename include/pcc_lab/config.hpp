@@ -1,0 +1,122 @@
+// pcc_lab core: configuration (ROS-free).
+// Every key, its unit and default is declared once in the X-macro tables below; the shipped
+// config/default.yaml documents the same keys (test_config checks that the two agree).
+// All values are SI (m, kg, s, Pa, rad) inside the program.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pcc {
+
+/// Error in user input (config, CLI, sample file). The message names the offending field.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// X(type, name, default, unit, doc)
+#define PCC_SAMPLE_KEYS(X)                                                                      \
+  X(double, width, 0.05, "m", "sample width (lateral, x)")                                       \
+  X(double, height, 0.10, "m", "sample height (axial, y)")                                       \
+  X(double, thickness, 1.0, "m", "disk thickness t (PFC2D convention t = 1 m)")                  \
+  X(double, rmin, 0.27e-3, "m", "minimum particle radius Rmin (Table 3: 1.5e-5 m is ~3.3 M disks; 0.27 mm gives ~10 000)") \
+  X(double, radius_ratio, 1.66, "-", "Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3)")  \
+  X(double, density, 2650.0, "kg/m^3", "particle density (Table 3)")
+
+#define PCC_MATERIAL_KEYS(X)                                                                    \
+  X(double, contact_modulus, 35e9, "Pa", "ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (Table 3)") \
+  X(double, stiffness_ratio, 1.0, "-", "contact stiffness ratio kn/ks (Table 3)")                \
+  X(double, friction, 0.5, "-", "ball-ball friction coefficient mu (Table 3)")                   \
+  X(double, wall_modulus, 35e9, "Pa", "ball-wall contact modulus, kn = 2*t*E_w (L = R)")         \
+  X(double, wall_friction, 0.0, "-", "ball-wall friction coefficient (frictionless platens)")   \
+  X(double, bond_radius_multiplier, 1.0, "-", "parallel-bond radius multiplier lambda, Rbar = lambda*min(R1,R2) (Table 3)") \
+  X(double, bond_modulus, 35e9, "Pa", "parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (Table 3)") \
+  X(double, bond_stiffness_ratio, 1.0, "-", "parallel-bond stiffness ratio kbar_n/kbar_s (Table 3 '1')") \
+  X(double, bond_normal_strength_mean, 185e6, "Pa", "parallel-bond tensile strength mean (Table 3)") \
+  X(double, bond_normal_strength_std, 45e6, "Pa", "parallel-bond tensile strength std (Table 3)") \
+  X(double, bond_shear_strength_mean, 185e6, "Pa", "parallel-bond shear strength mean (Table 3)") \
+  X(double, bond_shear_strength_std, 45e6, "Pa", "parallel-bond shear strength std (Table 3)")
+
+#define PCC_GENESIS_KEYS(X)                                                                     \
+  X(double, target_porosity, 0.15, "-", "2D porosity that sets the particle count; the walls then servo the packing to isotropic_stress")         \
+  X(double, initial_radius_factor, 0.5, "-", "particles are placed at this fraction of their radius, then grown") \
+  X(int, expansion_steps, 4000, "steps", "steps over which radii grow to full size")            \
+  X(double, isotropic_stress, 1e6, "Pa", "isotropic stress installed by the wall servo before bonding (small against the 10 MPa confinement)") \
+  X(double, stress_tolerance, 0.1, "-", "relative tolerance on the isotropic stress")            \
+  X(int, max_steps, 60000, "steps", "step limit for each isotropic-stress installation")          \
+  X(double, wall_velocity, 5.0, "m/s", "speed limit of the genesis walls' servo")                \
+  X(double, friction, 0.0, "-", "friction during packing (0 gives a dense packing)")             \
+  X(int, min_contacts, 3, "-", "floaters (fewer neighbours within the bond gap than this) are removed") \
+  X(double, bond_gap, 0.05, "-", "bonds on pairs with gap <= bond_gap*Rmin (contacts and near-contacts); floaters counted alike") \
+  X(double, relax_stress, 0.1e6, "Pa", "wall stress held while the bonded sample relaxes")      \
+  X(int, relax_steps, 2000, "steps", "relaxation steps after bond installation")
+
+#define PCC_SIMULATION_KEYS(X)                                                                  \
+  X(double, damping, 0.7, "-", "Cundall local damping coefficient alpha")                        \
+  X(double, timestep_safety, 0.8, "-", "safety factor on the critical time step sqrt(m/k)")      \
+  X(double, timestep, 0.0, "s", "forced time step (0: automatic from masses and stiffnesses)")   \
+  X(bool, density_scaling, false, "-", "scale masses so every particle has the same critical step") \
+  X(double, skin, 0.3, "-", "Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2") \
+  X(int, threads, 0, "-", "OpenMP threads (0: all cores); results are bit-identical for any count") \
+  X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)")
+
+#define PCC_TEST_KEYS(X)                                                                        \
+  X(double, confining_stress, 10e6, "Pa", "confining (lateral) stress of the biaxial test")      \
+  X(double, servo_gain, 0.5, "-", "servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt)")   \
+  X(double, servo_max_velocity, 0.5, "m/s", "speed limit of servo-controlled walls")            \
+  X(double, confine_tolerance, 0.005, "-", "relative stress tolerance to end confinement")       \
+  X(int, confine_max_steps, 100000, "steps", "step limit of the confinement phase")              \
+  X(double, axial_strain_rate, 5.0, "1/s", "platen strain rate (numerical, quasi-static; platens move at rate*H/2 each)") \
+  X(double, stop_peak_fraction, 0.8, "-", "stop when axial stress falls below this fraction of its peak") \
+  X(double, max_axial_strain, 0.02, "-", "stop at this axial strain")                            \
+  X(double, record_strain_interval, 2e-5, "-", "axial strain between two stress-strain samples") \
+  X(double, modulus_fraction, 0.5, "-", "E and nu are read around this fraction of peak deviatoric stress") \
+  X(double, modulus_window, 0.1, "-", "half-width (fraction of peak) of the regression window for E and nu")
+
+#define PCC_OUTPUT_KEYS(X)                                                                      \
+  X(bool, progress, true, "-", "print a progress line on stderr during long runs")               \
+  X(double, progress_seconds, 2.0, "s", "wall-clock interval between progress lines")
+
+#define PCC_DECLARE_FIELD(type, name, def, unit, doc) type name = def;
+
+struct SampleConfig { PCC_SAMPLE_KEYS(PCC_DECLARE_FIELD) };
+struct MaterialConfig { PCC_MATERIAL_KEYS(PCC_DECLARE_FIELD) };
+struct GenesisConfig { PCC_GENESIS_KEYS(PCC_DECLARE_FIELD) };
+struct SimulationConfig { PCC_SIMULATION_KEYS(PCC_DECLARE_FIELD) };
+struct TestConfig { PCC_TEST_KEYS(PCC_DECLARE_FIELD) };
+struct OutputConfig { PCC_OUTPUT_KEYS(PCC_DECLARE_FIELD) };
+
+struct Config {
+  std::int64_t seed = 1;  ///< RNG seed: fixes the sample and the strengths, bit for bit
+  SampleConfig sample;
+  MaterialConfig material;
+  GenesisConfig genesis;
+  SimulationConfig simulation;
+  TestConfig test;
+  OutputConfig output;
+
+  /// Load a YAML file over the defaults. Unknown keys, bad types and malformed YAML throw
+  /// InputError naming the key (or the file and line).
+  static Config from_file(const std::string& path);
+  static Config from_yaml_string(const std::string& text, const std::string& origin = "<string>");
+  /// Apply one `section.key=value` override (the CLI's --set).
+  void set(const std::string& assignment);
+  void set(const std::string& key, const std::string& value);
+  /// Throws InputError naming the first invalid field.
+  void validate() const;
+  /// Full config as YAML text (stored in every HDF5 result).
+  std::string to_yaml() const;
+  /// The same with a comment per key: [unit] meaning (default). config/default.yaml is this output.
+  std::string to_commented_yaml() const;
+  std::string get(const std::string& key) const;
+};
+
+struct ConfigKeyInfo {
+  std::string key, type, unit, doc, default_value;
+};
+/// Every registered key (dotted), in declaration order.
+const std::vector<ConfigKeyInfo>& config_keys();
+
+}  // namespace pcc

@@ -1,0 +1,51 @@
+// pcc_lab core: HDF5 results and sample state (ROS-free). Every dataset carries `units` and
+// `description` attributes; the root carries program, version, seed and the full config (YAML).
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/biaxial.hpp"
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc {
+
+/// Thin RAII handle over an HDF5 file, with typed writers used by the result and sample files.
+class H5Writer {
+ public:
+  explicit H5Writer(const std::string& path);  ///< truncates
+  ~H5Writer();
+  H5Writer(const H5Writer&) = delete;
+  H5Writer& operator=(const H5Writer&) = delete;
+  void group(const std::string& path);
+  void dataset(const std::string& path, const std::vector<double>& v, const std::string& units, const std::string& doc);
+  void dataset(const std::string& path, const std::vector<std::int64_t>& v, const std::string& units, const std::string& doc);
+  void dataset(const std::string& path, const std::vector<std::int32_t>& v, const std::string& units, const std::string& doc);
+  void attr(const std::string& obj, const std::string& name, const std::string& value);
+  void attr(const std::string& obj, const std::string& name, double value);
+  void attr(const std::string& obj, const std::string& name, std::int64_t value);
+  void flush();
+  long long id() const { return file_; }
+
+ private:
+  long long file_ = -1;
+};
+
+/// Write the sample state (particles, bonds with their forces and damage, walls, contact history).
+void write_state(H5Writer& w, const Simulation& sim);
+/// Stress-strain table and crack events.
+void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec);
+void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks);
+/// Root attributes: program, version, seed, config YAML, plus extra string attributes.
+void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, std::string>& extra = {});
+
+/// A complete sample file (for `pcc_lab genesis --out` and later reuse).
+void save_sample(const std::string& path, const Simulation& sim, const std::map<std::string, std::string>& extra = {});
+/// Load a sample file into sim (particles, bonds, walls, contact history, cracks). The config stored
+/// in the file is returned (its sample/material sections describe the sample).
+Config load_sample(const std::string& path, Simulation& sim);
+/// Read the YAML config stored in a file's root attribute `config`.
+std::string read_config_text(const std::string& path);
+
+}  // namespace pcc

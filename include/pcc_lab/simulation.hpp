@@ -1,0 +1,172 @@
+// pcc_lab core: the simulation. One cycle (Simulation::step) runs the pipeline in this order:
+//   1. neighbour search   (Verlet list rebuild when needed)            neighbor.cpp
+//   2. contacts           (linear contact, friction, no tension)       contact_law.hpp
+//   3. bonds              (parallel bonds, breakage -> crack events)   contact_law.hpp
+//   4. walls              (ball-wall contacts, wall forces)
+//   5. integration        (leapfrog / central difference + Cundall local damping)
+//   6. wall motion / servo
+// Parallel: particles are split into one contiguous block per thread; a thread owns the contacts and
+// bonds whose both ends lie in its block and scatters their forces directly; the few items that cross
+// blocks are done serially after. Every particle thus sums its forces in a fixed order: a seed gives
+// bit-identical results for a given thread count.
+// Corrosion (corrosion.cpp) and measurement (measure) act between cycles.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/config.hpp"
+#include "pcc_lab/model.hpp"
+#include "pcc_lab/neighbor.hpp"
+
+namespace pcc {
+
+/// A run that went numerically unstable (NaN, runaway motion). The message says where and why.
+struct NumericalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Contact-model parameters in force during a cycle (SI).
+struct ContactParams {
+  double thickness = 1.0;        ///< t [m]
+  double contact_modulus = 35e9; ///< E* [Pa]
+  double stiffness_ratio = 1.0;  ///< kn/ks
+  double friction = 0.5;         ///< mu
+  double wall_modulus = 35e9;    ///< [Pa]
+  double wall_friction = 0.0;
+  double damping = 0.7;          ///< local damping alpha
+};
+
+/// Macroscopic measurement from the walls.
+struct Measurement {
+  double width = 0, height = 0;          ///< wall gaps [m]
+  double axial_stress = 0;               ///< mean platen stress (compression +) [Pa]
+  double lateral_stress = 0;             ///< mean lateral wall stress [Pa]
+  double kinetic_energy = 0;             ///< [J]
+};
+
+class Simulation {
+ public:
+  explicit Simulation(const Config& cfg);
+
+  // ---- state ----
+  Particles particles;
+  Bonds bonds;
+  std::array<Wall, 4> walls;
+  PairList pairs;
+  std::vector<CrackEvent> cracks;
+  ContactParams params;
+  Config config;
+
+  std::int64_t step_count = 0;
+  double time = 0;   ///< [s]
+  double dt = 0;     ///< [s]
+  // context stamped on new crack events (set by the running protocol)
+  double context_axial_strain = 0;
+  CrackCause context_cause = CrackCause::load;
+
+  // ---- setup ----
+  void set_threads(int n);
+  int threads() const { return threads_; }
+  /// Critical time step (P&C 2004 / PFC): min over particles of sqrt(m/k_tran) and sqrt(I/k_rot),
+  /// k summed over the particle's bonds, listed contacts and walls; times simulation.timestep_safety.
+  double critical_timestep();
+  /// Use simulation.timestep if set (>0), else the critical step; applies density scaling if enabled.
+  void update_timestep();
+  /// Reorder particles spatially (cache locality); bonds and pairs are remapped.
+  void sort_spatially();
+  /// Drop particles (keep[i] == 0); their bonds go with them.
+  void remove_particles(const std::vector<char>& keep);
+  /// Call after changing particles/bonds by hand: rebuilds the neighbour list and the adjacency.
+  void invalidate();
+  /// Call after changing bond geometry, stiffness or strength (corrosion): refreshes the cached
+  /// per-bond constants of the hot loop.
+  void bonds_changed() { bond_adj_dirty_ = true; need_rebuild_ = true; }
+  /// Rebuild the neighbour list and wall candidates now (e.g. before counting contacts).
+  void update_lists();
+  /// Set masses and inertias from radius and density (m = rho*pi*R^2*t, I = m*R^2/2).
+  void set_masses_from_radii();
+
+  // ---- one cycle ----
+  void step();
+  void run(std::int64_t n) {
+    for (std::int64_t k = 0; k < n; ++k) step();
+  }
+  /// Called after every step() (progress, servo), if set.
+  std::function<void(Simulation&)> on_step;
+
+  // ---- measurement ----
+  Measurement measure() const;
+  double width() const { return walls[kRight].pos - walls[kLeft].pos; }
+  double height() const { return walls[kTop].pos - walls[kBottom].pos; }
+  double axial_stress() const;
+  double lateral_stress() const;
+  double kinetic_energy() const;
+  /// Strain energy stored in intact bonds: Fn^2/(2 kn A) + Fs^2/(2 ks A) + M^2/(2 kn I) [J]
+  double bond_strain_energy() const;
+  /// Strain energy in linear contacts: Fn^2/(2kn) + Fs^2/(2ks), walls included [J]
+  double contact_strain_energy() const;
+  /// Ball-ball contacts per particle (plus wall contacts if with_walls); a pair counts when its gap
+  /// is at most max_gap [m] (0: overlapping pairs only). Uses the current neighbour list.
+  std::vector<int> contact_counts(bool with_walls, double max_gap = 0.0) const;
+  std::size_t intact_bonds() const { return bonds.count_intact(); }
+  std::size_t count_cracks(CrackMode m) const;
+  std::int64_t neighbor_builds() const { return search_.builds(); }
+  /// Area fraction of voids inside the walls: 1 - sum(pi R^2)/(W*H).
+  double porosity() const;
+
+  // ---- wall servo (confinement) ----
+  /// Velocity that drives wall w toward the target normal force (servo of model-notes Sec. 1:
+  /// v = G*(F_target - F), G = alpha_s/(K_wall*dt)), limited to servo_max_velocity.
+  double servo_velocity(int w, double target_force, double vmax = -1) const;
+
+ private:
+  void stage_neighbors();
+  void stage_contacts();
+  void stage_bonds();
+  void stage_walls();
+  void stage_integrate();
+  void stage_move_walls();
+  void stage_pack();
+  void contacts_kernel(const std::vector<std::int32_t>& items);
+  void bonds_kernel(const std::vector<std::int32_t>& items, std::vector<CrackEvent>& events);
+  void record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events);
+
+  void rebuild_lists();
+  void check_blowup();
+
+  NeighborSearch search_;
+  bool bond_adj_dirty_ = true;
+  bool need_rebuild_ = true;
+  int threads_ = 1;
+  // particle blocks (one per thread) and the items whose both ends lie in one block; the rest are
+  // boundary items, processed serially after the blocks
+  std::vector<std::int64_t> block_start_;
+  std::vector<std::vector<std::int32_t>> pair_blocks_, bond_blocks_;
+  std::vector<std::int32_t> pair_boundary_, bond_boundary_;
+  struct BondCoef {
+    double knA, ksA, knI, inv_area, r_over_I, sigma_c, tau_c;
+  };
+  std::vector<BondCoef> bcoef_;
+  // packed copies for the hot loops: particle state (one cache line each), resultants, bond forces
+  struct alignas(64) Hot {
+    double x, y, vx, vy, w, r;
+  };
+  struct alignas(32) Acc {
+    double fx, fy, mz;
+  };
+  std::vector<Hot> hot_;
+  std::vector<Acc> acc_;
+
+  std::vector<std::vector<CrackEvent>> block_events_;  // per block + one for the boundary
+  double max_disp2_ = 0, max_v2_ = 0;
+  std::vector<double> inv_m_, inv_I_;  // 1/m, 1/I (refreshed with the lists)
+  std::vector<double> red_;  // per-block maxima of the integration stage
+  double wall_moved_ = 0;    // largest wall travel since the last rebuild [m]
+  std::array<double, 4> wall_pos0_{};
+};
+
+}  // namespace pcc

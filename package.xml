@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>pcc_lab</name>
+  <version>0.1.0</version>
+  <description>
+    pcc_lab: a virtual rock-testing laboratory implementing the parallel-bonded chemical corrosion
+    (PCC) model - a 2D bonded-particle model (PFC2D-style parallel bonds) of limestone whose cement
+    bonds are dissolved by acidic or neutral solutions, then loaded in confined biaxial compression.
+    A ROS-free core library holds the physics; a CLI and ROS 1 nodes wrap it.
+  </description>
+  <maintainer email="pcc_lab@example.org">pcc_lab developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>eigen</depend>
+  <depend>hdf5</depend>
+  <depend>yaml-cpp</depend>
+  <depend>nlohmann-json-dev</depend>
+  <depend>libomp-dev</depend>
+
+  <exec_depend>python3-h5py</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+
+  <test_depend>gtest</test_depend>
+</package>

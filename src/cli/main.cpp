@@ -1,0 +1,184 @@
+// pcc_lab command-line interface: a thin wrapper over the core library.
+//   pcc_lab biaxial  [--config FILE] [--set k=v]... [--seed N] [--sample S.h5] [--out RESULT.h5] [--threads N] [--quiet]
+//   pcc_lab genesis  [--config FILE] [--set k=v]... [--seed N] --out SAMPLE.h5
+//   pcc_lab bench    --case DIR [--threads N] [--steps N]
+//   pcc_lab config   [--config FILE] [--set k=v]...   (print the effective config as YAML)
+//   pcc_lab keys                                      (every config key with unit, default, doc)
+// The last stdout line of biaxial, genesis and bench is one JSON object.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/app.hpp"
+#include "pcc_lab/bench.hpp"
+#include "pcc_lab/config.hpp"
+#include "pcc_lab/simulation.hpp"
+#include "pcc_lab/version.hpp"
+
+using nlohmann::ordered_json;
+
+namespace {
+
+const char* kUsage =
+    "pcc_lab " "%s" " - parallel-bonded chemical corrosion (PCC) virtual rock lab\n"
+    "usage:\n"
+    "  pcc_lab biaxial [--config FILE] [--set key=value]... [--seed N] [--sample SAMPLE.h5]\n"
+    "                  [--out RESULT.h5] [--threads N] [--quiet]\n"
+    "      genesis (or a saved sample), confinement, strain-controlled axial loading to failure\n"
+    "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
+    "      build a bonded sample and save it for reuse (--sample)\n"
+    "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
+    "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
+    "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
+    "  pcc_lab keys                                           every config key: unit, default, meaning\n"
+    "Without --config the shipped config/default.yaml (Table 3 values) is used.\n"
+    "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up.\n";
+
+struct Args {
+  std::string cmd, config, out, sample, case_dir;
+  std::vector<std::string> sets;
+  bool has_seed = false, quiet = false;
+  long long seed = 0;
+  int threads = -1;
+  long long steps = 20000;
+};
+
+long long to_int(const std::string& flag, const std::string& v) {
+  try {
+    size_t pos = 0;
+    long long x = std::stoll(v, &pos);
+    if (pos != v.size()) throw 0;
+    return x;
+  } catch (...) {
+    throw pcc::InputError(flag + " expects an integer, got '" + v + "'");
+  }
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) throw pcc::InputError("missing command (biaxial, genesis, bench, config, keys)");
+  a.cmd = argv[1];
+  for (int k = 2; k < argc; ++k) {
+    std::string f = argv[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= argc) throw pcc::InputError(f + " needs a value");
+      return argv[++k];
+    };
+    if (f == "--config") a.config = value();
+    else if (f == "--set") a.sets.push_back(value());
+    else if (f == "--seed") { a.seed = to_int(f, value()); a.has_seed = true; }
+    else if (f == "--out") a.out = value();
+    else if (f == "--sample") a.sample = value();
+    else if (f == "--case") a.case_dir = value();
+    else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
+    else if (f == "--steps") a.steps = to_int(f, value());
+    else if (f == "--quiet") a.quiet = true;
+    else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
+  }
+  return a;
+}
+
+pcc::Config load_config(const Args& a) {
+  pcc::Config c = a.config.empty() ? pcc::default_config() : pcc::Config::from_file(a.config);
+  for (const auto& s : a.sets) c.set(s);
+  if (a.has_seed) c.seed = a.seed;
+  if (a.threads >= 0) c.simulation.threads = a.threads;
+  if (a.quiet) c.output.progress = false;
+  c.validate();
+  return c;
+}
+
+/// Throttled progress line on stderr.
+pcc::AppProgress make_progress(const pcc::Config& c) {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  const double every = c.output.progress_seconds;
+  const bool on = c.output.progress;
+  return [last, every, on](const pcc::AppStatus& s) {
+    if (!on) return;
+    auto now = std::chrono::steady_clock::now();
+    if (!s.force && std::chrono::duration<double>(now - *last).count() < every) return;
+    *last = now;
+    std::fprintf(stderr, "[pcc_lab] %-10s %5.1f%%  step %lld  %s\n", s.phase.c_str(), 100.0 * s.fraction,
+                 static_cast<long long>(s.step), s.detail.c_str());
+    std::fflush(stderr);
+  };
+}
+
+int run(int argc, char** argv) {
+  if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
+    std::printf(kUsage, pcc::version());
+    return 0;
+  }
+  if (argc >= 2 && std::string(argv[1]) == "--version") {
+    std::printf("pcc_lab %s\n", pcc::version());
+    return 0;
+  }
+  Args a = parse(argc, argv);
+  if (a.cmd == "keys") {
+    for (const auto& k : pcc::config_keys())
+      std::printf("%-42s %-8s %-14s %s\n", k.key.c_str(), k.unit.c_str(), k.default_value.c_str(), k.doc.c_str());
+    return 0;
+  }
+  if (a.cmd == "config") {
+    std::cout << load_config(a).to_commented_yaml();
+    return 0;
+  }
+  if (a.cmd == "bench") {
+    if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
+    if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
+    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps);
+    ordered_json j;
+    j["threads"] = r.threads;
+    j["particles"] = r.particles;
+    j["bonds"] = r.bonds;
+    j["steps"] = r.steps;
+    j["ns_per_particle_step"] = r.ns_per_particle_step;
+    j["ns_per_bond_step"] = r.ns_per_bond_step;
+    j["loop_seconds"] = r.loop_seconds;
+    j["neighbor_builds"] = r.neighbor_builds;
+    j["final_axial_strain"] = r.final_axial_strain;
+    j["intact_bonds"] = r.intact_bonds;
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  if (a.cmd == "genesis") {
+    if (a.out.empty()) throw pcc::InputError("genesis needs --out SAMPLE.h5");
+    pcc::Config c = load_config(a);
+    auto j = pcc::run_genesis_job(c, a.out, make_progress(c));
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  if (a.cmd == "biaxial") {
+    pcc::Config c = load_config(a);
+    pcc::BiaxialJob job;
+    job.config = c;
+    job.sample_file = a.sample;
+    job.result_file = a.out;
+    auto j = pcc::run_biaxial_job(job, make_progress(c));
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, bench, config, keys)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const pcc::InputError& e) {
+    std::fprintf(stderr, "pcc_lab: error: %s\n", e.what());
+    return 2;
+  } catch (const pcc::NumericalError& e) {
+    std::fprintf(stderr, "pcc_lab: error: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pcc_lab: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,142 @@
+// pcc_lab core: CLI/ROS jobs.
+#include "pcc_lab/app.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/version.hpp"
+
+#ifndef PCC_LAB_DEFAULT_CONFIG
+#define PCC_LAB_DEFAULT_CONFIG ""
+#endif
+
+namespace pcc {
+
+std::string default_config_path() { return PCC_LAB_DEFAULT_CONFIG; }
+
+Config default_config() {
+  const std::string p = default_config_path();
+  if (!p.empty() && std::ifstream(p).good()) return Config::from_file(p);
+  return Config{};
+}
+
+namespace {
+double mpa(double pa) { return pa / 1e6; }
+}  // namespace
+
+nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds) {
+  nlohmann::ordered_json j;
+  j["particles"] = sim.particles.size();
+  j["bonds"] = sim.bonds.size();
+  j["steps"] = sim.step_count;
+  j["seed"] = sim.config.seed;
+  j["peak_axial_stress_mpa"] = mpa(s.peak_axial_stress);
+  j["peak_deviatoric_stress_mpa"] = mpa(s.peak_deviatoric_stress);
+  j["youngs_modulus_gpa"] = s.youngs_modulus / 1e9;
+  j["poisson_ratio"] = s.poisson_ratio;
+  j["crack_initiation_stress_mpa"] = mpa(s.crack_initiation_stress);  // NaN -> null: no crack
+  j["tensile_cracks"] = s.tensile_cracks;
+  j["shear_cracks"] = s.shear_cracks;
+  j["confining_stress_mpa"] = mpa(sim.config.test.confining_stress);
+  j["axial_strain_at_peak"] = s.strain_at_peak;
+  j["intact_bonds"] = sim.bonds.count_intact();
+  j["loading_steps"] = s.loading_steps;
+  j["confining_steps"] = s.confining_steps;
+  j["timestep_s"] = sim.dt;
+  j["stop_reason"] = s.stop_reason;
+  j["threads"] = sim.threads();
+  j["version"] = version();
+  j["wall_seconds"] = wall_seconds;
+  return j;
+}
+
+void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+                  const nlohmann::ordered_json& summary) {
+  H5Writer w(path);
+  write_header(w, sim.config, {{"kind", "biaxial_result"}});
+  write_record(w, test.record());
+  write_cracks(w, sim.cracks);
+  write_state(w, sim);
+  w.group("/summary");
+  for (const auto& kv : summary.items()) {
+    if (kv.value().is_number_integer()) w.attr("/summary", kv.key(), static_cast<std::int64_t>(kv.value().get<long long>()));
+    else if (kv.value().is_number()) w.attr("/summary", kv.key(), kv.value().get<double>());
+    else if (kv.value().is_null()) w.attr("/summary", kv.key(), std::nan(""));
+    else if (kv.value().is_string()) w.attr("/summary", kv.key(), kv.value().get<std::string>());
+  }
+  w.attr("/summary", "summary_json", summary.dump());
+}
+
+nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(cfg);
+  auto rep = run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) {
+    if (progress) progress({ph, f, sim.step_count, d, false});
+  });
+  save_sample(out, sim);
+  nlohmann::ordered_json j;
+  j["particles"] = rep.particles;
+  j["bonds"] = rep.bonds;
+  j["floaters_removed"] = rep.floaters_removed;
+  j["porosity"] = rep.porosity;
+  j["coordination"] = rep.coordination;
+  j["isotropic_stress_mpa"] = mpa(rep.isotropic_stress);
+  j["steps"] = rep.steps;
+  j["seed"] = cfg.seed;
+  j["sample_file"] = out;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return j;
+}
+
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(job.config);
+  auto report = [&](const std::string& ph, double f, const std::string& d, bool force) {
+    if (progress) progress({ph, f, sim.step_count, d, force});
+  };
+  if (!job.sample_file.empty()) {
+    load_sample(job.sample_file, sim);
+    report("genesis", 1.0, "sample loaded from " + job.sample_file, true);
+  } else {
+    run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) { report(ph, f, d, false); });
+    std::ostringstream os;
+    os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
+    report("genesis", 1.0, os.str(), true);
+  }
+  sim.update_timestep();
+  BiaxialTest test(sim, job.config.test);
+  const double emax = job.config.test.max_axial_strain;
+  test.on_phase = [&](BiaxialTest::Phase p) {
+    if (p == BiaxialTest::Phase::loading) report("loading", 0.0, "confined, axial loading starts", true);
+  };
+  std::int64_t k = 0;
+  while (test.advance()) {
+    if (++k % 200 != 0 || !progress) continue;
+    auto cur = test.current();
+    std::ostringstream os;
+    if (test.phase() == BiaxialTest::Phase::confining) {
+      os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
+      report("confining", 0.0, os.str(), false);
+    } else {
+      os.setf(std::ios::fixed);
+      os.precision(3);
+      os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
+         << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
+      report("loading", std::min(1.0, cur.axial_strain / emax), os.str(), false);
+    }
+  }
+  auto s = test.summarize();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto j = summary_json(sim, s, wall);
+  if (!job.result_file.empty()) {
+    write_result(job.result_file, sim, test, j);
+    j["result_file"] = job.result_file;
+  }
+  report("done", 1.0, "stop: " + s.stop_reason, true);
+  return j;
+}
+
+}  // namespace pcc

@@ -1,0 +1,90 @@
+// pcc_lab core: the peer benchmark case.
+#include "pcc_lab/bench.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc {
+
+namespace {
+double wall_var(const std::string& text, const std::string& name) {
+  std::regex re("variable\\s+" + name + "\\s+equal\\s+([-+0-9.eE]+)");
+  std::smatch m;
+  if (!std::regex_search(text, m, re)) throw InputError("bench case: walls.in has no variable " + name);
+  return std::stod(m[1]);
+}
+}  // namespace
+
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps) {
+  const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
+  std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
+  if (!fp || !fb || !fw) throw InputError("bench --case '" + dir + "': needs packing.txt, bonds.txt and walls.in");
+  std::stringstream ws;
+  ws << fw.rdbuf();
+  const double ybot = wall_var(ws.str(), "ybot"), ytop = wall_var(ws.str(), "ytop0"), H0 = wall_var(ws.str(), "H0");
+
+  Config cfg;
+  cfg.sample.thickness = 1.0;
+  cfg.sample.density = 1.0;
+  cfg.simulation.threads = threads;
+  cfg.simulation.timestep = dt;
+  cfg.simulation.check_interval = 1000;
+  Simulation sim(cfg);
+  double x, y, r, rmin = 1e30;
+  std::int64_t id = 0;
+  const double pi = 3.14159265358979323846;
+  while (fp >> x >> y >> r) {
+    const double m = pi * r * r;
+    sim.particles.add(x, y, r, m, 0.5 * m * r * r, id++);
+    rmin = std::min(rmin, r);
+  }
+  // Contact stiffness kn = 1e5 for every pair: E* such that 2*min(R)*t*E*/(R1+R2) = kn differs per pair,
+  // so the case sets it after the list is built (ContactParams is per pair in the list).
+  int a, b;
+  double r0;
+  while (fb >> a >> b >> r0) {
+    // parallel bond with kbar_n*A = kn (the peers' bond spring), kappa = 1, bending kbar_n*I
+    const double rbar = std::min(sim.particles.r[a], sim.particles.r[b]);
+    const double area = 2.0 * rbar;
+    sim.bonds.add(a, b, rbar, kn / area, kn / area, 1e300, 1e300, 1.0);
+  }
+  sim.config.sample.rmin = rmin;
+  sim.params.friction = mu;
+  sim.params.wall_friction = mu;
+  sim.params.damping = 0.7;
+  // E* chosen so the typical pair (equal radii) gets kn: 2*R*E*/(2R) = E* -> E* = kn; walls 2*t*Ew = kn
+  sim.params.contact_modulus = kn;
+  sim.params.wall_modulus = 0.5 * kn;
+  sim.walls[kBottom].pos = ybot;
+  sim.walls[kTop].pos = ytop;
+  sim.walls[kLeft].active = false;
+  sim.walls[kRight].active = false;
+  sim.sort_spatially();
+  sim.dt = dt;
+  sim.walls[kTop].vel = -erate * H0;
+  sim.set_threads(threads);
+  sim.step();  // first step builds the lists (not timed)
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t s = 1; s < steps; ++s) sim.step();
+  const auto t1 = std::chrono::steady_clock::now();
+  BenchResult res;
+  res.threads = sim.threads();
+  res.particles = sim.particles.size();
+  res.bonds = sim.bonds.size();
+  res.steps = steps;
+  res.loop_seconds = std::chrono::duration<double>(t1 - t0).count() * double(steps) / double(std::max<std::int64_t>(1, steps - 1));
+  res.ns_per_particle_step = res.loop_seconds * 1e9 / (double(res.particles) * steps);
+  res.ns_per_bond_step = res.loop_seconds * 1e9 / (double(res.bonds) * steps);
+  res.neighbor_builds = sim.neighbor_builds();
+  res.final_axial_strain = (ytop - sim.walls[kTop].pos) / H0;
+  res.top_wall_force = sim.walls[kTop].force;
+  res.intact_bonds = sim.bonds.count_intact();
+  return res;
+}
+
+}  // namespace pcc

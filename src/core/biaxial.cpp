@@ -1,0 +1,177 @@
+// pcc_lab core: biaxial test protocol and curve analysis.
+#include "pcc_lab/biaxial.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcc {
+
+BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
+  start_step_ = sim_.step_count;
+  sim_.context_cause = CrackCause::load;
+  sim_.context_axial_strain = 0;
+  first_crack_ = sim_.cracks.size();
+}
+
+void BiaxialTest::servo_lateral() {
+  const double t = sim_.params.thickness, s = tc_.confining_stress;
+  sim_.walls[kLeft].vel = sim_.servo_velocity(kLeft, s * sim_.height() * t);
+  sim_.walls[kRight].vel = sim_.servo_velocity(kRight, s * sim_.height() * t);
+}
+
+StressStrainSample BiaxialTest::current() const {
+  StressStrainSample s;
+  s.step = sim_.step_count;
+  s.time = sim_.time;
+  const double H = sim_.height(), W = sim_.width();
+  if (phase_ != Phase::confining) {
+    s.axial_strain = (H0_ - H) / H0_;
+    s.lateral_strain = (W0_ - W) / W0_;
+    s.volumetric_strain = 1.0 - (H * W) / (H0_ * W0_);
+  }
+  s.axial_stress = sim_.axial_stress();
+  s.lateral_stress = sim_.lateral_stress();
+  s.deviatoric_stress = s.axial_stress - s.lateral_stress;
+  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+    if (sim_.cracks[k].cause != CrackCause::load) continue;
+    if (sim_.cracks[k].mode == CrackMode::tensile) ++s.tensile_cracks;
+    else if (sim_.cracks[k].mode == CrackMode::shear) ++s.shear_cracks;
+  }
+  return s;
+}
+
+void BiaxialTest::take_sample() {
+  record_.push_back(current());
+  if (on_sample) on_sample(record_.back());
+}
+
+void BiaxialTest::start_loading() {
+  phase_ = Phase::loading;
+  H0_ = sim_.height();
+  W0_ = sim_.width();
+  loading_start_step_ = sim_.step_count;
+  first_crack_ = sim_.cracks.size();
+  const double v = 0.5 * tc_.axial_strain_rate * H0_;  // each platen moves at rate*H0/2
+  sim_.walls[kBottom].vel = +v;
+  sim_.walls[kTop].vel = -v;
+  next_record_ = tc_.record_strain_interval;
+  if (on_phase) on_phase(phase_);
+  take_sample();
+}
+
+bool BiaxialTest::advance() {
+  if (phase_ == Phase::done) return false;
+  if (!stop_request_.empty()) {
+    stop_reason_ = stop_request_;
+    phase_ = Phase::done;
+    for (auto& w : sim_.walls) w.vel = 0;
+    if (on_phase) on_phase(phase_);
+    return false;
+  }
+  const double t = sim_.params.thickness, s = tc_.confining_stress;
+  if (phase_ == Phase::confining) {
+    sim_.walls[kBottom].vel = sim_.servo_velocity(kBottom, s * sim_.width() * t);
+    sim_.walls[kTop].vel = sim_.servo_velocity(kTop, s * sim_.width() * t);
+    servo_lateral();
+    sim_.step();
+    const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
+    const double tol = tc_.confine_tolerance * std::max(s, 1e5);
+    held_ = (ea < tol && el < tol) ? held_ + 1 : 0;
+    if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) start_loading();
+    return true;
+  }
+  // loading
+  servo_lateral();
+  sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
+  sim_.step();
+  const double ea = (H0_ - sim_.height()) / H0_;
+  if (ea >= next_record_) {
+    take_sample();
+    while (next_record_ <= ea) next_record_ += tc_.record_strain_interval;
+    const auto& last = record_.back();
+    peak_axial_ = std::max(peak_axial_, last.axial_stress);
+    if (last.axial_stress < tc_.stop_peak_fraction * peak_axial_ && peak_axial_ > tc_.confining_stress) {
+      stop_reason_ = "post_peak";
+      phase_ = Phase::done;
+    }
+  }
+  if (phase_ != Phase::done && ea >= tc_.max_axial_strain) {
+    stop_reason_ = "strain_limit";
+    phase_ = Phase::done;
+  }
+  if (phase_ == Phase::done) {
+    for (auto& w : sim_.walls) w.vel = 0;
+    if (on_phase) on_phase(phase_);
+    return false;
+  }
+  return true;
+}
+
+void BiaxialTest::run() {
+  while (advance()) {
+  }
+}
+
+void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu) {
+  E = std::numeric_limits<double>::quiet_NaN();
+  nu = E;
+  if (rec.size() < 2) return;
+  std::size_t ip = 0;
+  for (std::size_t k = 0; k < rec.size(); ++k)
+    if (rec[k].deviatoric_stress > rec[ip].deviatoric_stress) ip = k;
+  const double q0 = rec.front().deviatoric_stress;
+  const double peak = rec[ip].deviatoric_stress - q0;  // deviatoric increment from the start of loading
+  const double lo = q0 + (fraction - window) * peak, hi = q0 + (fraction + window) * peak;
+  double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0;
+  int n = 0;
+  for (std::size_t k = 0; k <= ip; ++k) {
+    const auto& s = rec[k];
+    if (s.deviatoric_stress < lo || s.deviatoric_stress > hi) continue;
+    const double x = s.axial_strain, y = s.deviatoric_stress, z = s.lateral_strain;
+    sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; sxz += x * z;
+    ++n;
+  }
+  if (n >= 3) {
+    const double den = n * sxx - sx * sx;
+    if (den > 0) {
+      E = (n * sxy - sx * sy) / den;
+      nu = -(n * sxz - sx * sz) / den;
+      return;
+    }
+  }
+  // too few points in the window: secant from the start of loading to the first point above f*peak
+  for (std::size_t k = 1; k <= ip; ++k)
+    if (rec[k].deviatoric_stress >= q0 + fraction * peak && rec[k].axial_strain > rec[0].axial_strain) {
+      const double dx = rec[k].axial_strain - rec[0].axial_strain;
+      E = (rec[k].deviatoric_stress - q0) / dx;
+      nu = -(rec[k].lateral_strain - rec[0].lateral_strain) / dx;
+      return;
+    }
+}
+
+BiaxialSummary BiaxialTest::summarize() const {
+  BiaxialSummary s;
+  for (const auto& r : record_) {
+    if (r.axial_stress > s.peak_axial_stress) s.peak_axial_stress = r.axial_stress;
+    if (r.deviatoric_stress > s.peak_deviatoric_stress) {
+      s.peak_deviatoric_stress = r.deviatoric_stress;
+      s.strain_at_peak = r.axial_strain;
+    }
+  }
+  fit_elastic(record_, tc_.modulus_fraction, tc_.modulus_window, s.youngs_modulus, s.poisson_ratio);
+  s.crack_initiation_stress = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+    const auto& c = sim_.cracks[k];
+    if (c.cause != CrackCause::load) continue;
+    if (std::isnan(s.crack_initiation_stress)) s.crack_initiation_stress = c.axial_stress;
+    if (c.mode == CrackMode::tensile) ++s.tensile_cracks;
+    else if (c.mode == CrackMode::shear) ++s.shear_cracks;
+  }
+  s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
+  s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
+  s.stop_reason = stop_reason_;
+  return s;
+}
+
+}  // namespace pcc

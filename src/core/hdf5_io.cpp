@@ -1,0 +1,389 @@
+// pcc_lab core: HDF5 output/input with the HDF5 C API.
+#include "pcc_lab/hdf5_io.hpp"
+
+#include <hdf5.h>
+
+#include <sstream>
+#include <stdexcept>
+
+#include "pcc_lab/version.hpp"
+
+namespace pcc {
+namespace {
+
+void check(herr_t e, const std::string& what) {
+  if (e < 0) throw std::runtime_error("HDF5 error: " + what);
+}
+
+hid_t open_obj(hid_t file, const std::string& path) {
+  hid_t o = H5Oopen(file, path.c_str(), H5P_DEFAULT);
+  if (o < 0) throw std::runtime_error("HDF5: no object " + path);
+  return o;
+}
+
+template <class T>
+void write_ds(hid_t file, const std::string& path, const std::vector<T>& v, hid_t type) {
+  hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
+  hsize_t maxdims[1] = {H5S_UNLIMITED};
+  hid_t space = H5Screate_simple(1, dims, maxdims);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  hsize_t chunk[1] = {std::max<hsize_t>(1, std::min<hsize_t>(v.size(), 4096))};
+  H5Pset_chunk(dcpl, 1, chunk);
+  if (v.size() > 4096) H5Pset_deflate(dcpl, 4);
+  hid_t ds = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  if (ds < 0) throw std::runtime_error("HDF5: cannot create dataset " + path);
+  if (!v.empty()) check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "write " + path);
+  H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+}
+
+template <class T>
+std::vector<T> read_ds(hid_t file, const std::string& path, hid_t type) {
+  hid_t ds = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  if (ds < 0) throw InputError("sample file: missing dataset " + path);
+  hid_t space = H5Dget_space(ds);
+  hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n > 0) check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read " + path);
+  H5Sclose(space);
+  H5Dclose(ds);
+  return v;
+}
+
+bool exists(hid_t file, const std::string& path) {
+  return H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::string read_str_attr(hid_t file, const std::string& obj, const std::string& name) {
+  hid_t o = open_obj(file, obj);
+  if (H5Aexists(o, name.c_str()) <= 0) {
+    H5Oclose(o);
+    return "";
+  }
+  hid_t a = H5Aopen(o, name.c_str(), H5P_DEFAULT);
+  hid_t t = H5Aget_type(a);
+  std::string out;
+  if (H5Tis_variable_str(t) > 0) {
+    char* buf = nullptr;
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    if (H5Aread(a, mt, &buf) >= 0 && buf) {
+      out = buf;
+      H5free_memory(buf);
+    }
+    H5Tclose(mt);
+  } else {
+    std::size_t sz = H5Tget_size(t);
+    std::string s(sz, '\0');
+    H5Aread(a, t, &s[0]);
+    out = s.c_str();
+  }
+  H5Tclose(t);
+  H5Aclose(a);
+  H5Oclose(o);
+  return out;
+}
+
+template <class T>
+T read_num_attr(hid_t file, const std::string& obj, const std::string& name, hid_t type, T def) {
+  hid_t o = open_obj(file, obj);
+  T v = def;
+  if (H5Aexists(o, name.c_str()) > 0) {
+    hid_t a = H5Aopen(o, name.c_str(), H5P_DEFAULT);
+    H5Aread(a, type, &v);
+    H5Aclose(a);
+  }
+  H5Oclose(o);
+  return v;
+}
+
+}  // namespace
+
+H5Writer::H5Writer(const std::string& path) {
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw InputError("cannot create HDF5 file '" + path + "'");
+}
+H5Writer::~H5Writer() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+void H5Writer::group(const std::string& path) {
+  if (exists(file_, path)) return;
+  hid_t g = H5Gcreate2(file_, path.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) throw std::runtime_error("HDF5: cannot create group " + path);
+  H5Gclose(g);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<double>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_DOUBLE);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<std::int64_t>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_INT64);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<std::int32_t>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_INT32);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, const std::string& value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, H5T_VARIABLE);
+  H5Tset_cset(t, H5T_CSET_UTF8);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), t, s, H5P_DEFAULT, H5P_DEFAULT);
+  const char* c = value.c_str();
+  check(H5Awrite(a, t, &c), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Tclose(t);
+  H5Oclose(o);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, double value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Oclose(o);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, std::int64_t value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), H5T_NATIVE_INT64, s, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_INT64, &value), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Oclose(o);
+}
+void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, std::string>& extra) {
+  w.attr("/", "program", std::string("pcc_lab"));
+  w.attr("/", "version", std::string(version()));
+  w.attr("/", "seed", static_cast<std::int64_t>(cfg.seed));
+  w.attr("/", "config", cfg.to_yaml());
+  w.attr("/", "units", std::string("SI (m, kg, s, N, Pa, rad); disk thickness t in m"));
+  for (const auto& kv : extra) w.attr("/", kv.first, kv.second);
+}
+
+void write_state(H5Writer& w, const Simulation& sim) {
+  const auto& P = sim.particles;
+  w.group("/particles");
+  w.attr("/particles", "count", static_cast<std::int64_t>(P.size()));
+  w.dataset("/particles/id", P.id, "-", "stable particle id");
+  w.dataset("/particles/x", P.x, "m", "centre x");
+  w.dataset("/particles/y", P.y, "m", "centre y");
+  w.dataset("/particles/radius", P.r, "m", "radius");
+  w.dataset("/particles/vx", P.vx, "m/s", "velocity x (half step)");
+  w.dataset("/particles/vy", P.vy, "m/s", "velocity y (half step)");
+  w.dataset("/particles/omega", P.w, "rad/s", "angular velocity");
+  w.dataset("/particles/theta", P.theta, "rad", "rotation");
+  w.dataset("/particles/mass", P.m, "kg", "mass (density-scaled if enabled)");
+  w.dataset("/particles/inertia", P.I, "kg m^2", "rotational inertia");
+  const auto& B = sim.bonds;
+  w.group("/bonds");
+  w.attr("/bonds", "count", static_cast<std::int64_t>(B.size()));
+  w.attr("/bonds", "intact", static_cast<std::int64_t>(B.count_intact()));
+  w.dataset("/bonds/i", B.i, "-", "first particle index (row in /particles)");
+  w.dataset("/bonds/j", B.j, "-", "second particle index");
+  w.dataset("/bonds/radius0", B.rbar0, "m", "intact parallel-bond radius lambda*min(Ri,Rj)");
+  w.dataset("/bonds/damage", B.damage, "-", "corrosion damage ratio D_p (paper Eq. 7)");
+  w.dataset("/bonds/radius", B.rbar, "m", "current bond radius (1-D_p)*radius0");
+  w.dataset("/bonds/kn", B.kn, "Pa/m", "normal stiffness per area kbar_n");
+  w.dataset("/bonds/ks", B.ks, "Pa/m", "shear stiffness per area kbar_s");
+  w.dataset("/bonds/fn", B.fn, "N", "normal force (compression +)");
+  w.dataset("/bonds/fs", B.fs, "N", "shear force");
+  w.dataset("/bonds/moment", B.mom, "N m", "bending moment");
+  w.dataset("/bonds/sigma_c", B.sigma_c, "Pa", "tensile strength");
+  w.dataset("/bonds/tau_c", B.tau_c, "Pa", "shear strength");
+  std::vector<std::int32_t> intact(B.intact.begin(), B.intact.end());
+  w.dataset("/bonds/intact", intact, "-", "1 intact, 0 broken");
+  w.dataset("/bonds/mode", B.mode, "-", "crack mode of a broken bond: 1 tensile, 2 shear");
+  w.group("/walls");
+  std::vector<double> pos, vel, force;
+  std::vector<std::int32_t> active;
+  for (const auto& wl : sim.walls) {
+    pos.push_back(wl.pos); vel.push_back(wl.vel); force.push_back(wl.force); active.push_back(wl.active);
+  }
+  w.attr("/walls", "order", std::string("bottom, top, left, right"));
+  w.dataset("/walls/position", pos, "m", "wall line position (y for bottom/top, x for left/right)");
+  w.dataset("/walls/velocity", vel, "m/s", "wall velocity along its axis");
+  w.dataset("/walls/force", force, "N", "normal force on the wall (compression +)");
+  w.dataset("/walls/active", active, "-", "1 if the wall interacts");
+  w.group("/contacts");
+  w.dataset("/contacts/i", sim.pairs.i, "-", "neighbour pair first index");
+  w.dataset("/contacts/j", sim.pairs.j, "-", "neighbour pair second index");
+  w.dataset("/contacts/fs", sim.pairs.fs, "N", "contact shear force history");
+  w.dataset("/contacts/fn", sim.pairs.fn, "N", "contact normal force");
+  w.attr("/", "step", static_cast<std::int64_t>(sim.step_count));
+  w.attr("/", "time", sim.time);
+  w.attr("/", "timestep", sim.dt);
+}
+
+void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) {
+  w.group("/stress_strain");
+  std::vector<std::int64_t> step, tc, sc;
+  std::vector<double> t, ea, el, ev, sa, sl, sd;
+  for (const auto& r : rec) {
+    step.push_back(r.step); t.push_back(r.time); ea.push_back(r.axial_strain); el.push_back(r.lateral_strain);
+    ev.push_back(r.volumetric_strain); sa.push_back(r.axial_stress); sl.push_back(r.lateral_stress);
+    sd.push_back(r.deviatoric_stress); tc.push_back(r.tensile_cracks); sc.push_back(r.shear_cracks);
+  }
+  w.dataset("/stress_strain/step", step, "-", "cycle number");
+  w.dataset("/stress_strain/time", t, "s", "simulated time");
+  w.dataset("/stress_strain/axial_strain", ea, "-", "(H0-H)/H0, compression positive");
+  w.dataset("/stress_strain/lateral_strain", el, "-", "(W0-W)/W0, compression positive");
+  w.dataset("/stress_strain/volumetric_strain", ev, "-", "1 - H*W/(H0*W0), compression positive");
+  w.dataset("/stress_strain/axial_stress", sa, "Pa", "mean platen stress, compression positive");
+  w.dataset("/stress_strain/lateral_stress", sl, "Pa", "mean lateral wall stress, compression positive");
+  w.dataset("/stress_strain/deviatoric_stress", sd, "Pa", "axial - lateral stress");
+  w.dataset("/stress_strain/tensile_cracks", tc, "-", "cumulative load-induced tensile cracks");
+  w.dataset("/stress_strain/shear_cracks", sc, "-", "cumulative load-induced shear cracks");
+}
+
+void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
+  w.group("/cracks");
+  std::vector<std::int64_t> step, bond;
+  std::vector<double> t, ea, sa, x, y, o, sz;
+  std::vector<std::int32_t> mode, cause;
+  for (const auto& c : cracks) {
+    step.push_back(c.step); bond.push_back(c.bond); t.push_back(c.time); ea.push_back(c.axial_strain);
+    sa.push_back(c.axial_stress); x.push_back(c.x); y.push_back(c.y); o.push_back(c.orientation);
+    sz.push_back(c.size); mode.push_back(static_cast<std::int32_t>(c.mode)); cause.push_back(static_cast<std::int32_t>(c.cause));
+  }
+  w.dataset("/cracks/step", step, "-", "cycle of the break");
+  w.dataset("/cracks/time", t, "s", "simulated time of the break");
+  w.dataset("/cracks/axial_strain", ea, "-", "axial strain at the break");
+  w.dataset("/cracks/axial_stress", sa, "Pa", "axial stress at the break");
+  w.dataset("/cracks/x", x, "m", "crack centre x (bond contact point)");
+  w.dataset("/cracks/y", y, "m", "crack centre y");
+  w.dataset("/cracks/orientation", o, "rad", "crack line direction from +x, [0, pi)");
+  w.dataset("/cracks/size", sz, "m", "crack length 2*Rbar");
+  w.dataset("/cracks/mode", mode, "-", "1 tensile, 2 shear");
+  w.dataset("/cracks/bond_id", bond, "-", "bond index (row in /bonds)");
+  w.dataset("/cracks/cause", cause, "-", "0 load, 1 corrosion");
+  w.attr("/cracks", "mode_names", std::string("1: tensile, 2: shear"));
+  w.attr("/cracks", "cause_names", std::string("0: load, 1: corrosion"));
+}
+
+void save_sample(const std::string& path, const Simulation& sim, const std::map<std::string, std::string>& extra) {
+  H5Writer w(path);
+  auto e = extra;
+  e["kind"] = "sample";
+  write_header(w, sim.config, e);
+  write_state(w, sim);
+  write_cracks(w, sim.cracks);
+}
+
+std::string read_config_text(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open HDF5 file '" + path + "'");
+  std::string s = read_str_attr(f, "/", "config");
+  H5Fclose(f);
+  return s;
+}
+
+Config load_sample(const std::string& path, Simulation& sim) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  try {
+    if (!exists(f, "/particles") || !exists(f, "/bonds"))
+      throw InputError("sample file '" + path + "' has no /particles or /bonds (not a pcc_lab sample)");
+    Config stored = Config::from_yaml_string(read_str_attr(f, "/", "config"), path + ":/config");
+    auto& P = sim.particles;
+    P = Particles{};
+    P.id = read_ds<std::int64_t>(f, "/particles/id", H5T_NATIVE_INT64);
+    P.x = read_ds<double>(f, "/particles/x", H5T_NATIVE_DOUBLE);
+    P.y = read_ds<double>(f, "/particles/y", H5T_NATIVE_DOUBLE);
+    P.r = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
+    P.vx = read_ds<double>(f, "/particles/vx", H5T_NATIVE_DOUBLE);
+    P.vy = read_ds<double>(f, "/particles/vy", H5T_NATIVE_DOUBLE);
+    P.w = read_ds<double>(f, "/particles/omega", H5T_NATIVE_DOUBLE);
+    P.theta = read_ds<double>(f, "/particles/theta", H5T_NATIVE_DOUBLE);
+    P.m = read_ds<double>(f, "/particles/mass", H5T_NATIVE_DOUBLE);
+    P.I = read_ds<double>(f, "/particles/inertia", H5T_NATIVE_DOUBLE);
+    const std::size_t n = P.x.size();
+    P.fx.assign(n, 0); P.fy.assign(n, 0); P.mz.assign(n, 0);
+    auto& B = sim.bonds;
+    B = Bonds{};
+    B.i = read_ds<std::int32_t>(f, "/bonds/i", H5T_NATIVE_INT32);
+    B.j = read_ds<std::int32_t>(f, "/bonds/j", H5T_NATIVE_INT32);
+    B.rbar0 = read_ds<double>(f, "/bonds/radius0", H5T_NATIVE_DOUBLE);
+    B.damage = read_ds<double>(f, "/bonds/damage", H5T_NATIVE_DOUBLE);
+    B.rbar = read_ds<double>(f, "/bonds/radius", H5T_NATIVE_DOUBLE);
+    B.kn = read_ds<double>(f, "/bonds/kn", H5T_NATIVE_DOUBLE);
+    B.ks = read_ds<double>(f, "/bonds/ks", H5T_NATIVE_DOUBLE);
+    B.fn = read_ds<double>(f, "/bonds/fn", H5T_NATIVE_DOUBLE);
+    B.fs = read_ds<double>(f, "/bonds/fs", H5T_NATIVE_DOUBLE);
+    B.mom = read_ds<double>(f, "/bonds/moment", H5T_NATIVE_DOUBLE);
+    B.sigma_c = read_ds<double>(f, "/bonds/sigma_c", H5T_NATIVE_DOUBLE);
+    B.tau_c = read_ds<double>(f, "/bonds/tau_c", H5T_NATIVE_DOUBLE);
+    auto intact = read_ds<std::int32_t>(f, "/bonds/intact", H5T_NATIVE_INT32);
+    B.intact.assign(intact.begin(), intact.end());
+    B.mode = read_ds<std::int32_t>(f, "/bonds/mode", H5T_NATIVE_INT32);
+    B.area.resize(B.size());
+    B.inertia.resize(B.size());
+    for (std::size_t k = 0; k < B.size(); ++k) {
+      if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
+        throw InputError("sample file '" + path + "': bond " + std::to_string(k) + " refers to a missing particle");
+      B.update_geometry(k, stored.sample.thickness);
+    }
+    auto pos = read_ds<double>(f, "/walls/position", H5T_NATIVE_DOUBLE);
+    auto vel = read_ds<double>(f, "/walls/velocity", H5T_NATIVE_DOUBLE);
+    auto frc = read_ds<double>(f, "/walls/force", H5T_NATIVE_DOUBLE);
+    auto act = read_ds<std::int32_t>(f, "/walls/active", H5T_NATIVE_INT32);
+    for (int k = 0; k < 4 && k < static_cast<int>(pos.size()); ++k) {
+      sim.walls[k].pos = pos[k]; sim.walls[k].vel = vel[k]; sim.walls[k].force = frc[k]; sim.walls[k].active = act[k];
+      sim.walls[k].cand.clear(); sim.walls[k].cand_fs.clear();
+    }
+    sim.pairs = PairList{};
+    if (exists(f, "/contacts/i")) {
+      sim.pairs.i = read_ds<std::int32_t>(f, "/contacts/i", H5T_NATIVE_INT32);
+      sim.pairs.j = read_ds<std::int32_t>(f, "/contacts/j", H5T_NATIVE_INT32);
+      sim.pairs.fs = read_ds<double>(f, "/contacts/fs", H5T_NATIVE_DOUBLE);
+      sim.pairs.fn = read_ds<double>(f, "/contacts/fn", H5T_NATIVE_DOUBLE);
+    }
+    sim.cracks.clear();
+    if (exists(f, "/cracks/step")) {
+      auto step = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
+      auto t = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
+      auto ea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
+      auto sa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
+      auto x = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
+      auto y = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
+      auto o = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
+      auto sz = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
+      auto mode = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
+      auto bond = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
+      auto cause = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
+      for (std::size_t k = 0; k < step.size(); ++k) {
+        CrackEvent e;
+        e.step = step[k]; e.time = t[k]; e.axial_strain = ea[k]; e.axial_stress = sa[k]; e.x = x[k]; e.y = y[k];
+        e.orientation = o[k]; e.size = sz[k]; e.mode = static_cast<CrackMode>(mode[k]); e.bond = bond[k];
+        e.cause = static_cast<CrackCause>(cause[k]);
+        sim.cracks.push_back(e);
+      }
+    }
+    sim.step_count = read_num_attr<std::int64_t>(f, "/", "step", H5T_NATIVE_INT64, 0);
+    sim.time = read_num_attr<double>(f, "/", "time", H5T_NATIVE_DOUBLE, 0.0);
+    sim.dt = read_num_attr<double>(f, "/", "timestep", H5T_NATIVE_DOUBLE, 0.0);
+    H5Fclose(f);
+    sim.invalidate();
+    return stored;
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+}
+
+}  // namespace pcc
