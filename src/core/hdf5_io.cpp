@@ -68,6 +68,7 @@ std::string read_str_attr(hid_t file, const std::string& obj, const std::string&
     char* buf = nullptr;
     hid_t mt = H5Tcopy(H5T_C_S1);
     H5Tset_size(mt, H5T_VARIABLE);
+    H5Tset_cset(mt, H5Tget_cset(t));
     if (H5Aread(a, mt, &buf) >= 0 && buf) {
       out = buf;
       H5free_memory(buf);

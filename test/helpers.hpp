@@ -1,0 +1,46 @@
+// Shared helpers for the core tests: small hand-built systems with analytic answers.
+#pragma once
+#include <cmath>
+
+#include "pcc_lab/config.hpp"
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc_test {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Config with no damping and walls far away; one thread unless asked.
+inline pcc::Config quiet_config(int threads = 1) {
+  pcc::Config c;
+  c.simulation.damping = 0.0;
+  c.simulation.threads = threads;
+  c.output.progress = false;
+  return c;
+}
+
+/// Two disks of radius R on the x axis, touching (gap g), walls inactive.
+/// mass_factor > 1 makes them heavy so imposed velocities stay constant over a step.
+inline void two_disks(pcc::Simulation& s, double R1, double R2, double gap, double mass_factor = 1.0) {
+  const double rho = s.config.sample.density, t = s.config.sample.thickness;
+  s.particles = pcc::Particles{};
+  auto add = [&](double x, double R, int id) {
+    const double m = rho * kPi * R * R * t * mass_factor;
+    s.particles.add(x, 0.05, R, m, 0.5 * m * R * R, id);
+  };
+  add(0.02, R1, 0);
+  add(0.02 + R1 + R2 + gap, R2, 1);
+  for (auto& w : s.walls) w.active = false;
+  s.invalidate();
+}
+
+/// Parallel bond between particles 0 and 1 with the config's material (strengths given).
+inline void bond_them(pcc::Simulation& s, double sigma_c, double tau_c) {
+  const auto& m = s.config.material;
+  const double R1 = s.particles.r[0], R2 = s.particles.r[1];
+  const double rbar = m.bond_radius_multiplier * std::fmin(R1, R2);
+  const double kn = m.bond_modulus / (R1 + R2);
+  s.bonds.add(0, 1, rbar, kn, kn / m.bond_stiffness_ratio, sigma_c, tau_c, s.config.sample.thickness);
+  s.invalidate();
+}
+
+}  // namespace pcc_test

@@ -1,0 +1,229 @@
+// Unit tests with analytic answers: two-particle parallel bond (stiffness, breakage), linear contact
+// (stiffness, slip), the broken-at-first-step equivalence.
+#include <gtest/gtest.h>
+
+#include "helpers.hpp"
+#include "pcc_lab/contact_law.hpp"
+
+using namespace pcc;
+using namespace pcc_test;
+
+namespace {
+const double R = 0.3e-3, t = 1.0, E = 35e9;
+
+// analytic parallel-bond stiffnesses (P&C 2004): kbar_n*A, kbar_s*A, kbar_n*I
+double knA(double R1, double R2) { return E / (R1 + R2) * 2 * std::fmin(R1, R2) * t; }
+double knI(double R1, double R2) {
+  const double rb = std::fmin(R1, R2);
+  return E / (R1 + R2) * (2.0 / 3.0) * rb * rb * rb * t;
+}
+}  // namespace
+
+TEST(ParallelBond, GeometryAreaInertia) {
+  Bonds b;
+  b.add(0, 1, R, 1.0, 1.0, 1.0, 1.0, t);
+  EXPECT_DOUBLE_EQ(b.area[0], 2 * R * t);
+  EXPECT_DOUBLE_EQ(b.inertia[0], 2.0 / 3.0 * R * R * R * t);
+  EXPECT_DOUBLE_EQ(b.rbar[0], R);
+}
+
+TEST(ParallelBond, NormalShearBendingStiffnessMatchKAandKI) {
+  for (double R2 : {R, 1.5 * R}) {
+    // normal: impose a relative normal velocity v for one step -> Fn = -kbar_n*A*v*dt
+    for (int mode = 0; mode < 3; ++mode) {
+      Simulation s(quiet_config());
+      two_disks(s, R, R2, 0.0, 1e12);
+      bond_them(s, 1e30, 1e30);
+      s.dt = 1e-8;
+      const double v = 1e-3, w = 1.0;
+      if (mode == 0) s.particles.vx[1] = v;
+      if (mode == 1) s.particles.vy[1] = v;
+      if (mode == 2) s.particles.w[1] = w;
+      s.step();
+      if (mode == 0) EXPECT_NEAR(-s.bonds.fn[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2));
+      if (mode == 1) EXPECT_NEAR(-s.bonds.fs[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2));  // ks = kn (ratio 1)
+      if (mode == 2) EXPECT_NEAR(-s.bonds.mom[0] / (w * s.dt), knI(R, R2), 1e-9 * knI(R, R2));
+    }
+  }
+}
+
+TEST(ParallelBond, ShearStiffnessFollowsRatio) {
+  Config c = quiet_config();
+  c.material.bond_stiffness_ratio = 2.5;
+  Simulation s(c);
+  two_disks(s, R, R, 0.0, 1e12);
+  bond_them(s, 1e30, 1e30);
+  s.dt = 1e-8;
+  s.particles.vy[1] = 1e-3;
+  s.step();
+  EXPECT_NEAR(-s.bonds.fs[0] / (1e-3 * s.dt), knA(R, R) / 2.5, 1e-9 * knA(R, R));
+}
+
+TEST(ParallelBond, ForcesOnParticlesAreEqualAndOpposite) {
+  Simulation s(quiet_config());
+  two_disks(s, R, 1.3 * R, 0.0, 1e12);
+  bond_them(s, 1e30, 1e30);
+  s.dt = 1e-8;
+  s.particles.vx[1] = 2e-3;
+  s.particles.vy[1] = 1e-3;
+  s.particles.w[0] = 3.0;
+  s.step();
+  EXPECT_NEAR(s.particles.fx[0], -s.particles.fx[1], 1e-12);
+  EXPECT_NEAR(s.particles.fy[0], -s.particles.fy[1], 1e-12);
+  // moments balance about the origin: sum of torques + r x F = 0
+  const double m0 = s.particles.mz[0], m1 = s.particles.mz[1];
+  // positions before the step moved by v*dt: use the step's start positions
+  const double x0 = 0.02 - 0.0, x1 = 0.02 + R + 1.3 * R;
+  const double total = m0 + m1 + (x0 * s.particles.fy[0]) + (x1 * s.particles.fy[1]) - 0.05 * (s.particles.fx[0] + s.particles.fx[1]);
+  EXPECT_NEAR(total, 0.0, 1e-9 * std::fabs(s.particles.fy[1]) * R + 1e-15);
+}
+
+namespace {
+struct BreakResult {
+  double force_before = 0;  // |normal or shear force| the step before the break
+  double step_increment = 0;
+  CrackMode mode = CrackMode::none;
+  std::size_t cracks = 0;
+};
+
+// Pull (normal) or slide (shear) particle 1 at constant speed until the bond breaks.
+BreakResult drive_to_break(bool shear, double sigma_c, double tau_c) {
+  Simulation s(quiet_config());
+  two_disks(s, R, R, 0.0, 1e15);
+  bond_them(s, sigma_c, tau_c);
+  s.dt = 1e-8;
+  const double A = 2 * R * t;
+  const double target = (shear ? tau_c : sigma_c) * A;
+  const double v = target / knA(R, R) / s.dt / 20000.0;  // ~20000 steps to failure
+  if (shear) s.particles.vy[1] = v; else s.particles.vx[1] = v;
+  BreakResult r;
+  for (int k = 0; k < 40000 && s.cracks.empty(); ++k) {
+    r.force_before = std::fabs(shear ? s.bonds.fs[0] : s.bonds.fn[0]);
+    s.step();
+  }
+  r.step_increment = knA(R, R) * v * s.dt;
+  r.cracks = s.cracks.size();
+  if (!s.cracks.empty()) r.mode = s.cracks[0].mode;
+  return r;
+}
+}  // namespace
+
+TEST(ParallelBond, TensileBreakAtSigmaC) {
+  const double sc = 185e6, A = 2 * R * t;
+  auto r = drive_to_break(false, sc, 1e30);
+  ASSERT_EQ(r.cracks, 1u);
+  EXPECT_EQ(r.mode, CrackMode::tensile);
+  // the break happens within one load increment above sigma_c*A
+  EXPECT_NEAR(r.force_before + r.step_increment, sc * A, 0.005 * sc * A);
+  EXPECT_LE(r.force_before, sc * A);
+}
+
+TEST(ParallelBond, ShearBreakAtTauC) {
+  const double tc = 120e6, A = 2 * R * t;
+  auto r = drive_to_break(true, 1e30, tc);
+  ASSERT_EQ(r.cracks, 1u);
+  EXPECT_EQ(r.mode, CrackMode::shear);
+  EXPECT_NEAR(r.force_before + r.step_increment, tc * A, 0.005 * tc * A);
+}
+
+TEST(ParallelBond, BendingMomentCountsInTensileStress) {
+  // pure relative rotation: sigma_max = |M|*Rbar/I reaches sigma_c -> tensile crack
+  Simulation s(quiet_config());
+  two_disks(s, R, R, 0.0, 1e15);
+  const double sc = 100e6;
+  bond_them(s, sc, 1e30);
+  s.dt = 1e-8;
+  const double I = 2.0 / 3.0 * R * R * R * t;
+  const double Mc = sc * I / R;
+  s.particles.w[1] = Mc / knI(R, R) / s.dt / 10000.0;
+  double mbefore = 0;
+  for (int k = 0; k < 20000 && s.cracks.empty(); ++k) {
+    mbefore = std::fabs(s.bonds.mom[0]);
+    s.step();
+  }
+  ASSERT_EQ(s.cracks.size(), 1u);
+  EXPECT_EQ(s.cracks[0].mode, CrackMode::tensile);
+  EXPECT_NEAR(mbefore, Mc, 0.005 * Mc);
+  // crack event geometry: centre at the contact point, size 2*Rbar, crack line normal to the bond
+  EXPECT_NEAR(s.cracks[0].x, 0.02 + R, 1e-6);
+  EXPECT_NEAR(s.cracks[0].size, 2 * R, 1e-12);
+  EXPECT_NEAR(s.cracks[0].orientation, kPi / 2, 1e-3);
+}
+
+TEST(ParallelBond, BrokenAtFirstStepIsExactlyAnUnbondedContact) {
+  auto run = [](bool bonded) {
+    Simulation s(quiet_config());
+    two_disks(s, R, 1.2 * R, -0.02 * R);  // slight overlap
+    if (bonded) bond_them(s, 1e-3, 1e-3);  // breaks at its first step
+    s.particles.vx[0] = 0.3;
+    s.particles.vy[1] = -0.2;
+    s.particles.w[1] = 50.0;
+    s.dt = 2e-9;  // the same step for both (the critical step would count the bond)
+    s.run(2000);
+    return s;
+  };
+  Simulation a = run(true), b = run(false);
+  ASSERT_EQ(a.cracks.size(), 1u);
+  EXPECT_EQ(a.cracks[0].step, 0);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.particles.x[k], b.particles.x[k]);
+    EXPECT_EQ(a.particles.y[k], b.particles.y[k]);
+    EXPECT_EQ(a.particles.vx[k], b.particles.vx[k]);
+    EXPECT_EQ(a.particles.w[k], b.particles.w[k]);
+  }
+}
+
+TEST(LinearContact, NormalStiffnessByDeformabilityMethod) {
+  // kn = 2*min(R)*t*E*/(R1+R2); overlap d -> Fn = kn*d, no tension when apart
+  const double R2 = 1.4 * R;
+  Simulation s(quiet_config());
+  const double ov = 1e-6;
+  two_disks(s, R, R2, -ov, 1e12);
+  s.dt = 1e-9;
+  s.step();
+  const double kn = 2 * R * t * E / (R + R2);
+  EXPECT_NEAR(s.pairs.fn[0], kn * ov, 1e-6 * kn * ov);
+  EXPECT_NEAR(s.particles.fx[1], kn * ov, 1e-6 * kn * ov);
+  Simulation g(quiet_config());
+  two_disks(g, R, R2, +1e-7, 1e12);
+  g.dt = 1e-9;
+  g.step();
+  EXPECT_EQ(g.particles.fx[1], 0.0);  // a gap carries nothing: no tension
+}
+
+TEST(LinearContact, FrictionalSlipAtMuFn) {
+  Simulation s(quiet_config());
+  const double ov = 1e-6;
+  two_disks(s, R, R, -ov, 1e15);
+  s.dt = 1e-8;
+  s.particles.vy[1] = 0.05;  // sliding: the elastic shear force would exceed mu*Fn quickly
+  const double kn = E * t;  // equal radii
+  double worst = 0;  // largest |Fs|/(mu*Fn) seen
+  for (int k = 0; k < 2000; ++k) {
+    s.step();
+    worst = std::max(worst, std::fabs(s.pairs.fs[0]) / (0.5 * s.pairs.fn[0]));
+  }
+  const double fn = s.pairs.fn[0];
+  EXPECT_NEAR(fn, kn * ov, 0.01 * kn * ov);
+  EXPECT_NEAR(std::fabs(s.pairs.fs[0]), 0.5 * fn, 1e-9 * fn);  // sliding: |Fs| = mu*Fn
+  EXPECT_LE(worst, 1.0 + 1e-12);                             // never above the Coulomb limit
+}
+
+TEST(LinearContact, KernelLawsDirectly) {
+  double fn = 0, fs = 0;
+  EXPECT_FALSE(linear_contact(-1e-6, 0.0, 1e-8, 1e9, 1e9, 0.5, fn, fs));
+  EXPECT_EQ(fn, 0.0);
+  EXPECT_TRUE(linear_contact(1e-6, 1.0, 1e-6, 1e9, 1e9, 0.5, fn, fs));
+  EXPECT_DOUBLE_EQ(fn, 1e3);
+  EXPECT_DOUBLE_EQ(fs, -500.0);  // elastic -1e3, capped at mu*Fn
+  EXPECT_DOUBLE_EQ(local_damping(10.0, 1.0, 0.7), 3.0);
+  EXPECT_DOUBLE_EQ(local_damping(10.0, -1.0, 0.7), 17.0);
+  EXPECT_DOUBLE_EQ(local_damping(10.0, 0.0, 0.7), 10.0);
+}
+
+TEST(ParallelBond, KernelMatchesEngine) {
+  double fn = 0, fs = 0, m = 0;
+  auto mode = parallel_bond(1.0, 0.0, 0.0, 1e-8, 1e14, 1e14, 1e-4, 1e-12, 1e-4, 1e6, 1e6, fn, fs, m);
+  EXPECT_DOUBLE_EQ(fn, -1e14 * 1e-4 * 1e-8);
+  EXPECT_EQ(mode, CrackMode::tensile);  // sigma = 1e2/1e-4 = 1e6 >= 1e6
+}

@@ -1,0 +1,181 @@
+// Engine-level tests: energy conservation (undamped), damping to rest, determinism across thread
+// counts, neighbour list correctness, numerical blow-up detection, spatial sort invariance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "pcc_lab/genesis.hpp"
+#include "pcc_lab/neighbor.hpp"
+#include "pcc_lab/rng.hpp"
+
+using namespace pcc;
+using namespace pcc_test;
+
+namespace {
+/// A bonded hexagonal-ish raft of n x n disks, unbreakable bonds, random initial velocities.
+void bonded_raft(Simulation& s, int n, double R, std::uint64_t seed) {
+  s.particles = Particles{};
+  s.bonds = Bonds{};
+  Rng rng(seed);
+  const double rho = s.config.sample.density, t = s.config.sample.thickness;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      const double x = 0.01 + 2 * R * a + (b % 2) * R, y = 0.01 + std::sqrt(3.0) * R * b;
+      const double m = rho * kPi * R * R * t;
+      s.particles.add(x, y, R, m, 0.5 * m * R * R, a * n + b);
+    }
+  for (auto& w : s.walls) w.active = false;
+  install_bonds(s, 1e-9, 7);
+  for (std::size_t k = 0; k < s.bonds.size(); ++k) {
+    s.bonds.sigma_c[k] = 1e30;
+    s.bonds.tau_c[k] = 1e30;
+  }
+  for (std::size_t k = 0; k < s.particles.size(); ++k) {
+    s.particles.vx[k] = rng.uniform(-0.01, 0.01);
+    s.particles.vy[k] = rng.uniform(-0.01, 0.01);
+    s.particles.w[k] = rng.uniform(-10, 10);
+  }
+  s.invalidate();
+}
+double total_energy(const Simulation& s) {
+  return s.kinetic_energy() + s.bond_strain_energy() + s.contact_strain_energy();
+}
+}  // namespace
+
+TEST(Energy, UndampedBondedSystemConservesEnergy) {
+  // leapfrog with incremental bond forces: total energy (kinetic from the half-step velocities, so
+  // an O(omega*dt) offset) stays within 1 % over 20 000 steps at 0.05 dt_crit
+  Config c = quiet_config();
+  c.simulation.timestep_safety = 0.05;
+  c.material.friction = 0.0;  // Coulomb slip dissipates: keep the contacts elastic
+  Simulation s(c);
+  bonded_raft(s, 8, 0.3e-3, 3);
+  ASSERT_GT(s.bonds.size(), 100u);
+  s.update_timestep();
+  s.run(10);  // bond forces start at zero: let the first increments in
+  const double e0 = total_energy(s);
+  double emax = e0, emin = e0;
+  for (int k = 0; k < 200; ++k) {
+    s.run(100);
+    const double e = total_energy(s);
+    emax = std::max(emax, e);
+    emin = std::min(emin, e);
+  }
+  EXPECT_GT(e0, 0);
+  EXPECT_LT((emax - emin) / e0, 0.01) << "e0 " << e0 << " range " << emin << " .. " << emax;
+  EXPECT_EQ(s.count_cracks(CrackMode::tensile) + s.count_cracks(CrackMode::shear), 0u);
+}
+
+TEST(Energy, DampedSystemComesToRest) {
+  Config c = quiet_config();
+  c.simulation.damping = 0.7;
+  Simulation s(c);
+  bonded_raft(s, 8, 0.3e-3, 3);
+  s.update_timestep();
+  s.run(5);
+  const double k0 = s.kinetic_energy();
+  s.run(20000);
+  EXPECT_LT(s.kinetic_energy(), 1e-6 * k0);
+}
+
+TEST(Determinism, SameResultForAnyThreadCountAndRun) {
+  auto run = [](int threads) {
+    Config c = quiet_config(threads);
+    c.simulation.damping = 0.7;
+    Simulation s(c);
+    bonded_raft(s, 12, 0.3e-3, 11);
+    s.update_timestep();
+    s.run(3000);
+    return s.particles.x;
+  };
+  const auto a = run(1), b = run(1), c2 = run(2);
+  EXPECT_EQ(a, b);  // bit for bit, same thread count
+  // different thread counts sum boundary items in another order: equal to rounding
+  ASSERT_EQ(a.size(), c2.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], c2[k], 1e-12);
+  EXPECT_EQ(run(2), c2);
+}
+
+TEST(Neighbor, VerletListHoldsEveryCloseAndNoFarPair) {
+  Particles p;
+  Rng rng(5);
+  for (int k = 0; k < 2000; ++k) p.add(rng.uniform(0, 0.05), rng.uniform(0, 0.05), rng.uniform(2e-4, 3.3e-4), 1, 1, k);
+  NeighborSearch ns;
+  PairList pl;
+  const double skin = 1e-4;
+  ns.rebuild(p, skin, pl);
+  std::size_t brute = 0;
+  for (std::size_t a = 0; a < p.size(); ++a)
+    for (std::size_t b = a + 1; b < p.size(); ++b) {
+      const double d = std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+      if (d < p.r[a] + p.r[b] + skin) ++brute;
+    }
+  EXPECT_EQ(pl.size(), brute);
+  for (std::size_t k = 1; k < pl.size(); ++k)
+    EXPECT_TRUE(pl.i[k - 1] < pl.i[k] || (pl.i[k - 1] == pl.i[k] && pl.j[k - 1] < pl.j[k]));
+}
+
+TEST(Neighbor, ShearHistorySurvivesRebuild) {
+  Particles p;
+  p.add(0, 0, 1e-3, 1, 1, 0);
+  p.add(1.9e-3, 0, 1e-3, 1, 1, 1);
+  NeighborSearch ns;
+  PairList pl;
+  ns.rebuild(p, 1e-4, pl);
+  ASSERT_EQ(pl.size(), 1u);
+  pl.fs[0] = 42.0;
+  ns.rebuild(p, 1e-4, pl);
+  EXPECT_EQ(pl.fs[0], 42.0);
+}
+
+TEST(Stability, ForcedTimeStepFarAboveCriticalIsDetected) {
+  Config c = quiet_config();
+  c.simulation.damping = 0.0;
+  Simulation s(c);
+  bonded_raft(s, 8, 0.3e-3, 3);
+  const double dtc = s.critical_timestep() / c.simulation.timestep_safety;
+  s.dt = 20 * dtc;
+  bool thrown = false;
+  std::string msg;
+  try {
+    s.run(5000);
+  } catch (const NumericalError& e) {
+    thrown = true;
+    msg = e.what();
+  }
+  EXPECT_TRUE(thrown);
+  EXPECT_NE(msg.find("blow-up"), std::string::npos) << msg;
+}
+
+TEST(Stability, CriticalTimeStepScalesWithSqrtMassOverStiffness) {
+  Simulation s(quiet_config());
+  two_disks(s, 0.3e-3, 0.3e-3, 0.0);
+  bond_them(s, 1e30, 1e30);
+  const double dt1 = s.critical_timestep();
+  Config c2 = quiet_config();
+  c2.material.bond_modulus *= 4;
+  c2.material.contact_modulus *= 4;
+  Simulation s2(c2);
+  two_disks(s2, 0.3e-3, 0.3e-3, 0.0);
+  bond_them(s2, 1e30, 1e30);
+  EXPECT_NEAR(s2.critical_timestep() / dt1, 0.5, 1e-9);
+}
+
+TEST(Sort, SpatialSortKeepsThePhysics) {
+  Config c = quiet_config();
+  c.simulation.damping = 0.7;
+  Simulation a(c);
+  bonded_raft(a, 10, 0.3e-3, 9);
+  Simulation b(c);
+  bonded_raft(b, 10, 0.3e-3, 9);
+  b.sort_spatially();
+  a.update_timestep();
+  b.dt = a.dt;
+  a.run(200);
+  b.run(200);
+  // same particle (by id) at the same place: only the summation order changed
+  std::vector<double> xb(b.particles.size());
+  for (std::size_t k = 0; k < b.particles.size(); ++k) xb[b.particles.id[k]] = b.particles.x[k];
+  for (std::size_t k = 0; k < a.particles.size(); ++k) EXPECT_NEAR(a.particles.x[k], xb[a.particles.id[k]], 1e-13);
+}

@@ -1,0 +1,68 @@
+// HDF5: a saved sample reloads bit for bit and continues identically; results carry units and config.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cstdio>
+#include <string>
+
+#include "pcc_lab/app.hpp"
+#include "pcc_lab/hdf5_io.hpp"
+#include "small_sample.hpp"
+
+using namespace pcc;
+
+TEST(Hdf5, SampleRoundTripAndRestart) {
+  Config c = pcc_test::small_config(2);
+  Simulation a(c);
+  run_genesis(a);
+  const std::string path = testing::TempDir() + "/pcc_sample_rt.h5";
+  save_sample(path, a);
+  Simulation b(c);
+  Config stored = load_sample(path, b);
+  EXPECT_EQ(stored.to_yaml(), c.to_yaml());
+  EXPECT_EQ(a.particles.x, b.particles.x);
+  EXPECT_EQ(a.particles.vx, b.particles.vx);
+  EXPECT_EQ(a.bonds.fn, b.bonds.fn);
+  EXPECT_EQ(a.bonds.sigma_c, b.bonds.sigma_c);
+  EXPECT_EQ(a.walls[kTop].pos, b.walls[kTop].pos);
+  // restart: both continue the same way (a reload forces a list rebuild: same physics, bit for bit
+  // once both have rebuilt at the same step)
+  a.invalidate();
+  b.dt = a.dt;
+  a.run(300);
+  b.run(300);
+  EXPECT_EQ(a.particles.x, b.particles.x);
+  std::remove(path.c_str());
+}
+
+TEST(Hdf5, ResultFileHasUnitsConfigAndTables) {
+  BiaxialJob job;
+  job.config = pcc_test::small_config(1);
+  job.result_file = testing::TempDir() + "/pcc_result.h5";
+  auto j = run_biaxial_job(job);
+  hid_t f = H5Fopen(job.result_file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* ds : {"/stress_strain/axial_strain", "/stress_strain/axial_stress", "/cracks/x", "/cracks/mode",
+                         "/particles/x", "/bonds/sigma_c", "/bonds/intact"}) {
+    EXPECT_GT(H5Lexists(f, ds, H5P_DEFAULT), 0) << ds;
+    hid_t d = H5Dopen2(f, ds, H5P_DEFAULT);
+    EXPECT_GT(H5Aexists(d, "units"), 0) << ds;
+    H5Dclose(d);
+  }
+  for (const char* at : {"config", "seed", "version", "program"}) EXPECT_GT(H5Aexists(f, at), 0) << at;
+  H5Fclose(f);
+  EXPECT_FALSE(read_config_text(job.result_file).empty());
+  std::remove(job.result_file.c_str());
+}
+
+TEST(Hdf5, NotASampleIsAClearError) {
+  bool thrown = false;
+  try {
+    Simulation s(pcc_test::small_config());
+    load_sample("/nonexistent/sample.h5", s);
+  } catch (const InputError& e) {
+    thrown = true;
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/sample.h5"), std::string::npos);
+  }
+  EXPECT_TRUE(thrown);
+}
