@@ -1,2 +1,270 @@
 #!/usr/bin/env bash
-echo "1 passed, 0 failed"
+# CLI test of pcc_lab, run by CTest:
+#   bash test/test_cli.sh <path-to-pcc_lab-binary> <repo-source-dir>
+# Prints one "ok - ..." / "FAIL - ..." line per check and ends with "N passed, M failed";
+# exits 0 only when nothing failed. Simulation runs use a small sample (~750 disks, ~2 s each).
+set -u
+
+BIN=${1:?usage: test_cli.sh <pcc_lab binary> <repo source dir>}
+SRC=${2:?usage: test_cli.sh <pcc_lab binary> <repo source dir>}
+PY=/usr/bin/python3   # system python: has json, yaml and h5py (a pyenv python3 may not)
+
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/pcc_lab_cli.XXXXXX") || { echo "FAIL - mktemp"; echo "0 passed, 1 failed"; exit 1; }
+trap 'rm -rf "$tmp"' EXIT
+
+pass=0
+fail=0
+ok()   { echo "ok - $*";   pass=$((pass + 1)); }
+bad()  { echo "FAIL - $*"; fail=$((fail + 1)); }
+# check "description" command...   : ok when the command succeeds
+check() { local d=$1; shift; if "$@" >/dev/null 2>&1; then ok "$d"; else bad "$d"; fi; }
+
+# Small sample: seconds per run. --threads 1 keeps runs cheap when CTest runs tests in parallel.
+SMALL=(--set sample.width=0.02 --set sample.height=0.04 --set sample.rmin=0.4e-3 --threads 1)
+QUIET=(--quiet)
+
+# run NAME args... : stdout -> $tmp/NAME.out, stderr -> $tmp/NAME.err, exit code -> $tmp/NAME.rc
+run() {
+    local name=$1; shift
+    "$BIN" "$@" >"$tmp/$name.out" 2>"$tmp/$name.err"
+    echo $? >"$tmp/$name.rc"
+}
+rc_of() { cat "$tmp/$1.rc"; }
+rc_is() { [ "$(rc_of "$1")" = "$2" ]; }
+
+# ---------------------------------------------------------------- python helpers
+cat >"$tmp/jsonq.py" <<'EOF'
+# jsonq.py FILE [EXPR]: the last non-empty line of FILE must be a JSON object (bound to d);
+# EXPR (a python expression) must then be true. Exit 0 on success, 1 otherwise.
+import json, sys
+try:
+    lines = [l for l in open(sys.argv[1]).read().splitlines() if l.strip()]
+    d = json.loads(lines[-1])
+    assert isinstance(d, dict)
+except Exception as e:
+    print("no JSON object on the last line:", e, file=sys.stderr)
+    sys.exit(1)
+expr = sys.argv[2] if len(sys.argv) > 2 else "True"
+ok = eval(expr, {"d": d, "math": __import__("math")})
+if not ok:
+    print("false:", expr, "with", d, file=sys.stderr)
+sys.exit(0 if ok else 1)
+EOF
+cat >"$tmp/nojson.py" <<'EOF'
+# nojson.py FILE: exit 0 when no line of FILE parses as a JSON object.
+import json, sys
+for l in open(sys.argv[1]).read().splitlines():
+    try:
+        if isinstance(json.loads(l), dict):
+            sys.exit(1)
+    except Exception:
+        pass
+sys.exit(0)
+EOF
+jq()      { "$PY" "$tmp/jsonq.py" "$@"; }
+no_json() { "$PY" "$tmp/nojson.py" "$tmp/$1.out"; }
+# jval FILE KEY: repr() of KEY in the last-line JSON of FILE, or "none"
+jval() {
+    "$PY" -c 'import json, sys
+d = json.loads([l for l in open(sys.argv[1]).read().splitlines() if l.strip()][-1])
+print(repr(d[sys.argv[2]]))' "$1" "$2" 2>/dev/null || echo none
+}
+
+# ================================================================ 1. --help, --version
+run help --help
+check "--help exits 0" rc_is help 0
+for w in biaxial genesis bench; do
+    check "--help mentions $w" grep -q "$w" "$tmp/help.out"
+done
+run version --version
+check "--version exits 0" rc_is version 0
+check "--version prints a version number" grep -Eq '[0-9]+\.[0-9]+\.[0-9]+' "$tmp/version.out"
+pkg_version=$(sed -n 's:.*<version>\(.*\)</version>.*:\1:p' "$SRC/package.xml" 2>/dev/null | head -n1)
+if [ -n "$pkg_version" ]; then
+    check "--version matches package.xml ($pkg_version)" grep -qF "$pkg_version" "$tmp/version.out"
+fi
+
+# ================================================================ 2. keys
+run keys keys
+check "keys exits 0" rc_is keys 0
+cat >"$tmp/keys.py" <<'EOF'
+# every key of config/default.yaml is listed by `pcc_lab keys`, with a unit column
+import sys, yaml
+def flat(d, p=""):
+    for k, v in d.items():
+        if isinstance(v, dict):
+            yield from flat(v, p + k + ".")
+        else:
+            yield p + k
+want = set(flat(yaml.safe_load(open(sys.argv[1]))))
+rows = {}
+for l in open(sys.argv[2]):
+    f = l.split()
+    if len(f) >= 3:
+        rows[f[0]] = f[1]
+missing = sorted(want - set(rows))
+if missing:
+    print("missing keys:", missing, file=sys.stderr); sys.exit(1)
+if len(want) < 10:
+    print("default.yaml has too few keys", file=sys.stderr); sys.exit(1)
+expect = {"sample.rmin": "m", "material.bond_modulus": "Pa", "test.confining_stress": "Pa",
+          "sample.density": "kg/m^3", "seed": "-"}
+for k, u in expect.items():
+    if rows.get(k) != u:
+        print(k, "unit", rows.get(k), "!=", u, file=sys.stderr); sys.exit(1)
+EOF
+check "keys lists every key of config/default.yaml" "$PY" "$tmp/keys.py" "$SRC/config/default.yaml" "$tmp/keys.out"
+for k in sample.rmin material.bond_modulus test.confining_stress; do
+    check "keys lists $k with its unit" grep -Eq "^$k[[:space:]]+(m|Pa)[[:space:]]" "$tmp/keys.out"
+done
+
+# ================================================================ 3. bad input -> exit 2, named field
+printf 'sample: [unclosed\n  width: 0.02\n' >"$tmp/malformed.yaml"
+printf 'sample:\n  widht: 1\n' >"$tmp/unknown.yaml"
+missing_cfg="$tmp/no_such_dir/missing_config.yaml"
+# bad_input NAME "needle in stderr" args...
+bad_input() {
+    local name=$1 needle=$2; shift 2
+    run "$name" "$@"
+    if rc_is "$name" 2 && grep -qF -- "$needle" "$tmp/$name.err" && no_json "$name"; then
+        ok "bad input ($name): exit 2, stderr names '$needle', no JSON"
+    else
+        bad "bad input ($name): exit $(rc_of "$name") (want 2), stderr: $(head -c 300 "$tmp/$name.err")"
+    fi
+}
+bad_input unknown_key      sample.widht          biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.widht=0.05
+bad_input negative_rmin    sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin=-1e-3
+bad_input ratio_below_1    sample.radius_ratio   biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.radius_ratio=0.9
+bad_input malformed_yaml   malformed             biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$tmp/malformed.yaml"
+bad_input yaml_unknown_key sample.widht          biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$tmp/unknown.yaml"
+bad_input non_numeric      test.confining_stress biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.confining_stress=abc
+bad_input unknown_command  frobnicate            frobnicate
+bad_input unknown_option   --frobnicate          biaxial "${SMALL[@]}" "${QUIET[@]}" --frobnicate
+bad_input missing_config   "$missing_cfg"        biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$missing_cfg"
+bad_input set_without_eq   sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin
+
+# ================================================================ 4. numerical blow-up -> exit 3
+run blowup biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.timestep=1e-5
+check "blow-up (timestep 1e-5 s): exit 3" rc_is blowup 3
+check "blow-up: stderr says blow-up" grep -qi "blow-up" "$tmp/blowup.err"
+check "blow-up: no JSON on stdout" no_json blowup
+
+# ================================================================ 5. biaxial run
+run a biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 3 --out "$tmp/a.h5"
+check "biaxial --seed 3 --out a.h5: exit 0" rc_is a 0
+KEYS='["particles","bonds","steps","seed","peak_axial_stress_mpa","peak_deviatoric_stress_mpa","youngs_modulus_gpa","poisson_ratio","crack_initiation_stress_mpa","tensile_cracks","shear_cracks","wall_seconds"]'
+check "biaxial: last stdout line is JSON with all summary keys" jq "$tmp/a.out" "all(k in d for k in $KEYS)"
+check "biaxial: seed == 3" jq "$tmp/a.out" "d['seed'] == 3"
+check "biaxial: peak_axial_stress_mpa > 0" jq "$tmp/a.out" "d['peak_axial_stress_mpa'] > 0"
+check "biaxial: particles > 0, bonds > 0, steps > 0" jq "$tmp/a.out" "d['particles'] > 0 and d['bonds'] > 0 and d['steps'] > 0"
+check "biaxial: --out file written" test -s "$tmp/a.h5"
+check "biaxial --quiet: no progress line on stderr" bash -c "! grep -q '^\[pcc_lab\]' '$tmp/a.err'"
+
+run progress biaxial "${SMALL[@]}" --seed 3 --set output.progress_seconds=0.01 --set test.max_axial_strain=0.001
+check "biaxial without --quiet: exit 0" rc_is progress 0
+check "biaxial without --quiet: progress line '[pcc_lab] ...' on stderr" grep -q '^\[pcc_lab\]' "$tmp/progress.err"
+check "biaxial without --quiet: stdout still ends with JSON" jq "$tmp/progress.out"
+
+# ================================================================ 6. determinism
+run a2 biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 3 --out "$tmp/a2.h5"
+run s4 biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 4
+cat >"$tmp/same.py" <<'EOF'
+import json, sys
+def last(p):
+    return json.loads([l for l in open(p).read().splitlines() if l.strip()][-1])
+a, b = last(sys.argv[1]), last(sys.argv[2])
+for d in (a, b):
+    for k in ("wall_seconds", "result_file"):
+        d.pop(k, None)
+if a != b:
+    print({k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)}, file=sys.stderr)
+sys.exit(0 if a == b else 1)
+EOF
+check "determinism: second --seed 3 run exits 0" rc_is a2 0
+check "determinism: same seed gives identical JSON (except wall_seconds, result_file)" \
+    "$PY" "$tmp/same.py" "$tmp/a.out" "$tmp/a2.out"
+check "determinism: --seed 4 run exits 0 with seed 4" jq "$tmp/s4.out" "d['seed'] == 4"
+peak3=$(jval "$tmp/a.out" peak_axial_stress_mpa)
+check "determinism: --seed 4 gives a different peak_axial_stress_mpa" jq "$tmp/s4.out" "repr(d['peak_axial_stress_mpa']) != '$peak3' and '$peak3' != 'none'"
+
+# ================================================================ 7. HDF5 result
+cat >"$tmp/h5check.py" <<'EOF'
+import json, sys, h5py
+f = h5py.File(sys.argv[1], "r")
+d = json.loads([l for l in open(sys.argv[2]).read().splitlines() if l.strip()][-1])
+what = sys.argv[3]
+def s(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+if what == "root":
+    for a in ("config", "seed", "version", "program"):
+        assert a in f.attrs, "missing root attribute " + a
+    assert int(f.attrs["seed"]) == 3, f.attrs["seed"]
+    assert s(f.attrs["program"]) == "pcc_lab", f.attrs["program"]
+    assert s(f.attrs["version"]) == d["version"] if "version" in d else True
+    assert "seed: 3" in s(f.attrs["config"]), "config attribute does not hold the effective seed"
+elif what == "datasets":
+    for p in ("/stress_strain/axial_stress", "/cracks/mode", "/particles/x", "/bonds/sigma_c"):
+        assert isinstance(f.get(p), h5py.Dataset), "missing dataset " + p
+    assert s(f["/stress_strain/axial_stress"].attrs.get("units")) == "Pa", "axial_stress units"
+    assert f["/particles/x"].shape[0] == d["particles"], "particles/x length"
+    assert f["/bonds/sigma_c"].shape[0] == d["bonds"], "bonds/sigma_c length"
+    assert f["/cracks/mode"].shape[0] == d["tensile_cracks"] + d["shear_cracks"], "cracks/mode length"
+    assert f["/stress_strain/axial_stress"].shape[0] > 1, "stress_strain empty"
+elif what == "summary":
+    p = float(f["/summary"].attrs["peak_axial_stress_mpa"])
+    assert p == d["peak_axial_stress_mpa"], (p, d["peak_axial_stress_mpa"])
+EOF
+for w in root datasets summary; do
+    case $w in
+        root)     desc="HDF5: root attributes config, seed (== 3), version, program" ;;
+        datasets) desc="HDF5: /stress_strain/axial_stress (units Pa), /cracks/mode, /particles/x, /bonds/sigma_c" ;;
+        summary)  desc="HDF5: /summary peak_axial_stress_mpa equals the JSON's" ;;
+    esac
+    check "$desc" "$PY" "$tmp/h5check.py" "$tmp/a.h5" "$tmp/a.out" "$w"
+done
+
+# ================================================================ 8. genesis + --sample
+run gen genesis --out "$tmp/s.h5" "${SMALL[@]}" "${QUIET[@]}" --seed 3
+check "genesis --out s.h5: exit 0" rc_is gen 0
+check "genesis: JSON with particles > 0 and bonds > 0" jq "$tmp/gen.out" "d['particles'] > 0 and d['bonds'] > 0"
+check "genesis: sample file written" test -s "$tmp/s.h5"
+nparticles=$(jval "$tmp/gen.out" particles)
+run fromsample biaxial --sample "$tmp/s.h5" "${SMALL[@]}" "${QUIET[@]}" --seed 3
+check "biaxial --sample s.h5: exit 0" rc_is fromsample 0
+check "biaxial --sample s.h5: same particles count as genesis ($nparticles)" jq "$tmp/fromsample.out" "repr(d['particles']) == '$nparticles'"
+run gen_noout genesis "${SMALL[@]}" "${QUIET[@]}" --seed 3
+check "genesis without --out: exit 2" rc_is gen_noout 2
+check "genesis without --out: no JSON on stdout" no_json gen_noout
+run missing_sample biaxial --sample "$tmp/no_such_sample.h5" "${SMALL[@]}" "${QUIET[@]}"
+if rc_is missing_sample 2 && grep -qF "no_such_sample.h5" "$tmp/missing_sample.err" && no_json missing_sample; then
+    ok "biaxial --sample missing file: exit 2, stderr names the path"
+else
+    bad "biaxial --sample missing file: exit $(rc_of missing_sample) (want 2), stderr: $(head -c 300 "$tmp/missing_sample.err")"
+fi
+
+# ================================================================ 9. config
+run cfg config --set test.confining_stress=5e6
+check "config --set test.confining_stress=5e6: exit 0" rc_is cfg 0
+check "config prints confining_stress: 5e+06" grep -Eq 'confining_stress: (5e\+0?6|5000000)([[:space:]]|$)' "$tmp/cfg.out"
+# note: PyYAML (YAML 1.1) reads 5e+06 as a string, hence float()
+check "config output is parseable YAML with test.confining_stress == 5e6" \
+    "$PY" -c 'import sys, yaml; d = yaml.safe_load(open(sys.argv[1])); assert float(d["test"]["confining_stress"]) == 5e6' "$tmp/cfg.out"
+
+# ================================================================ 10. bench
+case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
+if [ -d "$case_dir" ]; then
+    run bench bench --case "$case_dir" --threads 1 --steps 200
+    check "bench --case peer-2d-bonded/lammps: exit 0" rc_is bench 0
+    check "bench: JSON threads, particles 10000, bonds 20786, steps 200" \
+        jq "$tmp/bench.out" "'threads' in d and d['particles'] == 10000 and d['bonds'] == 20786 and d['steps'] == 200"
+    check "bench: ns_per_particle_step > 0, ns_per_bond_step > 0" \
+        jq "$tmp/bench.out" "d['ns_per_particle_step'] > 0 and d['ns_per_bond_step'] > 0"
+else
+    ok "skipped bench run: $case_dir not found"
+fi
+run bench_nocase bench --threads 1 --steps 10
+check "bench without --case: exit 2" rc_is bench_nocase 2
+check "bench without --case: no JSON on stdout" no_json bench_nocase
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,2 @@
+// placeholder: written by the corrosion/NMR work (issue 3)
+namespace pcc {}
