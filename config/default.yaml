@@ -31,7 +31,7 @@ genesis:
   target_porosity: 0.15            # [-] 2D porosity that sets the particle count; the walls then servo the packing to isotropic_stress (default 0.15)
   initial_radius_factor: 0.5       # [-] particles are placed at this fraction of their radius, then grown (default 0.5)
   expansion_steps: 4000            # [steps] steps over which radii grow to full size (default 4000)
-  isotropic_stress: 1e+06          # [Pa] isotropic stress installed by the wall servo before bonding (small against the 10 MPa confinement) (default 1e+06)
+  isotropic_stress: 1.0e+06        # [Pa] isotropic stress installed by the wall servo before bonding (small against the 10 MPa confinement) (default 1.0e+06)
   stress_tolerance: 0.1            # [-] relative tolerance on the isotropic stress (default 0.1)
   max_steps: 60000                 # [steps] step limit for each isotropic-stress installation (default 60000)
   wall_velocity: 5                 # [m/s] speed limit of the genesis walls' servo (default 5)
@@ -47,11 +47,11 @@ simulation:
   timestep: 0                      # [s] forced time step (0: automatic from masses and stiffnesses) (default 0)
   density_scaling: false           # [-] scale masses so every particle has the same critical step (default false)
   skin: 0.3                        # [-] Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2 (default 0.3)
-  threads: 0                       # [-] OpenMP threads (0: all cores); results are bit-identical for any count (default 0)
+  threads: 0                       # [-] OpenMP threads (0: all cores); a seed gives bit-identical results for a given count (default 0)
   check_interval: 50               # [steps] interval of the numerical blow-up check (NaN, runaway motion) (default 50)
 
 test:
-  confining_stress: 1e+07          # [Pa] confining (lateral) stress of the biaxial test (default 1e+07)
+  confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (default 1.0e+07)
   servo_gain: 0.5                  # [-] servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt) (default 0.5)
   servo_max_velocity: 0.5          # [m/s] speed limit of servo-controlled walls (default 0.5)
   confine_tolerance: 0.005         # [-] relative stress tolerance to end confinement (default 0.005)
@@ -59,9 +59,19 @@ test:
   axial_strain_rate: 5             # [1/s] platen strain rate (numerical, quasi-static; platens move at rate*H/2 each) (default 5)
   stop_peak_fraction: 0.8          # [-] stop when axial stress falls below this fraction of its peak (default 0.8)
   max_axial_strain: 0.02           # [-] stop at this axial strain (default 0.02)
-  record_strain_interval: 2e-05    # [-] axial strain between two stress-strain samples (default 2e-05)
+  record_strain_interval: 2.0e-05  # [-] axial strain between two stress-strain samples (default 2.0e-05)
   modulus_fraction: 0.5            # [-] E and nu are read around this fraction of peak deviatoric stress (default 0.5)
   modulus_window: 0.1              # [-] half-width (fraction of peak) of the regression window for E and nu (default 0.1)
+
+corrosion:
+  solution: air                    # [-] air (no corrosion), pH3, pH5, pH7, distilled_water (Table 6, corrected) or custom (default air)
+  days: 0                          # [d] immersion time t of Eq. 9 (days: the paper's unit) (default 0)
+  increments: 10                   # [-] corrosion runs in this many damage increments, re-equilibrating after each (default 10)
+  relax_steps: 1000                # [steps] mechanical re-equilibration cycles after each increment (default 1000)
+  confining_stress: 0              # [Pa] wall stress held during corrosion (0: stress-free immersion, as in the paper) (default 0)
+  custom_b1: 0                     # [1/d^2] Eq. 9 b1 for solution: custom (default 0)
+  custom_b2: 0                     # [1/d] Eq. 9 b2 for solution: custom (default 0)
+  custom_c: 0                      # [-] Eq. 9 c for solution: custom (default 0)
 
 output:
   progress: true                   # [-] print a progress line on stderr during long runs (default true)

@@ -1,2 +1,145 @@
+// PCC corrosion: Eq. 9 kinetics (Table 6 corrected), clamp past the vertex, bond geometry scaling
+// (Eq. 8 and consistent Eq. 10), a corroded two-particle bond breaks at (1 - D_p) times the intact force,
+// strength monotone in D_p on a small sample, bad input.
 #include <gtest/gtest.h>
-TEST(Placeholder, Pending) { SUCCEED(); }
+
+#include "helpers.hpp"
+#include "pcc_lab/app.hpp"
+#include "pcc_lab/corrosion.hpp"
+#include "small_sample.hpp"
+
+using namespace pcc;
+using namespace pcc_test;
+
+TEST(Kinetics, Table6ValuesAt20_40_60Days) {
+  // model-notes Sec. 4 table (D_p at 20 / 40 / 60 d)
+  struct Row { const char* s; double d20, d40, d60; };
+  for (Row r : {Row{"pH3", 0.265, 0.415, 0.465}, Row{"pH7", 0.068, 0.111, 0.128}, Row{"distilled_water", 0.050, 0.080, 0.090}}) {
+    auto k = kinetics_for(r.s);
+    EXPECT_NEAR(k.damage(20), r.d20, 6e-4) << r.s;
+    EXPECT_NEAR(k.damage(40), r.d40, 6e-4) << r.s;
+    EXPECT_NEAR(k.damage(60), r.d60, 6e-4) << r.s;
+  }
+  auto p5 = kinetics_for("pH5");
+  EXPECT_NEAR(p5.damage(20), 0.184, 6e-4);
+  EXPECT_NEAR(p5.damage(40), 0.270, 6e-4);
+  EXPECT_EQ(kinetics_for("air").damage(60), 0.0);
+  // ordering at 60 days: pH3 > pH5 > pH7 > water > air
+  EXPECT_GT(kinetics_for("pH3").damage(60), kinetics_for("pH5").damage(60));
+  EXPECT_GT(kinetics_for("pH5").damage(60), kinetics_for("pH7").damage(60));
+  EXPECT_GT(kinetics_for("pH7").damage(60), kinetics_for("distilled_water").damage(60));
+}
+
+TEST(Kinetics, HeldAtMaximumBeyondTheVertexWithAWarning) {
+  auto k = kinetics_for("pH5");  // vertex at 49.1 d
+  EXPECT_NEAR(k.vertex(), 0.011 / (2 * 1.12e-4), 1e-9);
+  std::vector<std::string> w;
+  const double dv = k.damage(k.vertex());
+  EXPECT_DOUBLE_EQ(k.damage(60, &w), dv);
+  EXPECT_DOUBLE_EQ(k.damage(200), dv);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("vertex"), std::string::npos);
+  std::vector<std::string> w2;
+  kinetics_for("pH7").damage(62, &w2);  // before pH7's vertex (64 d) but past the data
+  ASSERT_EQ(w2.size(), 1u);
+  EXPECT_NE(w2[0].find("60-day"), std::string::npos);
+  // monotone non-decreasing in time
+  double prev = -1;
+  for (double t = 0; t <= 120; t += 0.5) {
+    const double d = kinetics_for("pH3").damage(t);
+    EXPECT_GE(d, prev);
+    prev = d;
+  }
+}
+
+TEST(Kinetics, BadInputIsNamed) {
+  auto msg = [](const std::function<void()>& f) {
+    try { f(); } catch (const InputError& e) { return std::string(e.what()); }
+    return std::string();
+  };
+  EXPECT_NE(msg([] { kinetics_for("pH4"); }).find("pH4"), std::string::npos);
+  EXPECT_NE(msg([] { kinetics_for("pH3").damage(-1); }).find("days"), std::string::npos);
+  EXPECT_NE(msg([] { kinetics_for("custom", 0, 0.1, 0).damage(20); }).find("outside [0, 1)"), std::string::npos);
+  Config c;
+  c.corrosion.days = -5;
+  EXPECT_NE(msg([&] { c.validate(); }).find("corrosion.days"), std::string::npos);
+  Config d;
+  d.corrosion.solution = "vinegar";
+  EXPECT_NE(msg([&] { d.validate(); }).find("corrosion.solution"), std::string::npos);
+  Simulation s(quiet_config());
+  EXPECT_NE(msg([&] { apply_bond_damage(s, 1.0); }).find("[0, 1)"), std::string::npos);
+}
+
+TEST(BondDamage, GeometryScalesExactly) {
+  // Eq. 8: R_c = (1-D)R; consistent Eq. 10: A_c = (1-D)A, I_c = (1-D)^3 I
+  Simulation s(quiet_config());
+  two_disks(s, 0.3e-3, 0.4e-3, 0.0);
+  bond_them(s, 1e8, 1e8);
+  const double R0 = s.bonds.rbar[0], A0 = s.bonds.area[0], I0 = s.bonds.inertia[0];
+  const double D = 0.465;
+  apply_bond_damage(s, D);
+  EXPECT_DOUBLE_EQ(s.bonds.rbar[0], (1 - D) * R0);
+  EXPECT_NEAR(s.bonds.area[0], (1 - D) * A0, 1e-15 * A0);
+  EXPECT_NEAR(s.bonds.inertia[0], std::pow(1 - D, 3) * I0, 1e-14 * I0);
+  EXPECT_EQ(s.bonds.damage[0], D);
+  apply_bond_damage(s, 0.1);  // damage never heals
+  EXPECT_EQ(s.bonds.damage[0], D);
+}
+
+TEST(BondDamage, CorrodedBondBreaksAtOneMinusDTimesTheIntactForce) {
+  auto break_force = [](double D) {
+    Simulation s(quiet_config());
+    const double R = 0.3e-3;
+    two_disks(s, R, R, 0.0, 1e15);
+    bond_them(s, 185e6, 1e30);
+    if (D > 0) apply_bond_damage(s, D);
+    s.dt = 1e-8;
+    const double knA = s.bonds.kn[0] * s.bonds.area[0];
+    s.particles.vx[1] = 185e6 * s.bonds.area[0] / knA / s.dt / 20000.0;
+    double f = 0;
+    for (int k = 0; k < 40000 && s.cracks.empty(); ++k) {
+      f = std::fabs(s.bonds.fn[0]);
+      s.step();
+    }
+    EXPECT_EQ(s.cracks.size(), 1u);
+    return f;
+  };
+  const double f0 = break_force(0.0);
+  for (double D : {0.09, 0.265, 0.465}) EXPECT_NEAR(break_force(D) / f0, 1 - D, 0.005) << D;
+}
+
+TEST(Corrosion, StrengthIsMonotoneInDamageOnASmallSample) {
+  double prev = 1e30;
+  for (double D : {0.0, 0.15, 0.3, 0.45}) {
+    Config c = small_config(2);
+    c.corrosion.solution = "custom";
+    c.corrosion.custom_c = D;  // D_p(t) = c: a fixed damage
+    c.corrosion.days = D > 0 ? 1.0 : 0.0;
+    BiaxialJob job;
+    job.config = c;
+    auto j = run_biaxial_job(job);
+    const double peak = j["peak_axial_stress_mpa"];
+    EXPECT_LE(peak, prev * 1.001) << "D = " << D;
+    EXPECT_NEAR(j["bond_damage"].get<double>(), D, 1e-12);
+    prev = peak;
+  }
+}
+
+TEST(Corrosion, ProcessRecordsCorrosionCracksUnderLoad) {
+  // corroding under a high held stress breaks bonds: they are recorded with cause = corrosion
+  Config c = small_config(3);
+  c.corrosion.solution = "pH3";
+  c.corrosion.days = 60;
+  c.corrosion.confining_stress = 60e6;
+  c.corrosion.increments = 5;
+  Simulation sim(c);
+  run_genesis(sim);
+  sim.update_timestep();
+  auto rep = run_corrosion(sim, c);
+  EXPECT_NEAR(rep.bond_damage, 0.465, 1e-9);
+  EXPECT_EQ(rep.steps, 5 * c.corrosion.relax_steps);
+  std::size_t by_corrosion = 0;
+  for (const auto& e : sim.cracks) by_corrosion += e.cause == CrackCause::corrosion;
+  EXPECT_EQ(by_corrosion, rep.corrosion_cracks);
+  EXPECT_NEAR(sim.lateral_stress(), 60e6, 0.05 * 60e6);
+}

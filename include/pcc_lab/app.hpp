@@ -37,6 +37,10 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
 /// Genesis only; writes the sample file; returns a JSON summary.
 nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress = {});
 
+/// Corrode a saved sample (or a fresh genesis when `sample` is empty) and save it to `out`.
+nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
+                                       const AppProgress& progress = {});
+
 /// Summary JSON of a finished test (shared by CLI and ROS).
 nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds);
 

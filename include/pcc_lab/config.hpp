@@ -59,7 +59,7 @@ struct InputError : std::runtime_error {
   X(double, timestep, 0.0, "s", "forced time step (0: automatic from masses and stiffnesses)")   \
   X(bool, density_scaling, false, "-", "scale masses so every particle has the same critical step") \
   X(double, skin, 0.3, "-", "Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2") \
-  X(int, threads, 0, "-", "OpenMP threads (0: all cores); results are bit-identical for any count") \
+  X(int, threads, 0, "-", "OpenMP threads (0: all cores); a seed gives bit-identical results for a given count") \
   X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)")
 
 #define PCC_TEST_KEYS(X)                                                                        \
@@ -75,6 +75,16 @@ struct InputError : std::runtime_error {
   X(double, modulus_fraction, 0.5, "-", "E and nu are read around this fraction of peak deviatoric stress") \
   X(double, modulus_window, 0.1, "-", "half-width (fraction of peak) of the regression window for E and nu")
 
+#define PCC_CORROSION_KEYS(X)                                                                   \
+  X(std::string, solution, "air", "-", "air (no corrosion), pH3, pH5, pH7, distilled_water (Table 6, corrected) or custom") \
+  X(double, days, 0.0, "d", "immersion time t of Eq. 9 (days: the paper's unit)")               \
+  X(int, increments, 10, "-", "corrosion runs in this many damage increments, re-equilibrating after each") \
+  X(int, relax_steps, 1000, "steps", "mechanical re-equilibration cycles after each increment")  \
+  X(double, confining_stress, 0.0, "Pa", "wall stress held during corrosion (0: stress-free immersion, as in the paper)") \
+  X(double, custom_b1, 0.0, "1/d^2", "Eq. 9 b1 for solution: custom")                         \
+  X(double, custom_b2, 0.0, "1/d", "Eq. 9 b2 for solution: custom")                           \
+  X(double, custom_c, 0.0, "-", "Eq. 9 c for solution: custom")
+
 #define PCC_OUTPUT_KEYS(X)                                                                      \
   X(bool, progress, true, "-", "print a progress line on stderr during long runs")               \
   X(double, progress_seconds, 2.0, "s", "wall-clock interval between progress lines")
@@ -86,6 +96,7 @@ struct MaterialConfig { PCC_MATERIAL_KEYS(PCC_DECLARE_FIELD) };
 struct GenesisConfig { PCC_GENESIS_KEYS(PCC_DECLARE_FIELD) };
 struct SimulationConfig { PCC_SIMULATION_KEYS(PCC_DECLARE_FIELD) };
 struct TestConfig { PCC_TEST_KEYS(PCC_DECLARE_FIELD) };
+struct CorrosionConfig { PCC_CORROSION_KEYS(PCC_DECLARE_FIELD) };
 struct OutputConfig { PCC_OUTPUT_KEYS(PCC_DECLARE_FIELD) };
 
 struct Config {
@@ -95,6 +106,7 @@ struct Config {
   GenesisConfig genesis;
   SimulationConfig simulation;
   TestConfig test;
+  CorrosionConfig corrosion;
   OutputConfig output;
 
   /// Load a YAML file over the defaults. Unknown keys, bad types and malformed YAML throw

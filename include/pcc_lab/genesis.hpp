@@ -19,7 +19,7 @@ namespace pcc {
 struct GenesisReport {
   std::size_t placed = 0, floaters_removed = 0, particles = 0, bonds = 0;
   double porosity = 0;             ///< area porosity inside the walls after genesis [-]
-  double coordination = 0;         ///< mean ball-ball contacts per particle
+  double coordination = 0;         ///< mean overlapping ball-ball contacts per particle after relaxation
   double isotropic_stress = 0;     ///< stress reached before bonding [Pa]
   std::int64_t steps = 0;
 };

@@ -1,6 +1,7 @@
 // pcc_lab command-line interface: a thin wrapper over the core library.
 //   pcc_lab biaxial  [--config FILE] [--set k=v]... [--seed N] [--sample S.h5] [--out RESULT.h5] [--threads N] [--quiet]
 //   pcc_lab genesis  [--config FILE] [--set k=v]... [--seed N] --out SAMPLE.h5
+//   pcc_lab corrode  [--sample S.h5] --solution NAME --days D --out CORRODED.h5
 //   pcc_lab bench    --case DIR [--threads N] [--steps N]
 //   pcc_lab config   [--config FILE] [--set k=v]...   (print the effective config as YAML)
 //   pcc_lab keys                                      (every config key with unit, default, doc)
@@ -30,8 +31,11 @@ const char* kUsage =
     "  pcc_lab biaxial [--config FILE] [--set key=value]... [--seed N] [--sample SAMPLE.h5]\n"
     "                  [--out RESULT.h5] [--threads N] [--quiet]\n"
     "      genesis (or a saved sample), confinement, strain-controlled axial loading to failure\n"
+    "                  [--solution NAME --days D]   corrode first (air, pH3, pH5, pH7, distilled_water, custom)\n"
     "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
     "      build a bonded sample and save it for reuse (--sample)\n"
+    "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
+    "      chemical corrosion of the bonds (Eq. 7-10, Table 6 kinetics), saved as a sample\n"
     "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
@@ -40,7 +44,7 @@ const char* kUsage =
     "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up.\n";
 
 struct Args {
-  std::string cmd, config, out, sample, case_dir;
+  std::string cmd, config, out, sample, case_dir, solution, days;
   std::vector<std::string> sets;
   bool has_seed = false, quiet = false;
   long long seed = 0;
@@ -78,6 +82,8 @@ Args parse(int argc, char** argv) {
     else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
     else if (f == "--steps") a.steps = to_int(f, value());
     else if (f == "--quiet") a.quiet = true;
+    else if (f == "--solution") a.solution = value();
+    else if (f == "--days") a.days = value();
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
   return a;
@@ -89,6 +95,8 @@ pcc::Config load_config(const Args& a) {
   if (a.has_seed) c.seed = a.seed;
   if (a.threads >= 0) c.simulation.threads = a.threads;
   if (a.quiet) c.output.progress = false;
+  if (!a.solution.empty()) c.set("corrosion.solution", a.solution);
+  if (!a.days.empty()) c.set("corrosion.days", a.days);
   c.validate();
   return c;
 }
@@ -153,6 +161,13 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
+  if (a.cmd == "corrode") {
+    if (a.out.empty()) throw pcc::InputError("corrode needs --out SAMPLE.h5");
+    pcc::Config c = load_config(a);
+    auto j = pcc::run_corrode_job(c, a.sample, a.out, make_progress(c));
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
   if (a.cmd == "biaxial") {
     pcc::Config c = load_config(a);
     pcc::BiaxialJob job;
@@ -163,7 +178,7 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, bench, config, keys)");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "pcc_lab/corrosion.hpp"
 #include "pcc_lab/hdf5_io.hpp"
 #include "pcc_lab/version.hpp"
 
@@ -56,7 +57,15 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
 void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
                   const nlohmann::ordered_json& summary) {
   H5Writer w(path);
-  write_header(w, sim.config, {{"kind", "biaxial_result"}});
+  std::map<std::string, std::string> extra{{"kind", "biaxial_result"}};
+  if (summary.contains("solution")) extra["solution"] = summary["solution"].get<std::string>();
+  if (summary.contains("days")) {
+    std::ostringstream os;
+    os << summary["days"].get<double>();
+    extra["days"] = os.str();
+    extra["label"] = extra["solution"] + (extra["solution"] == "air" ? "" : ", " + os.str() + " d");
+  }
+  write_header(w, sim.config, extra);
   write_record(w, test.record());
   write_cracks(w, sim.cracks);
   write_state(w, sim);
@@ -66,6 +75,7 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
     else if (kv.value().is_number()) w.attr("/summary", kv.key(), kv.value().get<double>());
     else if (kv.value().is_null()) w.attr("/summary", kv.key(), std::nan(""));
     else if (kv.value().is_string()) w.attr("/summary", kv.key(), kv.value().get<std::string>());
+    else if (kv.value().is_array()) w.attr("/summary", kv.key(), kv.value().dump());
   }
   w.attr("/summary", "summary_json", summary.dump());
 }
@@ -82,10 +92,40 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
   j["bonds"] = rep.bonds;
   j["floaters_removed"] = rep.floaters_removed;
   j["porosity"] = rep.porosity;
-  j["coordination"] = rep.coordination;
+  j["bond_coordination"] = rep.particles ? 2.0 * rep.bonds / rep.particles : 0.0;
+  j["contact_coordination"] = rep.coordination;
   j["isotropic_stress_mpa"] = mpa(rep.isotropic_stress);
   j["steps"] = rep.steps;
   j["seed"] = cfg.seed;
+  j["sample_file"] = out;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return j;
+}
+
+nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
+                                       const AppProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(cfg);
+  if (sample.empty()) run_genesis(sim);
+  else load_sample(sample, sim);
+  sim.update_timestep();
+  auto rep = run_corrosion(sim, cfg, [&](int k, double D) {
+    std::ostringstream os;
+    os << "increment " << k << "/" << cfg.corrosion.increments << ", D_p = " << D;
+    if (progress) progress({"corroding", double(k) / cfg.corrosion.increments, sim.step_count, os.str(), false});
+  });
+  save_sample(out, sim, {{"solution", rep.solution}, {"days", std::to_string(rep.days)}});
+  nlohmann::ordered_json j;
+  j["particles"] = sim.particles.size();
+  j["bonds"] = sim.bonds.size();
+  j["intact_bonds"] = sim.bonds.count_intact();
+  j["solution"] = rep.solution;
+  j["days"] = rep.days;
+  j["bond_damage"] = rep.bond_damage;
+  j["corrosion_cracks"] = rep.corrosion_cracks;
+  j["steps"] = rep.steps;
+  j["seed"] = cfg.seed;
+  j["warnings"] = rep.warnings;
   j["sample_file"] = out;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return j;
@@ -105,6 +145,19 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     std::ostringstream os;
     os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
     report("genesis", 1.0, os.str(), true);
+  }
+  // chemical corrosion before loading (paper: immersion, then the triaxial test)
+  CorrosionReport corr;
+  corr.solution = job.config.corrosion.solution;
+  corr.days = job.config.corrosion.days;
+  if (corr.solution != "air" && corr.days > 0) {
+    report("corroding", 0.0, corr.solution + ", " + std::to_string(corr.days) + " d", true);
+    corr = run_corrosion(sim, job.config, [&](int k, double D) {
+      std::ostringstream os;
+      os << "increment " << k << "/" << job.config.corrosion.increments << ", D_p = " << D;
+      report("corroding", double(k) / job.config.corrosion.increments, os.str(), false);
+    });
+    for (const auto& w : corr.warnings) report("corroding", 1.0, "warning: " + w, true);
   }
   sim.update_timestep();
   BiaxialTest test(sim, job.config.test);
@@ -131,6 +184,11 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   auto s = test.summarize();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto j = summary_json(sim, s, wall);
+  j["solution"] = corr.solution;
+  j["days"] = corr.days;
+  j["bond_damage"] = corr.bond_damage;
+  j["corrosion_cracks"] = corr.corrosion_cracks;
+  j["warnings"] = corr.warnings;
   if (!job.result_file.empty()) {
     write_result(job.result_file, sim, test, j);
     j["result_file"] = job.result_file;

@@ -19,11 +19,16 @@ struct Entry {
 };
 
 std::string fmt_double(double v) {
-  // shortest text that reads back to the same double
+  // shortest text that reads back to the same double; exponents get a mantissa dot ("5.0e+06") so that
+  // YAML 1.1 readers (PyYAML) also see a number
   for (int prec = 6; prec <= 17; ++prec) {
     std::ostringstream os;
     os << std::setprecision(prec) << v;
-    if (std::stod(os.str()) == v) return os.str();
+    std::string t = os.str();
+    if (std::stod(t) != v) continue;
+    auto e = t.find('e');
+    if (e != std::string::npos && t.find('.') == std::string::npos) t.insert(e, ".0");
+    return t;
   }
   return std::to_string(v);
 }
@@ -31,6 +36,7 @@ std::string to_text(double v) { return fmt_double(v); }
 std::string to_text(int v) { return std::to_string(v); }
 std::string to_text(std::int64_t v) { return std::to_string(v); }
 std::string to_text(bool v) { return v ? "true" : "false"; }
+std::string to_text(const std::string& v) { return v; }
 
 std::string trim(const std::string& s) {
   auto b = s.find_first_not_of(" \t\r\n");
@@ -66,6 +72,10 @@ void parse(const std::string& key, const std::string& raw, int& out) {
     throw InputError("config key '" + key + "': integer out of range");
   out = static_cast<int>(v);
 }
+void parse(const std::string& key, const std::string& raw, std::string& out) {
+  out = trim(raw);
+  if (out.empty()) throw InputError("config key '" + key + "': empty value");
+}
 void parse(const std::string& key, const std::string& raw, bool& out) {
   std::string s = trim(raw);
   if (s == "true" || s == "True" || s == "1" || s == "yes") out = true;
@@ -96,12 +106,14 @@ const std::vector<Entry>& registry() {
 #define PCC_REG_GENESIS(type, name, def, unit, doc) PCC_REG(genesis, type, name, def, unit, doc)
 #define PCC_REG_SIMULATION(type, name, def, unit, doc) PCC_REG(simulation, type, name, def, unit, doc)
 #define PCC_REG_TEST(type, name, def, unit, doc) PCC_REG(test, type, name, def, unit, doc)
+#define PCC_REG_CORROSION(type, name, def, unit, doc) PCC_REG(corrosion, type, name, def, unit, doc)
 #define PCC_REG_OUTPUT(type, name, def, unit, doc) PCC_REG(output, type, name, def, unit, doc)
     PCC_SAMPLE_KEYS(PCC_REG_SAMPLE)
     PCC_MATERIAL_KEYS(PCC_REG_MATERIAL)
     PCC_GENESIS_KEYS(PCC_REG_GENESIS)
     PCC_SIMULATION_KEYS(PCC_REG_SIMULATION)
     PCC_TEST_KEYS(PCC_REG_TEST)
+    PCC_CORROSION_KEYS(PCC_REG_CORROSION)
     PCC_OUTPUT_KEYS(PCC_REG_OUTPUT)
     return v;
   }();
@@ -292,6 +304,16 @@ void Config::validate() const {
   if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))
     throw InputError("config key 'test.modulus_window' must be in (0, test.modulus_fraction)");
   positive("output.progress_seconds", output.progress_seconds);
+  {
+    const auto& s = corrosion.solution;
+    if (s != "air" && s != "pH3" && s != "pH5" && s != "pH7" && s != "distilled_water" && s != "custom")
+      throw InputError("config key 'corrosion.solution': unknown solution '" + s +
+                       "' (air, pH3, pH5, pH7, distilled_water, custom)");
+  }
+  if (!(corrosion.days >= 0)) throw InputError("config key 'corrosion.days' must be >= 0 (got " + fmt_double(corrosion.days) + ")");
+  if (corrosion.increments < 1) throw InputError("config key 'corrosion.increments' must be >= 1");
+  if (corrosion.relax_steps < 0) throw InputError("config key 'corrosion.relax_steps' must be >= 0");
+  nonneg("corrosion.confining_stress", corrosion.confining_stress);
 }
 
 }  // namespace pcc

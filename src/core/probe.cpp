@@ -1,2 +1,280 @@
-// placeholder: written by the corrosion/NMR work (issue 3)
-namespace pcc {}
+// pcc_lab core: the virtual NMR porosity probe (see probe.hpp and docs/nmr_probe.md).
+#include "pcc_lab/probe.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/config.hpp"
+
+namespace pcc {
+namespace {
+
+constexpr double kPiProbe = 3.14159265358979323846;
+constexpr std::uint8_t kPore = 0, kGrain = 1, kCement = 2;
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw InputError(field + ": " + what);
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void check_range(const char* lo_name, double lo, const char* hi_name, double hi) {
+  if (!std::isfinite(lo) || lo < 0) fail(lo_name, "must be >= 0 (0: automatic), got " + num(lo));
+  if (!std::isfinite(hi) || hi < 0) fail(hi_name, "must be >= 0 (0: automatic), got " + num(hi));
+  if (lo > 0 && hi > 0 && hi <= lo)
+    fail(hi_name, "must exceed " + std::string(lo_name) + " (" + num(lo) + "), got " + num(hi));
+}
+
+/// Column range [c0, c1] (inclusive) of the pixel centres x0 + (c + 0.5)*h inside [xa, xb], clipped.
+inline bool columns(double xa, double xb, double x0, double h, int n, int& c0, int& c1) {
+  c0 = std::max(0, static_cast<int>(std::ceil((xa - x0) / h - 0.5)));
+  c1 = std::min(n - 1, static_cast<int>(std::floor((xb - x0) / h - 0.5)));
+  return c0 <= c1;
+}
+
+/// Intersect [lo, hi] with the x-set where lo_c <= a*x + b <= hi_c.
+inline void clip_linear(double a, double b, double lo_c, double hi_c, double& lo, double& hi) {
+  if (std::fabs(a) < 1e-14) {
+    if (b < lo_c || b > hi_c) { lo = 1.0; hi = -1.0; }
+    return;
+  }
+  double p = (lo_c - b) / a, q = (hi_c - b) / a;
+  if (p > q) std::swap(p, q);
+  lo = std::max(lo, p);
+  hi = std::min(hi, q);
+}
+
+/// Log-spaced edges covering [vmin, vmax]: fixed ends where given (> 0), else whole decades.
+std::vector<double> log_edges(double vmin, double vmax, double fix_lo, double fix_hi, int bins) {
+  double lo = fix_lo, hi = fix_hi;
+  if (!(vmin > 0)) vmin = vmax > 0 ? vmax : 1.0;
+  if (!(vmax > 0)) vmax = vmin;
+  if (lo <= 0) lo = std::pow(10.0, std::floor(std::log10(vmin)));
+  if (hi <= 0) hi = std::pow(10.0, std::ceil(std::log10(vmax)));
+  if (hi <= lo) hi = fix_hi > 0 ? hi : lo * 10.0;
+  if (hi <= lo) lo = hi / 10.0;  // fixed hi below the automatic lo
+  std::vector<double> e(bins + 1);
+  const double l0 = std::log(lo), dl = (std::log(hi) - l0) / bins;
+  for (int k = 0; k <= bins; ++k) e[k] = std::exp(l0 + dl * k);
+  e[0] = lo;
+  e[bins] = hi;
+  return e;
+}
+
+/// Bin of v in log-spaced edges; values outside are counted in the end bins.
+inline int bin_of(double v, const std::vector<double>& e) {
+  const int bins = static_cast<int>(e.size()) - 1;
+  if (!(v > e[0])) return 0;
+  if (v >= e[bins]) return bins - 1;
+  const double f = std::log(v / e[0]) / std::log(e[bins] / e[0]);
+  return std::min(bins - 1, std::max(0, static_cast<int>(f * bins)));
+}
+
+}  // namespace
+
+PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& cfg, double n0) {
+  // ---- input ----
+  if (!std::isfinite(cfg.pixel_size) || cfg.pixel_size < 0)
+    fail("probe.pixel_size", "must be > 0 (0: Rmin/8), got " + num(cfg.pixel_size));
+  if (!std::isfinite(cfg.surface_relaxivity) || cfg.surface_relaxivity <= 0)
+    fail("probe.surface_relaxivity", "rho2 must be > 0 m/s, got " + num(cfg.surface_relaxivity));
+  if (cfg.histogram_bins < 1 || cfg.histogram_bins > 100000)
+    fail("probe.histogram_bins", "must be in [1, 100000], got " + std::to_string(cfg.histogram_bins));
+  check_range("probe.pore_size_min", cfg.pore_size_min, "probe.pore_size_max", cfg.pore_size_max);
+  check_range("probe.t2_min", cfg.t2_min, "probe.t2_max", cfg.t2_max);
+  if (cfg.max_pixels < 1) fail("probe.max_pixels", "must be >= 1");
+  if (!std::isnan(n0) && !(n0 >= 0 && n0 < 1))
+    fail("reference_porosity", "must be a fraction in [0, 1) (or NaN: none), got " + num(n0));
+
+  const Particles& P = sim.particles;
+  const Bonds& B = sim.bonds;
+  const std::size_t np = P.size();
+  if (np == 0) fail("particles", "the sample is empty (no particles to measure)");
+  const double x0 = sim.walls[kLeft].pos, y0 = sim.walls[kBottom].pos;
+  const double W = sim.width(), H = sim.height();
+  if (!std::isfinite(W) || !std::isfinite(H) || W <= 0 || H <= 0)
+    fail("walls", "the wall box must have positive width and height, got " + num(W) + " x " + num(H));
+  double rmin = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < np; ++a) {
+    if (!(P.r[a] > 0) || !std::isfinite(P.r[a]) || !std::isfinite(P.x[a]) || !std::isfinite(P.y[a]))
+      fail("particles", "particle " + std::to_string(a) + " has a non-positive radius or a non-finite position");
+    rmin = std::min(rmin, P.r[a]);
+  }
+  for (std::size_t k = 0; k < B.size(); ++k)
+    if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= np ||
+        static_cast<std::size_t>(B.j[k]) >= np)
+      fail("bonds", "bond " + std::to_string(k) + " refers to a particle that does not exist");
+
+  // ---- grid ----
+  const double h = cfg.pixel_size > 0 ? cfg.pixel_size : rmin / 8.0;
+  const double fx = std::ceil(W / h - 1e-9), fy = std::ceil(H / h - 1e-9);
+  if (fx * fy > static_cast<double>(cfg.max_pixels))
+    fail("probe.pixel_size", num(h) + " m gives " + num(fx * fy) + " pixels, more than probe.max_pixels (" +
+                                 std::to_string(cfg.max_pixels) + ")");
+  const int nx = std::max(1, static_cast<int>(fx)), ny = std::max(1, static_cast<int>(fy));
+  const double hx = W / nx, hy = H / ny;
+  const std::size_t N = static_cast<std::size_t>(nx) * ny;
+  std::vector<std::uint8_t> mask(N, kPore);
+
+  // ---- grains: disks, row by row over their bounding box ----
+  for (std::size_t a = 0; a < np; ++a) {
+    const double xc = P.x[a], yc = P.y[a], R = P.r[a];
+    int r0, r1;
+    if (!columns(yc - R, yc + R, y0, hy, ny, r0, r1)) continue;
+    for (int row = r0; row <= r1; ++row) {
+      const double dy = y0 + (row + 0.5) * hy - yc;
+      const double s = R * R - dy * dy;
+      if (s < 0) continue;
+      const double half = std::sqrt(s);
+      int c0, c1;
+      if (!columns(xc - half, xc + half, x0, hx, nx, c0, c1)) continue;
+      std::uint8_t* m = mask.data() + static_cast<std::size_t>(row) * nx;
+      std::fill(m + c0, m + c1 + 1, kGrain);
+    }
+  }
+
+  // ---- cement: band |u| <= Rbar, 0 <= s <= L along the line of centres, where not grain ----
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    if (!B.intact[k] && cfg.broken_bonds_are_pore) continue;
+    const double rb = B.rbar[k];
+    if (!(rb > 0)) continue;
+    const int a = B.i[k], b = B.j[k];
+    const double xa = P.x[a], ya = P.y[a];
+    const double ex = P.x[b] - xa, ey = P.y[b] - ya;
+    const double L = std::sqrt(ex * ex + ey * ey);
+    if (!(L > 0)) continue;
+    const double dx = ex / L, dy = ey / L;  // along the bond; normal (-dy, dx)
+    const double ylo = std::min(ya, ya + ey) - rb * std::fabs(dx);
+    const double yhi = std::max(ya, ya + ey) + rb * std::fabs(dx);
+    int r0, r1;
+    if (!columns(ylo, yhi, y0, hy, ny, r0, r1)) continue;
+    for (int row = r0; row <= r1; ++row) {
+      const double yr = y0 + (row + 0.5) * hy - ya;
+      double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+      // s = (x - xa)*dx + yr*dy in [0, L];  u = -(x - xa)*dy + yr*dx in [-rb, rb]
+      clip_linear(dx, yr * dy - xa * dx, 0.0, L, lo, hi);
+      clip_linear(-dy, yr * dx + xa * dy, -rb, rb, lo, hi);
+      if (!(lo <= hi)) continue;
+      int c0, c1;
+      if (!columns(lo, hi, x0, hx, nx, c0, c1)) continue;
+      std::uint8_t* m = mask.data() + static_cast<std::size_t>(row) * nx;
+      for (int c = c0; c <= c1; ++c)
+        if (m[c] == kPore) m[c] = kCement;
+    }
+  }
+
+  // ---- areas ----
+  const double pa = hx * hy;
+  std::size_t n_grain = 0, n_cement = 0;
+  for (std::uint8_t v : mask) {
+    n_grain += (v == kGrain);
+    n_cement += (v == kCement);
+  }
+  const std::size_t n_pore = N - n_grain - n_cement;
+  PorosityMeasurement out;
+  out.nx = nx;
+  out.ny = ny;
+  out.pixel_dx = hx;
+  out.pixel_dy = hy;
+  out.box_area = W * H;
+  out.grain_area = n_grain * pa;
+  out.cement_area = n_cement * pa;
+  out.solid_area = (n_grain + n_cement) * pa;
+  out.pore_area = n_pore * pa;
+  out.porosity = static_cast<double>(n_pore) / static_cast<double>(N);
+  if (!std::isnan(n0)) {
+    out.reference_porosity = n0;
+    out.damage_vs_reference = (out.porosity - n0) / (1.0 - n0);  // Eq. 1
+    out.porosity_change_vs_reference =
+        n0 > 0 ? (out.porosity - n0) / n0 : std::numeric_limits<double>::quiet_NaN();
+  }
+
+  // ---- pores: 4-connected components (flood fill), area and perimeter ----
+  std::vector<std::int32_t> label(N, -1);
+  std::vector<std::int64_t> cnt;      // pixels per pore
+  std::vector<std::int64_t> ex_h, ex_v;  // pore/solid edges: vertical edges (length hy), horizontal (hx)
+  std::vector<std::int32_t> stack;
+  for (std::size_t p0 = 0; p0 < N; ++p0) {
+    if (mask[p0] != kPore || label[p0] >= 0) continue;
+    const std::int32_t id = static_cast<std::int32_t>(cnt.size());
+    std::int64_t c = 0, eh = 0, ev = 0;
+    label[p0] = id;
+    stack.push_back(static_cast<std::int32_t>(p0));
+    while (!stack.empty()) {
+      const std::size_t p = static_cast<std::size_t>(stack.back());
+      stack.pop_back();
+      ++c;
+      const int col = static_cast<int>(p % nx), row = static_cast<int>(p / nx);
+      auto visit = [&](bool inside, std::size_t q, std::int64_t& edges) {
+        if (!inside || mask[q] != kPore) {
+          ++edges;  // solid neighbour or box edge: relaxing surface
+          return;
+        }
+        if (label[q] < 0) {
+          label[q] = id;
+          stack.push_back(static_cast<std::int32_t>(q));
+        }
+      };
+      visit(col > 0, p - 1, eh);
+      visit(col + 1 < nx, p + 1, eh);
+      visit(row > 0, p - nx, ev);
+      visit(row + 1 < ny, p + nx, ev);
+    }
+    cnt.push_back(c);
+    ex_h.push_back(eh);
+    ex_v.push_back(ev);
+  }
+  const int npores = static_cast<int>(cnt.size());
+  out.pores = npores;
+  const double corr = cfg.perimeter_correction ? kPiProbe / 4.0 : 1.0;
+  out.pore_areas.resize(npores);
+  out.pore_perimeters.resize(npores);
+  out.pore_t2.resize(npores);
+  std::vector<double> diam(npores);
+  double dmin = std::numeric_limits<double>::infinity(), dmax = 0;
+  double tmin = std::numeric_limits<double>::infinity(), tmax = 0;
+  double wlog = 0, wsum = 0;
+  for (int k = 0; k < npores; ++k) {
+    const double A = cnt[k] * pa;
+    const double Pm = corr * (ex_h[k] * hy + ex_v[k] * hx);
+    const double t2 = A / (cfg.surface_relaxivity * Pm);  // 1/T2 = rho2 * S/V, S/V = P/A in 2D
+    out.pore_areas[k] = A;
+    out.pore_perimeters[k] = Pm;
+    out.pore_t2[k] = t2;
+    diam[k] = std::sqrt(4.0 * A / kPiProbe);
+    dmin = std::min(dmin, diam[k]);
+    dmax = std::max(dmax, diam[k]);
+    tmin = std::min(tmin, t2);
+    tmax = std::max(tmax, t2);
+    wlog += A * std::log(t2);
+    wsum += A;
+  }
+  if (wsum > 0) out.t2_logmean = std::exp(wlog / wsum);
+
+  // ---- histograms ----
+  const int bins = cfg.histogram_bins;
+  out.pore_size_edges = log_edges(npores ? dmin : h, npores ? dmax : h, cfg.pore_size_min, cfg.pore_size_max, bins);
+  out.pore_size_counts.assign(bins, 0.0);
+  out.pore_size_fraction.assign(bins, 0.0);
+  const double t2_pixel = h / (cfg.surface_relaxivity * 4.0 * corr);  // a one-pixel pore
+  out.t2_edges = log_edges(npores ? tmin : t2_pixel, npores ? tmax : t2_pixel, cfg.t2_min, cfg.t2_max, bins);
+  out.t2_amplitude.assign(bins, 0.0);
+  for (int k = 0; k < npores; ++k) {
+    const double f = out.pore_areas[k] / out.box_area;
+    const int bd = bin_of(diam[k], out.pore_size_edges);
+    out.pore_size_counts[bd] += 1.0;
+    out.pore_size_fraction[bd] += f;
+    out.t2_amplitude[bin_of(out.pore_t2[k], out.t2_edges)] += f;
+  }
+  return out;
+}
+
+}  // namespace pcc

@@ -1,0 +1,82 @@
+// pcc_lab core: the virtual NMR porosity probe (docs/nmr_probe.md).
+//
+// It rasterises the sample inside the wall box on a regular pixel grid and classifies each pixel
+// (sampled at its centre) as
+//   grain   inside a disk (clipped to the box),
+//   cement  not grain, inside the current cement band of a bond: the band of half-width Rbar_k about
+//           the segment joining the two disk centres (length = centre distance, width 2*Rbar_k), so the
+//           cement of a bond is the part of that rectangle not covered by either disk,
+//   pore    everything else: the packing's voids, the cement dissolved by corrosion (the strip between
+//           Rbar_k = (1 - D_p)*Rbar0_k and Rbar0_k) and, by default, the cement of broken bonds.
+// Pores are the 4-connected components of pore pixels. Per pore: area A, perimeter P (pixel edges
+// between the pore and solid or the box edge, times pi/4 to undo the staircase overestimate of a
+// digitised curve), equivalent diameter d = sqrt(4A/pi), and the fast-diffusion NMR relaxation time
+// 1/T2 = rho2 * S/V = rho2 * P/A (2D, an extruded pore: S/V = P*t/(A*t) = P/A).
+// Cost: O(pixels + covered pixels of the disks and bands); ~4.4 M pixels for the default 50 x 100 mm
+// sample at Rmin/8. Single-threaded, deterministic.
+// Units: SI (m, m^2, s, m/s).
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc {
+
+struct ProbeConfig {
+  double pixel_size = 0;              ///< pixel edge [m]; 0: min particle radius / 8
+  double surface_relaxivity = 10e-6;  ///< rho2 [m/s] (carbonates: about 5-20 um/s)
+  int histogram_bins = 40;            ///< bins of the pore-size and T2 histograms (log-spaced)
+  /// Histogram ranges. 0: automatic, whole decades around the data. Give fixed ranges to compare two
+  /// measurements bin by bin (the automatic ones coincide only when the data span the same decades).
+  double pore_size_min = 0, pore_size_max = 0;  ///< equivalent diameter range [m]
+  double t2_min = 0, t2_max = 0;                ///< T2 range [s]
+  /// Cement of broken bonds (micro-cracks) counts as pore (true, the default: a broken bond carries
+  /// nothing in the DEM and its pair may have moved apart) or as solid with its current band (false).
+  bool broken_bonds_are_pore = true;
+  /// Apply the pi/4 staircase correction to pixel-edge perimeters (true) or use raw pixel edges.
+  bool perimeter_correction = true;
+  /// Refuse grids with more pixels than this (memory: 5 bytes per pixel).
+  std::int64_t max_pixels = 400000000;
+};
+
+struct PorosityMeasurement {
+  double porosity = 0;     ///< pore area / box area [-]
+  double solid_area = 0;   ///< grain + cement area inside the box [m^2]
+  double pore_area = 0;    ///< [m^2]
+  double box_area = 0;     ///< wall box W*H [m^2]
+  double grain_area = 0;   ///< disks, clipped to the box [m^2]
+  double cement_area = 0;  ///< current cement not covered by disks [m^2]
+  /// Eq. 1 against a reference (uncorroded) porosity n0: D = (n - n0)/(1 - n0); NaN without reference.
+  double damage_vs_reference = std::numeric_limits<double>::quiet_NaN();
+  /// Table 2's last column / Fig. 2's "damage rate": (n - n0)/n0; NaN without reference.
+  double porosity_change_vs_reference = std::numeric_limits<double>::quiet_NaN();
+  double reference_porosity = std::numeric_limits<double>::quiet_NaN();
+
+  /// Equivalent-diameter histogram: bins+1 log-spaced edges [m], number of pores per bin (sums to
+  /// pores) and pore area fraction of the box per bin (sums to porosity).
+  std::vector<double> pore_size_edges, pore_size_counts, pore_size_fraction;
+  /// T2 histogram: bins+1 log-spaced edges [s], pore area fraction of the box per bin (sums to
+  /// porosity; NMR amplitude is proportional to the pore fluid volume).
+  std::vector<double> t2_edges, t2_amplitude;
+  double t2_logmean = std::numeric_limits<double>::quiet_NaN();  ///< area-weighted geometric mean T2 [s]
+  int pores = 0;
+
+  /// Per pore (label order = first pixel in row-major order from the bottom-left corner).
+  std::vector<double> pore_areas;       ///< [m^2]
+  std::vector<double> pore_perimeters;  ///< [m] (corrected if cfg.perimeter_correction)
+  std::vector<double> pore_t2;          ///< [s]
+
+  // grid actually used
+  int nx = 0, ny = 0;
+  double pixel_dx = 0, pixel_dy = 0;  ///< [m] (box size / pixel count, near cfg.pixel_size)
+};
+
+/// Measure the porosity of the sample inside its walls. reference_porosity (a fraction in [0, 1),
+/// typically this probe's measurement of the uncorroded sample) enables the Eq. 1 damage.
+/// Throws InputError naming the field (probe.pixel_size, probe.surface_relaxivity, ...).
+PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& cfg = {},
+                                     double reference_porosity = std::numeric_limits<double>::quiet_NaN());
+
+}  // namespace pcc
