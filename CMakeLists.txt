@@ -41,10 +41,12 @@ add_library(pcc_core
   src/core/corrosion.cpp
   src/core/nmr.cpp
   src/core/probe.cpp
+  src/core/calibrate.cpp
 )
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
-target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml")
+target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml"
+  PCC_LAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 set_target_properties(pcc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---------------------------------------------------------------- CLI
@@ -58,14 +60,14 @@ install(TARGETS pcc_core pcc_lab_cli
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---------------------------------------------------------------- tests (CTest; README's test command)
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
-  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe)
+  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REG_PEAK=224.71 REG_E=44.00 REG_NU=0.1219 REG_N=749)

@@ -6,11 +6,14 @@
 //   cement  not grain, inside the current cement band of a bond: the band of half-width Rbar_k about
 //           the segment joining the two disk centres (length = centre distance, width 2*Rbar_k), so the
 //           cement of a bond is the part of that rectangle not covered by either disk,
+//   seal    not grain or cement, within half a pixel of the line of centres of two touching disks:
+//           closes the sub-pixel lens beside the contact point so pores do not leak through it,
 //   pore    everything else: the packing's voids, the cement dissolved by corrosion (the strip between
 //           Rbar_k = (1 - D_p)*Rbar0_k and Rbar0_k) and, by default, the cement of broken bonds.
 // Pores are the 4-connected components of pore pixels. Per pore: area A, perimeter P (pixel edges
-// between the pore and solid or the box edge, times pi/4 to undo the staircase overestimate of a
-// digitised curve), equivalent diameter d = sqrt(4A/pi), and the fast-diffusion NMR relaxation time
+// between the pore and solid times pi/4, which undoes the staircase overestimate of a digitised curve
+// of isotropic orientation, plus the pixel edges on the box edge, straight and counted as they are),
+// equivalent diameter d = sqrt(4A/pi), and the fast-diffusion NMR relaxation time
 // 1/T2 = rho2 * S/V = rho2 * P/A (2D, an extruded pore: S/V = P*t/(A*t) = P/A).
 // Cost: O(pixels + covered pixels of the disks and bands); ~4.4 M pixels for the default 50 x 100 mm
 // sample at Rmin/8. Single-threaded, deterministic.
@@ -35,19 +38,24 @@ struct ProbeConfig {
   /// Cement of broken bonds (micro-cracks) counts as pore (true, the default: a broken bond carries
   /// nothing in the DEM and its pair may have moved apart) or as solid with its current band (false).
   bool broken_bonds_are_pore = true;
-  /// Apply the pi/4 staircase correction to pixel-edge perimeters (true) or use raw pixel edges.
+  /// Apply the pi/4 staircase correction to pore-solid pixel edges (true) or use raw pixel edges.
   bool perimeter_correction = true;
+  /// Return the phase image (PorosityMeasurement::image), e.g. to plot or compare with thin sections.
+  bool keep_image = false;
   /// Refuse grids with more pixels than this (memory: 5 bytes per pixel).
   std::int64_t max_pixels = 400000000;
 };
 
 struct PorosityMeasurement {
   double porosity = 0;     ///< pore area / box area [-]
-  double solid_area = 0;   ///< grain + cement area inside the box [m^2]
+  double solid_area = 0;   ///< grain + cement + seal area inside the box [m^2]
   double pore_area = 0;    ///< [m^2]
   double box_area = 0;     ///< wall box W*H [m^2]
   double grain_area = 0;   ///< disks, clipped to the box [m^2]
   double cement_area = 0;  ///< current cement not covered by disks [m^2]
+  /// Contact seals: pixels beside touching-disk contacts made solid so that pores do not leak through
+  /// the contact point on the grid (a digitisation fix, ~1 % of a pixel per contact) [m^2]
+  double seal_area = 0;
   /// Eq. 1 against a reference (uncorroded) porosity n0: D = (n - n0)/(1 - n0); NaN without reference.
   double damage_vs_reference = std::numeric_limits<double>::quiet_NaN();
   /// Table 2's last column / Fig. 2's "damage rate": (n - n0)/n0; NaN without reference.
@@ -67,6 +75,10 @@ struct PorosityMeasurement {
   std::vector<double> pore_areas;       ///< [m^2]
   std::vector<double> pore_perimeters;  ///< [m] (corrected if cfg.perimeter_correction)
   std::vector<double> pore_t2;          ///< [s]
+
+  /// Phase image if cfg.keep_image: ny rows of nx pixels, row-major from the bottom-left corner;
+  /// 0 pore, 1 grain, 2 cement, 3 contact seal.
+  std::vector<std::uint8_t> image;
 
   // grid actually used
   int nx = 0, ny = 0;

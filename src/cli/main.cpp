@@ -17,6 +17,8 @@
 
 #include "pcc_lab/app.hpp"
 #include "pcc_lab/bench.hpp"
+#include "pcc_lab/calibrate.hpp"
+#include <fstream>
 #include "pcc_lab/config.hpp"
 #include "pcc_lab/simulation.hpp"
 #include "pcc_lab/version.hpp"
@@ -36,15 +38,21 @@ const char* kUsage =
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
     "      chemical corrosion of the bonds (Eq. 7-10, Table 6 kinetics), saved as a sample\n"
+    "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--out CALIBRATED.yaml]\n"
+    "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
+    "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
+    "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
     "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
     "Without --config the shipped config/default.yaml (Table 3 values) is used.\n"
-    "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up.\n";
+    "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
 
 struct Args {
-  std::string cmd, config, out, sample, case_dir, solution, days;
+  std::string cmd, config, out, sample, case_dir, solution, days, targets;
+  int seeds = 3, max_iter = 8;
+  bool forward_check = false;
   std::vector<std::string> sets;
   bool has_seed = false, quiet = false;
   long long seed = 0;
@@ -83,6 +91,10 @@ Args parse(int argc, char** argv) {
     else if (f == "--steps") a.steps = to_int(f, value());
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--solution") a.solution = value();
+    else if (f == "--seeds") a.seeds = static_cast<int>(to_int(f, value()));
+    else if (f == "--max-iter") a.max_iter = static_cast<int>(to_int(f, value()));
+    else if (f == "--targets") a.targets = value();
+    else if (f == "--forward-check") a.forward_check = true;
     else if (f == "--days") a.days = value();
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
@@ -168,6 +180,64 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
+  if (a.cmd == "calibrate") {
+    pcc::Config c = load_config(a);
+    if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
+    pcc::CalibrationTargets tg;
+    auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
+      std::fprintf(stderr,
+                   "[pcc_lab] calibrate iteration %d: E*=%.4g Pa Ebar=%.4g Pa kn/ks=%.4g strength=%.4g+-%.4g Pa -> "
+                   "peak %.2f MPa E %.2f GPa nu %.3f\n",
+                   it.iteration, it.contact_modulus, it.bond_modulus, it.stiffness_ratio, it.strength_mean,
+                   it.strength_std, it.result.peak / 1e6, it.result.E / 1e9, it.result.nu);
+    });
+    ordered_json j;
+    j["converged"] = r.converged;
+    j["iterations"] = ordered_json::array();
+    for (const auto& it : r.iterations)
+      j["iterations"].push_back({{"iteration", it.iteration}, {"contact_modulus_gpa", it.contact_modulus / 1e9},
+                                 {"bond_modulus_gpa", it.bond_modulus / 1e9}, {"stiffness_ratio", it.stiffness_ratio},
+                                 {"bond_strength_mean_mpa", it.strength_mean / 1e6},
+                                 {"bond_strength_std_mpa", it.strength_std / 1e6},
+                                 {"peak_axial_stress_mpa", it.result.peak / 1e6}, {"peak_std_mpa", it.result.peak_std / 1e6},
+                                 {"youngs_modulus_gpa", it.result.E / 1e9}, {"poisson_ratio", it.result.nu}});
+    j["seeds"] = a.seeds;
+    j["targets"] = {{"peak_axial_stress_mpa", tg.peak / 1e6}, {"youngs_modulus_gpa", tg.E / 1e9}, {"poisson_ratio", tg.nu}};
+    if (!a.out.empty()) {
+      std::ofstream f(a.out);
+      if (!f) throw pcc::InputError("cannot write --out '" + a.out + "'");
+      f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << a.seeds << " seeds, "
+        << r.iterations.size() << " iterations, converged: " << (r.converged ? "yes" : "no") << ")\n"
+        << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
+      f << r.calibrated.to_commented_yaml();
+      j["config_file"] = a.out;
+    }
+    std::cout << j.dump() << std::endl;
+    return r.converged ? 0 : 4;
+  }
+  if (a.cmd == "inverse") {
+    pcc::Config c = load_config(a);
+    if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
+    std::vector<pcc::InverseTarget> targets;
+    if (a.forward_check) targets = pcc::forward_targets(c, {"pH3", "pH5", "pH7", "distilled_water"}, {20, 40, 60}, a.seeds);
+    else if (!a.targets.empty()) targets = pcc::load_inverse_targets(a.targets);
+    else throw pcc::InputError("inverse needs --targets FILE.csv (solution,days,peak_mpa) or --forward-check");
+    auto r = pcc::inverse_analysis(c, targets, a.seeds, 0.005, [&](const std::string& m) {
+      if (c.output.progress) std::fprintf(stderr, "[pcc_lab] inverse %s\n", m.c_str());
+    });
+    ordered_json j;
+    j["targets"] = ordered_json::array();
+    for (std::size_t k = 0; k < r.targets.size(); ++k)
+      j["targets"].push_back({{"solution", r.targets[k].solution}, {"days", r.targets[k].days},
+                              {"target_peak_mpa", r.targets[k].peak / 1e6}, {"bond_damage", r.damage[k]},
+                              {"peak_found_mpa", r.peak_found[k] / 1e6}, {"runs", r.evaluations[k]}});
+    j["fits"] = ordered_json::array();
+    for (const auto& f : r.fits)
+      j["fits"].push_back({{"solution", f.solution}, {"b1", f.b1}, {"b2", f.b2}, {"c", f.c}, {"rms", f.rms}, {"points", f.points}});
+    j["seeds"] = a.seeds;
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
   if (a.cmd == "biaxial") {
     pcc::Config c = load_config(a);
     pcc::BiaxialJob job;
@@ -178,7 +248,7 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, bench, config, keys)");
 }
 
 }  // namespace

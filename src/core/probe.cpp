@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pcc_lab/config.hpp"
@@ -14,7 +15,7 @@ namespace pcc {
 namespace {
 
 constexpr double kPiProbe = 3.14159265358979323846;
-constexpr std::uint8_t kPore = 0, kGrain = 1, kCement = 2;
+constexpr std::uint8_t kPore = 0, kGrain = 1, kCement = 2, kSeal = 3;
 
 [[noreturn]] void fail(const std::string& field, const std::string& what) {
   throw InputError(field + ": " + what);
@@ -50,6 +51,38 @@ inline void clip_linear(double a, double b, double lo_c, double hi_c, double& lo
   if (p > q) std::swap(p, q);
   lo = std::max(lo, p);
   hi = std::min(hi, q);
+}
+
+/// Mark as `value` the pore pixels whose centres lie in the band |u| <= half (u normal to the segment)
+/// along the segment (xa, ya)-(xb, yb), 0 <= s <= L. Returns the number of pixels changed.
+std::size_t fill_band(std::vector<std::uint8_t>& mask, int nx, int ny, double x0, double y0, double hx,
+                      double hy, double xa, double ya, double xb, double yb, double half, std::uint8_t value) {
+  const double ex = xb - xa, ey = yb - ya;
+  const double L = std::sqrt(ex * ex + ey * ey);
+  if (!(L > 0) || !(half > 0)) return 0;
+  const double dx = ex / L, dy = ey / L;  // along the segment; normal (-dy, dx)
+  const double ylo = std::min(ya, yb) - half * std::fabs(dx);
+  const double yhi = std::max(ya, yb) + half * std::fabs(dx);
+  int r0, r1;
+  if (!columns(ylo, yhi, y0, hy, ny, r0, r1)) return 0;
+  std::size_t changed = 0;
+  for (int row = r0; row <= r1; ++row) {
+    const double yr = y0 + (row + 0.5) * hy - ya;
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    // s = (x - xa)*dx + yr*dy in [0, L];  u = -(x - xa)*dy + yr*dx in [-half, half]
+    clip_linear(dx, yr * dy - xa * dx, 0.0, L, lo, hi);
+    clip_linear(-dy, yr * dx + xa * dy, -half, half, lo, hi);
+    if (!(lo <= hi)) continue;
+    int c0, c1;
+    if (!columns(lo, hi, x0, hx, nx, c0, c1)) continue;
+    std::uint8_t* m = mask.data() + static_cast<std::size_t>(row) * nx;
+    for (int c = c0; c <= c1; ++c)
+      if (m[c] == kPore) {
+        m[c] = value;
+        ++changed;
+      }
+  }
+  return changed;
 }
 
 /// Log-spaced edges covering [vmin, vmax]: fixed ends where given (> 0), else whole decades.
@@ -147,38 +180,66 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     const double rb = B.rbar[k];
     if (!(rb > 0)) continue;
     const int a = B.i[k], b = B.j[k];
-    const double xa = P.x[a], ya = P.y[a];
-    const double ex = P.x[b] - xa, ey = P.y[b] - ya;
-    const double L = std::sqrt(ex * ex + ey * ey);
-    if (!(L > 0)) continue;
-    const double dx = ex / L, dy = ey / L;  // along the bond; normal (-dy, dx)
-    const double ylo = std::min(ya, ya + ey) - rb * std::fabs(dx);
-    const double yhi = std::max(ya, ya + ey) + rb * std::fabs(dx);
-    int r0, r1;
-    if (!columns(ylo, yhi, y0, hy, ny, r0, r1)) continue;
-    for (int row = r0; row <= r1; ++row) {
-      const double yr = y0 + (row + 0.5) * hy - ya;
-      double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
-      // s = (x - xa)*dx + yr*dy in [0, L];  u = -(x - xa)*dy + yr*dx in [-rb, rb]
-      clip_linear(dx, yr * dy - xa * dx, 0.0, L, lo, hi);
-      clip_linear(-dy, yr * dx + xa * dy, -rb, rb, lo, hi);
-      if (!(lo <= hi)) continue;
-      int c0, c1;
-      if (!columns(lo, hi, x0, hx, nx, c0, c1)) continue;
-      std::uint8_t* m = mask.data() + static_cast<std::size_t>(row) * nx;
-      for (int c = c0; c <= c1; ++c)
-        if (m[c] == kPore) m[c] = kCement;
+    fill_band(mask, nx, ny, x0, y0, hx, hy, P.x[a], P.y[a], P.x[b], P.y[b], rb, kCement);
+  }
+
+  // ---- contact seals: the pore space is disconnected where two disks touch or overlap, but a pixel
+  // centre can fall in the thin lens beside the contact point and let a 4-connected chain of pore
+  // pixels leak through. A band of half-width h/2 along the line of centres of every touching pair
+  // gives an 8-connected solid line there (expected area: h^3/(12 R) per contact, ~1 % of a pixel).
+  {
+    const double seal = 0.5 * std::min(hx, hy);
+    double rmax = 0;
+    for (double R : P.r) rmax = std::max(rmax, R);
+    // cell list over the particles' bounding box, cells of 2*rmax
+    double bx0 = P.x[0], bx1 = P.x[0], by0 = P.y[0], by1 = P.y[0];
+    for (std::size_t a = 1; a < np; ++a) {
+      bx0 = std::min(bx0, P.x[a]);
+      bx1 = std::max(bx1, P.x[a]);
+      by0 = std::min(by0, P.y[a]);
+      by1 = std::max(by1, P.y[a]);
+    }
+    const double cs = 2.0 * rmax * (1.0 + 1e-6);  // strictly above the contact range: pairs lie in adjacent cells
+    const int gx = std::max(1, std::min(4096, static_cast<int>((bx1 - bx0) / cs) + 1));
+    const int gy = std::max(1, std::min(4096, static_cast<int>((by1 - by0) / cs) + 1));
+    const double csx = std::max(cs, (bx1 - bx0) / gx * (1 + 1e-12)), csy = std::max(cs, (by1 - by0) / gy * (1 + 1e-12));
+    auto cell_of = [&](std::size_t a, int& cx, int& cy) {
+      cx = std::min(gx - 1, static_cast<int>((P.x[a] - bx0) / csx));
+      cy = std::min(gy - 1, static_cast<int>((P.y[a] - by0) / csy));
+    };
+    std::vector<std::int32_t> head(static_cast<std::size_t>(gx) * gy, -1), next(np, -1);
+    for (std::size_t a = 0; a < np; ++a) {
+      int cx, cy;
+      cell_of(a, cx, cy);
+      const std::size_t c = static_cast<std::size_t>(cy) * gx + cx;
+      next[a] = head[c];
+      head[c] = static_cast<std::int32_t>(a);
+    }
+    for (std::size_t a = 0; a < np; ++a) {
+      int cx, cy;
+      cell_of(a, cx, cy);
+      for (int qy = std::max(0, cy - 1); qy <= std::min(gy - 1, cy + 1); ++qy)
+        for (int qx = std::max(0, cx - 1); qx <= std::min(gx - 1, cx + 1); ++qx)
+          for (std::int32_t b = head[static_cast<std::size_t>(qy) * gx + qx]; b >= 0; b = next[b]) {
+            if (static_cast<std::size_t>(b) <= a) continue;
+            const double ex = P.x[b] - P.x[a], ey = P.y[b] - P.y[a];
+            const double rs = P.r[a] + P.r[b];
+            const double L2 = ex * ex + ey * ey;
+            if (L2 > rs * rs * (1.0 + 1e-9)) continue;  // not touching (round-off tolerance)
+            fill_band(mask, nx, ny, x0, y0, hx, hy, P.x[a], P.y[a], P.x[b], P.y[b], seal, kSeal);
+          }
     }
   }
 
   // ---- areas ----
   const double pa = hx * hy;
-  std::size_t n_grain = 0, n_cement = 0;
+  std::size_t n_grain = 0, n_cement = 0, n_seal = 0;
   for (std::uint8_t v : mask) {
     n_grain += (v == kGrain);
     n_cement += (v == kCement);
+    n_seal += (v == kSeal);
   }
-  const std::size_t n_pore = N - n_grain - n_cement;
+  const std::size_t n_pore = N - n_grain - n_cement - n_seal;
   PorosityMeasurement out;
   out.nx = nx;
   out.ny = ny;
@@ -187,7 +248,8 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   out.box_area = W * H;
   out.grain_area = n_grain * pa;
   out.cement_area = n_cement * pa;
-  out.solid_area = (n_grain + n_cement) * pa;
+  out.seal_area = n_seal * pa;
+  out.solid_area = (n_grain + n_cement + n_seal) * pa;
   out.pore_area = n_pore * pa;
   out.porosity = static_cast<double>(n_pore) / static_cast<double>(N);
   if (!std::isnan(n0)) {
@@ -200,12 +262,14 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   // ---- pores: 4-connected components (flood fill), area and perimeter ----
   std::vector<std::int32_t> label(N, -1);
   std::vector<std::int64_t> cnt;      // pixels per pore
-  std::vector<std::int64_t> ex_h, ex_v;  // pore/solid edges: vertical edges (length hy), horizontal (hx)
+  // pixel edges of each pore against solid (staircase: corrected by pi/4) and against the box edge
+  // (straight, axis-aligned: exact), split into vertical edges (length hy) and horizontal ones (hx)
+  std::vector<std::int64_t> sv, sh, bv, bh;
   std::vector<std::int32_t> stack;
   for (std::size_t p0 = 0; p0 < N; ++p0) {
     if (mask[p0] != kPore || label[p0] >= 0) continue;
     const std::int32_t id = static_cast<std::int32_t>(cnt.size());
-    std::int64_t c = 0, eh = 0, ev = 0;
+    std::int64_t c = 0, e_sv = 0, e_sh = 0, e_bv = 0, e_bh = 0;
     label[p0] = id;
     stack.push_back(static_cast<std::int32_t>(p0));
     while (!stack.empty()) {
@@ -213,9 +277,13 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
       stack.pop_back();
       ++c;
       const int col = static_cast<int>(p % nx), row = static_cast<int>(p / nx);
-      auto visit = [&](bool inside, std::size_t q, std::int64_t& edges) {
-        if (!inside || mask[q] != kPore) {
-          ++edges;  // solid neighbour or box edge: relaxing surface
+      auto visit = [&](bool inside, std::size_t q, std::int64_t& solid_edges, std::int64_t& box_edges) {
+        if (!inside) {
+          ++box_edges;  // the wall: a relaxing surface too
+          return;
+        }
+        if (mask[q] != kPore) {
+          ++solid_edges;
           return;
         }
         if (label[q] < 0) {
@@ -223,14 +291,16 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
           stack.push_back(static_cast<std::int32_t>(q));
         }
       };
-      visit(col > 0, p - 1, eh);
-      visit(col + 1 < nx, p + 1, eh);
-      visit(row > 0, p - nx, ev);
-      visit(row + 1 < ny, p + nx, ev);
+      visit(col > 0, p - 1, e_sv, e_bv);
+      visit(col + 1 < nx, p + 1, e_sv, e_bv);
+      visit(row > 0, p - nx, e_sh, e_bh);
+      visit(row + 1 < ny, p + nx, e_sh, e_bh);
     }
     cnt.push_back(c);
-    ex_h.push_back(eh);
-    ex_v.push_back(ev);
+    sv.push_back(e_sv);
+    sh.push_back(e_sh);
+    bv.push_back(e_bv);
+    bh.push_back(e_bh);
   }
   const int npores = static_cast<int>(cnt.size());
   out.pores = npores;
@@ -244,7 +314,7 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   double wlog = 0, wsum = 0;
   for (int k = 0; k < npores; ++k) {
     const double A = cnt[k] * pa;
-    const double Pm = corr * (ex_h[k] * hy + ex_v[k] * hx);
+    const double Pm = corr * (sv[k] * hy + sh[k] * hx) + (bv[k] * hy + bh[k] * hx);
     const double t2 = A / (cfg.surface_relaxivity * Pm);  // 1/T2 = rho2 * S/V, S/V = P/A in 2D
     out.pore_areas[k] = A;
     out.pore_perimeters[k] = Pm;
@@ -274,6 +344,7 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     out.pore_size_fraction[bd] += f;
     out.t2_amplitude[bin_of(out.pore_t2[k], out.t2_edges)] += f;
   }
+  if (cfg.keep_image) out.image = std::move(mask);
   return out;
 }
 

@@ -1,0 +1,60 @@
+// Calibration moves the micro parameters toward the targets; the inverse analysis round trip recovers
+// the Table 6 damage from forward-model peaks (issue: D_p within 0.02, Eq. 9 fit within 0.02).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pcc_lab/calibrate.hpp"
+#include "pcc_lab/corrosion.hpp"
+#include "small_sample.hpp"
+
+using namespace pcc;
+
+TEST(Calibrate, IterationsMoveTowardTheTargets) {
+  Config c = pcc_test::small_config(1);
+  CalibrationTargets tg;  // Table 4
+  auto r = calibrate(c, tg, 1, 3);
+  ASSERT_GE(r.iterations.size(), 2u);
+  auto err = [&](const MacroProps& m) {
+    return std::fabs(m.peak - tg.peak) / tg.peak + std::fabs(m.E - tg.E) / tg.E + std::fabs(m.nu - tg.nu) / tg.nu;
+  };
+  double best = 1e30;
+  for (const auto& it : r.iterations) {
+    std::printf("iteration %d: peak %.1f MPa E %.1f GPa nu %.3f (error %.3f)\n", it.iteration, it.result.peak / 1e6,
+                it.result.E / 1e9, it.result.nu, err(it.result));
+    if (it.iteration > 1) best = std::min(best, err(it.result));
+  }
+  EXPECT_LT(best, 0.5 * err(r.iterations[0].result));
+  // the calibrated config is the last one tried and differs from the base in the searched groups only
+  EXPECT_NE(r.calibrated.material.stiffness_ratio, c.material.stiffness_ratio);
+  EXPECT_EQ(r.calibrated.material.friction, c.material.friction);
+  EXPECT_EQ(r.calibrated.sample.rmin, c.sample.rmin);
+}
+
+TEST(Inverse, RoundTripRecoversTable6Damage) {
+  Config c = pcc_test::small_config(1);
+  const std::vector<double> days{20, 40, 60};
+  auto targets = forward_targets(c, {"pH3"}, days, 1);
+  ASSERT_EQ(targets.size(), 3u);
+  auto res = inverse_analysis(c, targets, 1, 0.005);
+  auto kin = kinetics_for("pH3");
+  for (std::size_t k = 0; k < days.size(); ++k) {
+    std::printf("pH3 %g d: target peak %.2f MPa, D_p true %.4f found %.4f (%d runs)\n", days[k], targets[k].peak / 1e6,
+                kin.damage(days[k]), res.damage[k], res.evaluations[k]);
+    EXPECT_NEAR(res.damage[k], kin.damage(days[k]), 0.02);
+  }
+  ASSERT_EQ(res.fits.size(), 1u);
+  const auto& f = res.fits[0];
+  for (double t = 20; t <= 60; t += 5)
+    EXPECT_NEAR(f.b1 * t * t + f.b2 * t + f.c, kin.damage(t), 0.02) << t;
+}
+
+TEST(Inverse, TargetsFileErrors) {
+  bool thrown = false;
+  try {
+    load_inverse_targets("/nonexistent/targets.csv");
+  } catch (const InputError& e) {
+    thrown = std::string(e.what()).find("/nonexistent/targets.csv") != std::string::npos;
+  }
+  EXPECT_TRUE(thrown);
+}
