@@ -15,17 +15,25 @@ add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-
 # sqrt without errno: lets the force loops vectorise (results stay IEEE; no -ffast-math)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS roscpp std_msgs std_srvs geometry_msgs visualization_msgs message_generation)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
+add_message_files(FILES StressStrain.msg CrackEvent.msg CrackCounts.msg LabStatus.msg Porosity.msg)
+add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfinement.srv StartLoading.srv
+  GetSummary.srv SampleFile.srv MeasurePorosity.srv)
+generate_messages(DEPENDENCIES std_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES pcc_core
+  CATKIN_DEPENDS message_runtime roscpp std_msgs std_srvs geometry_msgs visualization_msgs
 )
+# rostest's Python nodes need the generated messages importable at configure time (ros-on-debian pitfall 3)
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION} ${CATKIN_DEVEL_PREFIX}/lib)
 
 # ---------------------------------------------------------------- ROS-free core library (all physics)
 add_library(pcc_core
@@ -42,6 +50,7 @@ add_library(pcc_core
   src/core/nmr.cpp
   src/core/probe.cpp
   src/core/calibrate.cpp
+  src/core/flaws.cpp
 )
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
@@ -55,6 +64,17 @@ target_link_libraries(pcc_lab_cli pcc_core)
 set_target_properties(pcc_lab_cli PROPERTIES OUTPUT_NAME pcc_lab
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# ---------------------------------------------------------------- ROS nodes (thin wrappers)
+add_executable(pcc_sim_node src/ros/sim_node.cpp)
+target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(pcc_sim_node pcc_core ${catkin_LIBRARIES})
+add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
+file(GLOB PCC_PY_NODES ${PROJECT_SOURCE_DIR}/nodes/*.py)
+if(PCC_PY_NODES)
+  catkin_install_python(PROGRAMS ${PCC_PY_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
+install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS pcc_core pcc_lab_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

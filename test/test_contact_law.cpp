@@ -40,9 +40,9 @@ TEST(ParallelBond, NormalShearBendingStiffnessMatchKAandKI) {
       if (mode == 1) s.particles.vy[1] = v;
       if (mode == 2) s.particles.w[1] = w;
       s.step();
-      if (mode == 0) EXPECT_NEAR(-s.bonds.fn[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2));
-      if (mode == 1) EXPECT_NEAR(-s.bonds.fs[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2));  // ks = kn (ratio 1)
-      if (mode == 2) EXPECT_NEAR(-s.bonds.mom[0] / (w * s.dt), knI(R, R2), 1e-9 * knI(R, R2));
+      if (mode == 0) { EXPECT_NEAR(-s.bonds.fn[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2)); }
+      if (mode == 1) { EXPECT_NEAR(-s.bonds.fs[0] / (v * s.dt), knA(R, R2), 1e-9 * knA(R, R2)); }  // ks = kn
+      if (mode == 2) { EXPECT_NEAR(-s.bonds.mom[0] / (w * s.dt), knI(R, R2), 1e-9 * knI(R, R2)); }
     }
   }
 }

@@ -50,6 +50,16 @@ class BiaxialTest {
   void run();
   /// Ask the test to stop at the next cycle (operator stop).
   void request_stop(const std::string& why) { stop_request_ = why; }
+  /// Operator console (ROS load frame): hold the confinement once reached instead of starting the axial
+  /// loading at once; release_hold() starts it. While held the sample is frozen (advance() takes no cycle),
+  /// so a test held and released gives exactly the numbers of one run straight through (the CLI).
+  void set_hold(bool hold) { hold_ = hold; }
+  void release_hold() { hold_ = false; }
+  bool holding() const { return phase_ == Phase::confining && confined_ && hold_; }
+  /// Loading parameters may change until loading starts (0 keeps a value).
+  void set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain);
+  const TestConfig& test_config() const { return tc_; }
+  double peak_axial_stress() const { return peak_axial_; }
 
   Phase phase() const { return phase_; }
   const std::vector<StressStrainSample>& record() const { return record_; }
@@ -75,6 +85,7 @@ class BiaxialTest {
   double H0_ = 0, W0_ = 0, next_record_ = 0;
   double peak_axial_ = 0;
   int held_ = 0;
+  bool hold_ = false, confined_ = false;
   std::size_t first_crack_ = 0;
   std::string stop_reason_, stop_request_;
 };

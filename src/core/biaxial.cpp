@@ -60,6 +60,16 @@ void BiaxialTest::start_loading() {
   take_sample();
 }
 
+void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
+  if (phase_ != Phase::confining) throw InputError("loading parameters can only change before loading starts");
+  if (strain_rate < 0 || !(stop_peak_fraction >= 0 && stop_peak_fraction < 1) || max_axial_strain < 0 ||
+      max_axial_strain >= 0.5)
+    throw InputError("loading: strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  if (strain_rate > 0) tc_.axial_strain_rate = strain_rate;
+  if (stop_peak_fraction > 0) tc_.stop_peak_fraction = stop_peak_fraction;
+  if (max_axial_strain > 0) tc_.max_axial_strain = max_axial_strain;
+}
+
 bool BiaxialTest::advance() {
   if (phase_ == Phase::done) return false;
   if (!stop_request_.empty()) {
@@ -71,6 +81,10 @@ bool BiaxialTest::advance() {
   }
   const double t = sim_.params.thickness, s = tc_.confining_stress;
   if (phase_ == Phase::confining) {
+    if (confined_) {  // a released hold: loading starts now, exactly where the CLI's would have
+      if (!hold_) start_loading();
+      return true;
+    }
     sim_.walls[kBottom].vel = sim_.servo_velocity(kBottom, s * sim_.width() * t);
     sim_.walls[kTop].vel = sim_.servo_velocity(kTop, s * sim_.width() * t);
     servo_lateral();
@@ -78,7 +92,8 @@ bool BiaxialTest::advance() {
     const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
     const double tol = tc_.confine_tolerance * std::max(s, 1e5);
     held_ = (ea < tol && el < tol) ? held_ + 1 : 0;
-    if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) start_loading();
+    if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) confined_ = true;
+    if (confined_ && !hold_) start_loading();
     return true;
   }
   // loading

@@ -1,0 +1,19 @@
+# Phase and progress of the simulation node.
+string IDLE=idle
+string SAMPLE_READY=sample_ready
+string CORRODING=corroding
+string CONFINING=confining
+string CONFINED=confined
+string LOADING=loading
+string POST_PEAK=post_peak
+string DONE=done
+string ERROR=error
+std_msgs/Header header
+string phase            # one of the constants above
+float64 progress        # 0..1 within the phase
+string message          # human-readable detail (errors name their cause)
+int64 step              # DEM cycle
+uint64 test_id          # increments with every test started (set_confinement)
+float64 axial_strain    # [-]
+float64 axial_stress    # [Pa]
+float64 lateral_stress  # [Pa]
