@@ -51,6 +51,8 @@ add_library(pcc_core
   src/core/probe.cpp
   src/core/calibrate.cpp
   src/core/flaws.cpp
+  src/core/crack_analysis.cpp
+  src/core/campaign.cpp
 )
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
@@ -87,7 +89,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
-  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate)
+  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" REG_PEAK=224.71 REG_E=44.00 REG_NU=0.1219 REG_N=749)

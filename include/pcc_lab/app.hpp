@@ -8,6 +8,7 @@
 
 #include "pcc_lab/biaxial.hpp"
 #include "pcc_lab/config.hpp"
+#include "pcc_lab/flaws.hpp"
 #include "pcc_lab/genesis.hpp"
 #include "pcc_lab/simulation.hpp"
 
@@ -28,6 +29,8 @@ std::string default_config_path();
 
 struct BiaxialJob {
   Config config;
+  std::string flaw_layout;  ///< named flaw layout (flaws.hpp), applied after genesis (optional)
+  std::vector<Flaw> flaws;  ///< explicit flaws, applied after genesis (optional)
   std::string sample_file;  ///< reuse a saved sample instead of genesis (optional)
   std::string result_file;  ///< HDF5 result (optional)
 };
@@ -46,6 +49,6 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
 
 /// Write a complete biaxial result file.
 void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
-                  const nlohmann::ordered_json& summary);
+                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws = {});
 
 }  // namespace pcc

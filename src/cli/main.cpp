@@ -18,6 +18,7 @@
 #include "pcc_lab/app.hpp"
 #include "pcc_lab/bench.hpp"
 #include "pcc_lab/calibrate.hpp"
+#include "pcc_lab/campaign.hpp"
 #include <fstream>
 #include "pcc_lab/config.hpp"
 #include "pcc_lab/simulation.hpp"
@@ -34,6 +35,7 @@ const char* kUsage =
     "                  [--out RESULT.h5] [--threads N] [--quiet]\n"
     "      genesis (or a saved sample), confinement, strain-controlled axial loading to failure\n"
     "                  [--solution NAME --days D]   corrode first (air, pH3, pH5, pH7, distilled_water, custom)\n"
+    "                  [--flaws LAYOUT]             open flaws first (two_flaw_beta45, three_flaw_beta75, ...)\n"
     "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
@@ -42,6 +44,8 @@ const char* kUsage =
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
+    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--config FILE] [--set ...]\n"
+    "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable)\n"
     "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
@@ -50,8 +54,10 @@ const char* kUsage =
     "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
 
 struct Args {
-  std::string cmd, config, out, sample, case_dir, solution, days, targets;
+  std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
+  int workers = 2;
   int seeds = 3, max_iter = 8;
+  bool has_seeds = false;
   bool forward_check = false;
   std::vector<std::string> sets;
   bool has_seed = false, quiet = false;
@@ -91,10 +97,13 @@ Args parse(int argc, char** argv) {
     else if (f == "--steps") a.steps = to_int(f, value());
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--solution") a.solution = value();
-    else if (f == "--seeds") a.seeds = static_cast<int>(to_int(f, value()));
+    else if (f == "--seeds") { a.seeds = static_cast<int>(to_int(f, value())); a.has_seeds = true; }
     else if (f == "--max-iter") a.max_iter = static_cast<int>(to_int(f, value()));
     else if (f == "--targets") a.targets = value();
     else if (f == "--forward-check") a.forward_check = true;
+    else if (f == "--flaws") a.flaws = value();
+    else if (f == "--matrix") a.matrix = value();
+    else if (f == "--workers") a.workers = static_cast<int>(to_int(f, value()));
     else if (f == "--days") a.days = value();
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
@@ -180,6 +189,26 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
+  if (a.cmd == "campaign") {
+    pcc::Config c = load_config(a);
+    if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
+    if (a.workers < 1) throw pcc::InputError("--workers must be >= 1");
+    const bool quiet = !c.output.progress;
+    auto r = pcc::run_campaign(c, a.matrix, a.out, a.has_seeds ? a.seeds : 5, a.workers, [&](const std::string& m) {
+      if (!quiet) std::fprintf(stderr, "[pcc_lab] campaign %s\n", m.c_str());
+    });
+    ordered_json j;
+    j["matrix"] = a.matrix;
+    j["cases"] = r.cases;
+    j["ran"] = r.ran;
+    j["skipped"] = r.skipped;
+    j["failed"] = r.failed;
+    j["wall_seconds"] = r.wall_seconds;
+    j["table8_csv"] = r.table8_csv;
+    j["table8_md"] = r.table8_md;
+    std::cout << j.dump() << std::endl;
+    return r.failed ? 1 : 0;
+  }
   if (a.cmd == "calibrate") {
     pcc::Config c = load_config(a);
     if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
@@ -243,12 +272,13 @@ int run(int argc, char** argv) {
     pcc::BiaxialJob job;
     job.config = c;
     job.sample_file = a.sample;
+    job.flaw_layout = a.flaws;
     job.result_file = a.out;
     auto j = pcc::run_biaxial_job(job, make_progress(c));
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, bench, config, keys)");
 }
 
 }  // namespace

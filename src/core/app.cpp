@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "pcc_lab/corrosion.hpp"
+#include "pcc_lab/crack_analysis.hpp"
+#include <mutex>
 #include "pcc_lab/hdf5_io.hpp"
 #include "pcc_lab/version.hpp"
 
@@ -54,8 +56,16 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
   return j;
 }
 
+namespace {
+std::mutex& hdf5_mutex() {  // the HDF5 library of Debian is not thread-safe: campaigns write one at a time
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
 void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
-                  const nlohmann::ordered_json& summary) {
+                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws) {
+  std::lock_guard<std::mutex> lock(hdf5_mutex());
   H5Writer w(path);
   std::map<std::string, std::string> extra{{"kind", "biaxial_result"}};
   if (summary.contains("solution")) extra["solution"] = summary["solution"].get<std::string>();
@@ -78,6 +88,20 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
     else if (kv.value().is_array()) w.attr("/summary", kv.key(), kv.value().dump());
   }
   w.attr("/summary", "summary_json", summary.dump());
+  if (!flaws.empty()) {
+    w.group("/flaws");
+    std::vector<double> x0, y0, x1, y1, ap;
+    for (const auto& f : flaws) {
+      double a, b, c, d;
+      f.endpoints(a, b, c, d);
+      x0.push_back(a); y0.push_back(b); x1.push_back(c); y1.push_back(d); ap.push_back(f.aperture);
+    }
+    w.dataset("/flaws/x0", x0, "m", "flaw start x");
+    w.dataset("/flaws/y0", y0, "m", "flaw start y");
+    w.dataset("/flaws/x1", x1, "m", "flaw end x");
+    w.dataset("/flaws/y1", y1, "m", "flaw end y");
+    w.dataset("/flaws/aperture", ap, "m", "flaw opening");
+  }
 }
 
 nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress) {
@@ -146,6 +170,16 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
     report("genesis", 1.0, os.str(), true);
   }
+  // pre-existing flaws (Section 4), cut before corrosion and loading
+  std::vector<Flaw> flaws = job.flaws;
+  if (!job.flaw_layout.empty()) {
+    auto f = flaw_layout(job.flaw_layout, sim);
+    flaws.insert(flaws.end(), f.begin(), f.end());
+  }
+  if (!flaws.empty()) {
+    const auto removed = create_flaws(sim, flaws);
+    report("genesis", 1.0, std::to_string(flaws.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
+  }
   // chemical corrosion before loading (paper: immersion, then the triaxial test)
   CorrosionReport corr;
   corr.solution = job.config.corrosion.solution;
@@ -189,8 +223,30 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   j["bond_damage"] = corr.bond_damage;
   j["corrosion_cracks"] = corr.corrosion_cracks;
   j["warnings"] = corr.warnings;
+  {
+    // crack analysis (Section 4): n1 = sigma_i/sigma_p (Eq. 11), wing cracks, coalescence, stages
+    double dmean = 0;
+    for (double R : sim.particles.r) dmean += 2 * R;
+    dmean /= std::max<std::size_t>(1, sim.particles.size());
+    auto ca = analyse_cracks(sim.cracks, test.first_loading_crack(), test.record(), flaws, dmean);
+    j["n1"] = ca.n1;
+    j["first_crack_mode"] = ca.first_mode == CrackMode::tensile ? "tensile" : (ca.first_mode == CrackMode::shear ? "shear" : "none");
+    j["flaws"] = flaws.size();
+    j["early_cracks_at_tips"] = ca.early_at_tips;
+    j["early_tensile"] = ca.early_tensile;
+    j["early_shear"] = ca.early_shear;
+    j["crack_clusters"] = ca.clusters;
+    j["largest_cluster"] = ca.largest_cluster;
+    j["coalescence"] = ca.coalescence;
+    j["coalescence_stress_mpa"] = mpa(ca.coalescence_stress);
+    j["stages"] = nlohmann::ordered_json::array();
+    for (const auto& st : ca.stages)
+      j["stages"].push_back({{"name", st.name}, {"start_strain", st.start_strain}, {"end_strain", st.end_strain},
+                             {"start_stress_mpa", mpa(st.start_stress)}, {"end_stress_mpa", mpa(st.end_stress)},
+                             {"tensile", st.tensile}, {"shear", st.shear}});
+  }
   if (!job.result_file.empty()) {
-    write_result(job.result_file, sim, test, j);
+    write_result(job.result_file, sim, test, j, flaws);
     j["result_file"] = job.result_file;
   }
   report("done", 1.0, "stop: " + s.stop_reason, true);

@@ -1,0 +1,37 @@
+// pcc_lab core: test campaigns. `table7`: the paper's flawed-sample matrix (Table 7): air, pH3, pH5, pH7,
+// distilled water x bridge angle 45/75/105 deg, flaw angle 45 deg, 60 days, N seeds each. Unattended,
+// resumable (a case whose JSON exists is skipped), parallel over cases (one thread per case).
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/config.hpp"
+
+namespace pcc {
+
+struct CampaignCase {
+  std::string solution;
+  double beta_deg = 0;
+  double days = 0;
+  std::int64_t seed = 0;
+  std::string name() const;  ///< e.g. pH3_beta45_seed2
+};
+
+std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed);
+
+struct CampaignReport {
+  int cases = 0, ran = 0, skipped = 0, failed = 0;
+  double wall_seconds = 0;
+  std::string table8_csv, table8_md;
+};
+
+/// Runs every case of the matrix into out_dir/runs/<case>.{h5,json}, then writes out_dir/table8.csv and
+/// out_dir/table8.md (Table 8 layout) and out_dir/table8_details.csv.
+CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
+                            int workers, const std::function<void(const std::string&)>& log = {});
+
+/// Only the summary (from the JSONs present), e.g. after a partial run.
+void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases);
+
+}  // namespace pcc

@@ -1,0 +1,155 @@
+// Flaws and crack analysis (paper Section 4): exact particle removal, layout geometry, validation,
+// flawed weaker than intact, first cracks tensile near flaw tips, coalescence detection on a constructed
+// crack set, and a campaign that resumes after being stopped.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "pcc_lab/app.hpp"
+#include "pcc_lab/campaign.hpp"
+#include "pcc_lab/crack_analysis.hpp"
+#include "pcc_lab/flaws.hpp"
+#include "pcc_lab/genesis.hpp"
+#include "small_sample.hpp"
+
+using namespace pcc;
+namespace fs = std::filesystem;
+
+namespace {
+const double kPi = 3.14159265358979323846;
+std::string err(const std::function<void()>& f) {
+  try { f(); } catch (const InputError& e) { return e.what(); }
+  return "";
+}
+}  // namespace
+
+TEST(Flaws, RemovesExactlyTheParticlesTheSegmentCrosses) {
+  Simulation s(pcc_test::small_config(1));
+  run_genesis(s);
+  const Particles before = s.particles;
+  Flaw f = Flaw::from_segment(0.006, 0.018, 0.012, 0.024, 0.3e-3);
+  std::size_t expected = 0;
+  std::vector<std::int64_t> kept_ids;
+  for (std::size_t q = 0; q < before.size(); ++q) {
+    // disk within aperture/2 of the segment: brute-force distance to the segment
+    const double vx = 0.006, vy = 0.006;
+    double t = ((before.x[q] - 0.006) * vx + (before.y[q] - 0.018) * vy) / (vx * vx + vy * vy);
+    t = std::max(0.0, std::min(1.0, t));
+    const double d = std::hypot(before.x[q] - (0.006 + t * vx), before.y[q] - (0.018 + t * vy));
+    if (d < before.r[q] + 0.15e-3) ++expected;
+    else kept_ids.push_back(before.id[q]);
+  }
+  const std::size_t bonds_before = s.bonds.size();
+  const auto removed = create_flaws(s, {f});
+  EXPECT_EQ(removed, expected);
+  EXPECT_GT(removed, 5u);
+  EXPECT_EQ(s.particles.id, kept_ids);
+  EXPECT_LT(s.bonds.size(), bonds_before);
+  for (std::size_t k = 0; k < s.bonds.size(); ++k) {  // no bond to a removed particle
+    EXPECT_LT(static_cast<std::size_t>(s.bonds.j[k]), s.particles.size());
+  }
+}
+
+TEST(Flaws, LayoutGeometryAndValidation) {
+  Simulation s(pcc_test::small_config(1));
+  run_genesis(s);
+  auto f = flaw_layout("two_flaw_beta75", s);
+  ASSERT_EQ(f.size(), 2u);
+  double a0, b0, a1, b1, c0, d0, c1, d1;
+  f[0].endpoints(a0, b0, a1, b1);
+  f[1].endpoints(c0, d0, c1, d1);
+  EXPECT_NEAR(f[0].length, 4e-3, 1e-12);
+  EXPECT_NEAR(f[0].angle, kPi / 4, 1e-12);  // alpha = 45 deg
+  // bridge: from the inner tip of flaw 0 (its end) to the inner tip of flaw 1 (its start), 4 mm at beta
+  EXPECT_NEAR(std::hypot(c0 - a1, d0 - b1), 4e-3, 1e-12);
+  EXPECT_NEAR(std::atan2(d0 - b1, c0 - a1), 75 * kPi / 180, 1e-12);
+  // centred
+  EXPECT_NEAR(0.5 * (f[0].cx + f[1].cx), 0.5 * (s.walls[kLeft].pos + s.walls[kRight].pos), 1e-12);
+  EXPECT_EQ(flaw_layout("three_flaw_beta105", s).size(), 3u);
+  EXPECT_NE(err([&] { flaw_layout("zigzag", s); }).find("zigzag"), std::string::npos);
+  EXPECT_NE(err([&] { create_flaws(s, {Flaw::from_segment(-0.001, 0.02, 0.005, 0.02, 0)}); }).find("leaves the sample"),
+            std::string::npos);
+  EXPECT_NE(err([&] {
+              create_flaws(s, {Flaw::from_segment(0.005, 0.02, 0.015, 0.02, 0), Flaw::from_segment(0.01, 0.015, 0.01, 0.025, 0)});
+            }).find("overlaps"),
+            std::string::npos);
+}
+
+TEST(Flaws, FlawedSampleIsWeakerAndFirstCracksAreTensileAtTips) {
+  BiaxialJob intact, flawed;
+  intact.config = pcc_test::small_config(4);
+  flawed.config = pcc_test::small_config(4);
+  flawed.flaw_layout = "two_flaw_beta45";
+  auto a = run_biaxial_job(intact);
+  auto b = run_biaxial_job(flawed);
+  EXPECT_LT(b["peak_axial_stress_mpa"].get<double>(), a["peak_axial_stress_mpa"].get<double>());
+  EXPECT_EQ(b["first_crack_mode"], "tensile");
+  // most early cracks are tensile and a good part of them start within 3 diameters of a flaw tip
+  EXPECT_GT(b["early_tensile"].get<int>(), b["early_shear"].get<int>());
+  EXPECT_GE(b["early_cracks_at_tips"].get<int>(), 5) << b.dump();
+}
+
+TEST(CrackAnalysis, CoalescenceOnAConstructedCrackSet) {
+  // two horizontal flaws; a chain of cracks from the right tip of one to the left tip of the other,
+  // the last link appearing at 80 MPa; plus an isolated crack elsewhere
+  std::vector<Flaw> fl{Flaw::from_segment(0.010, 0.05, 0.014, 0.05, 0), Flaw::from_segment(0.020, 0.05, 0.024, 0.05, 0)};
+  std::vector<CrackEvent> ev;
+  auto add = [&](double x, double y, double s, CrackMode m) {
+    CrackEvent e;
+    e.x = x; e.y = y; e.axial_stress = s; e.axial_strain = s / 50e9; e.mode = m; e.size = 0.5e-3;
+    ev.push_back(e);
+  };
+  add(0.040, 0.09, 30e6, CrackMode::shear);  // isolated
+  for (int k = 0; k <= 12; ++k) add(0.0145 + k * 0.0005, 0.05, 40e6 + k * 3.5e6, CrackMode::tensile);
+  std::vector<StressStrainSample> rec;
+  for (int k = 0; k <= 100; ++k) {
+    StressStrainSample s;
+    s.axial_strain = k * 2e-5;
+    s.axial_stress = k <= 80 ? 1.25e6 * k : 100e6 - 1e6 * (k - 80);
+    rec.push_back(s);
+  }
+  auto a = analyse_cracks(ev, 0, rec, fl, 0.6e-3);
+  EXPECT_TRUE(a.coalescence);
+  EXPECT_NEAR(a.coalescence_stress, 40e6 + 11 * 3.5e6, 3.6e6);  // when the chain first touches both flaws
+  EXPECT_EQ(a.clusters, 2);
+  EXPECT_EQ(a.largest_cluster, 13);
+  EXPECT_NEAR(a.n1, 30e6 / 100e6, 1e-12);  // Eq. 11
+  EXPECT_EQ(a.first_mode, CrackMode::shear);
+  ASSERT_EQ(a.stages.size(), 3u);
+  EXPECT_EQ(a.stages[0].tensile + a.stages[0].shear + a.stages[1].tensile + a.stages[1].shear + a.stages[2].tensile +
+                a.stages[2].shear,
+            14);
+  // without the bridge cracks: no coalescence
+  std::vector<CrackEvent> sparse(ev.begin(), ev.begin() + 3);
+  EXPECT_FALSE(analyse_cracks(sparse, 0, rec, fl, 0.6e-3).coalescence);
+}
+
+TEST(Campaign, ResumesAfterBeingStopped) {
+  Config c = pcc_test::small_config(1);
+  c.sample.width = 0.016;
+  c.sample.height = 0.032;
+  const std::string out = testing::TempDir() + "/pcc_campaign_test";
+  fs::remove_all(out);
+  auto r1 = run_campaign(c, "table7", out, 1, 2);
+  EXPECT_EQ(r1.cases, 15);
+  EXPECT_EQ(r1.ran, 15);
+  EXPECT_EQ(r1.failed, 0);
+  // "stop" it: two cases lose their results, as if the run had been killed before they finished
+  fs::remove(out + "/runs/pH3_beta45_seed1.json");
+  fs::remove(out + "/runs/air_beta105_seed1.json");
+  auto r2 = run_campaign(c, "table7", out, 1, 2);
+  EXPECT_EQ(r2.ran, 2);
+  EXPECT_EQ(r2.skipped, 13);
+  std::ifstream f(out + "/table8.csv");
+  std::string header, line;
+  std::getline(f, header);
+  EXPECT_EQ(header, "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean");
+  int rows = 0;
+  while (std::getline(f, line)) ++rows;
+  EXPECT_EQ(rows, 15);
+  EXPECT_TRUE(fs::exists(out + "/table8.md"));
+  EXPECT_TRUE(fs::exists(out + "/runs/pH3_beta45_seed1.h5"));
+  fs::remove_all(out);
+}
