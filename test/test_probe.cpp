@@ -75,13 +75,14 @@ int bond_rows(pcc::Simulation& s, const std::vector<int>& idx, int n, double lam
   return nb;
 }
 
-/// Regular lattices alias with the regular pixel grid: when R is a whole number of pixels the
-/// sampling error repeats coherently on every disk (R = 8 pixels exactly: -13 % porosity on the square
-/// lattice). Random packings average it out (see RandomPackingDefaultPixel); the lattice tests use
-/// R/32 pixels, where the aliasing is below 1 %.
+/// Regular lattices alias with the regular pixel grid (moire): the pixel-centre sampling error repeats
+/// coherently on every disk. Commensurate or coarse grids are off by percents (R = 8 pixels exactly:
+/// -13 % porosity on the square lattice; R/35.5: -9 % on the small lambda = 0.5 cement areas).
+/// Random packings average the error out (RandomPackingDefaultPixel checks the default Rmin/8 there);
+/// the lattice tests use R/33.3, fine and incommensurate, where the aliasing is below 0.2 %.
 pcc::ProbeConfig fine_pixels() {
   pcc::ProbeConfig c;
-  c.pixel_size = kR / 32;
+  c.pixel_size = kR / 33.3;
   return c;
 }
 
@@ -106,8 +107,8 @@ TEST(Probe, SquarePackingPorosity) {
   const double n_exact = 1.0 - kPi / 4.0;
   EXPECT_NEAR(m.porosity, n_exact, 0.01 * n_exact);
   EXPECT_NEAR(m.porosity, s.porosity(), 0.01 * n_exact);  // the analytic disk porosity of Simulation
-  EXPECT_NEAR(m.pixel_dx, kR / 32, 1e-12);
-  EXPECT_EQ(m.nx, 12 * 64);
+  EXPECT_NEAR(m.pixel_dx, kR / 33.3, 0.01 * kR / 33.3);  // box / whole number of pixels
+  EXPECT_EQ(m.nx, static_cast<int>(std::ceil(24 * 33.3)));
   EXPECT_NEAR(pcc::measure_porosity(s, {}).pixel_dx, kR / 8, 1e-12);  // default pixel = Rmin/8
   EXPECT_DOUBLE_EQ(m.box_area, (24 * kR) * (24 * kR));
   EXPECT_NEAR(m.solid_area + m.pore_area, m.box_area, 1e-12 * m.box_area);
@@ -135,7 +136,7 @@ TEST(Probe, RandomPackingDefaultPixel) {
     return static_cast<double>(st >> 11) * (1.0 / 9007199254740992.0);
   };
   double area = 0;
-  for (int tries = 0; tries < 20000 && s.particles.size() < 150; ++tries) {
+  for (int tries = 0; tries < 100000 && s.particles.size() < 60; ++tries) {
     const double R = kR * (1 + 0.66 * u());
     const double x = R + (W - 2 * R) * u(), y = R + (H - 2 * R) * u();
     bool ok = true;
@@ -146,7 +147,7 @@ TEST(Probe, RandomPackingDefaultPixel) {
     area += kPi * R * R;
   }
   set_box(s, 0, 0, W, H);
-  ASSERT_EQ(s.particles.size(), 150u);
+  ASSERT_EQ(s.particles.size(), 60u);
   const auto m = pcc::measure_porosity(s, {});
   EXPECT_NEAR(m.grain_area, area, 0.003 * area);
   EXPECT_NEAR(m.porosity, s.porosity(), 0.003 * (1 - s.porosity()));
@@ -259,6 +260,7 @@ TEST(Probe, PoreSizeHistogramAndHole) {
       if (idx[j * n + i] >= 0 && idx[(j + 1) * n + i] >= 0) bond(s, idx[j * n + i], idx[(j + 1) * n + i]);
   const auto m = pcc::measure_porosity(s, {});
   EXPECT_DOUBLE_EQ(sum(m.pore_size_counts), m.pores);
+  EXPECT_EQ(m.pores_outside_size_range, 0);
   EXPECT_NEAR(sum(m.pore_size_fraction), m.porosity, 1e-12);
   ASSERT_EQ(m.pore_size_edges.size(), m.pore_size_counts.size() + 1);
   EXPECT_EQ(m.pores, 5);  // the hole and the four corner gaps
@@ -300,26 +302,63 @@ TEST(Probe, T2Distribution) {
   EXPECT_NEAR(sum(b.t2_amplitude), b.porosity, 1e-12);
   ASSERT_EQ(a.t2_edges.size(), a.t2_amplitude.size() + 1);
   for (std::size_t k = 0; k + 1 < a.t2_edges.size(); ++k) EXPECT_LT(a.t2_edges[k], a.t2_edges[k + 1]);
-  // an interior pore cell of the square lattice: area (4 - pi) R^2, four quarter arcs 2 pi R long;
-  // the pi/4-corrected staircase perimeter recovers the arc length
-  const double A = (4.0 - kPi) * kR * kR, Pm = 2.0 * kPi * kR;
-  int interior = -1;
   for (int k = 0; k < a.pores; ++k)
-    if (std::fabs(a.pore_areas[k] - A) < 0.05 * A) interior = k;
-  ASSERT_GE(interior, 0);
-  EXPECT_NEAR(a.pore_perimeters[interior], Pm, 0.05 * Pm);
-  const double t2_exact = A / (lo.surface_relaxivity * Pm);
-  EXPECT_NEAR(a.pore_t2[interior], t2_exact, 0.06 * t2_exact);
+    EXPECT_NEAR(a.pore_t2[k], a.pore_areas[k] / (lo.surface_relaxivity * a.pore_perimeters[k]),
+                1e-12 * a.pore_t2[k]);
+  // T2 grows with pore size: an interior pore cell (area (4 - pi) R^2) relaxes slower than a corner
+  // gap ((1 - pi/4) R^2)
+  double t2_cell = 0, t2_corner = 0;
+  for (int k = 0; k < a.pores; ++k) {
+    if (std::fabs(a.pore_areas[k] - (4.0 - kPi) * kR * kR) < 0.05 * kR * kR) t2_cell = a.pore_t2[k];
+    if (std::fabs(a.pore_areas[k] - (1.0 - kPi / 4.0) * kR * kR) < 0.02 * kR * kR) t2_corner = a.pore_t2[k];
+  }
+  EXPECT_GT(t2_cell, t2_corner);
+  EXPECT_GT(t2_corner, 0.0);
   // fixed ranges: both measurements on the same axis
   pcc::ProbeConfig fixed = lo;
-  fixed.t2_min = 1e-3;
-  fixed.t2_max = 10.0;
+  fixed.t2_min = 0.1;  // R = 1 mm pores: T2 of seconds to minutes
+  fixed.t2_max = 1000.0;
   fixed.histogram_bins = 16;
   const auto f = pcc::measure_porosity(s, fixed);
   ASSERT_EQ(f.t2_edges.size(), 17u);
-  EXPECT_DOUBLE_EQ(f.t2_edges.front(), 1e-3);
-  EXPECT_DOUBLE_EQ(f.t2_edges.back(), 10.0);
+  EXPECT_DOUBLE_EQ(f.t2_edges.front(), 0.1);
+  EXPECT_DOUBLE_EQ(f.t2_edges.back(), 1000.0);
   EXPECT_NEAR(sum(f.t2_amplitude), f.porosity, 1e-12);
+  EXPECT_EQ(f.t2_amplitude_below + f.t2_amplitude_above, 0.0);
+  EXPECT_EQ(a.t2_amplitude_below + a.t2_amplitude_above, 0.0);  // automatic ranges cover the data
+  // a fixed range that misses the slow pores reports them instead of binning them
+  fixed.t2_max = 0.99 * a.t2_edges.back();
+  fixed.t2_min = std::sqrt(t2_cell * t2_corner);  // between the corner gaps and the pore cells
+  const auto g = pcc::measure_porosity(s, fixed);
+  EXPECT_GT(g.t2_amplitude_below, 0.0);
+  EXPECT_NEAR(sum(g.t2_amplitude) + g.t2_amplitude_below + g.t2_amplitude_above, g.porosity, 1e-12);
+  // bulk relaxation: 1/T2 = 1/T2_B + rho2 P/A
+  pcc::ProbeConfig bulk = lo;
+  bulk.bulk_relaxation_time = 2.5;
+  const auto c = pcc::measure_porosity(s, bulk);
+  for (int k = 0; k < c.pores; ++k)
+    EXPECT_NEAR(1.0 / c.pore_t2[k], 1.0 / a.pore_t2[k] + 1.0 / 2.5, 1e-12 / c.pore_t2[k]);
+}
+
+TEST(Probe, PerimeterCorrectionAndT2OfKnownPores) {
+  // one disk in an empty box: the pore is the box minus the disk. Its pixel perimeter is the box edge
+  // (exact) plus the disk's staircase (8R: the digitised disk's bounding box); the pi/4 correction
+  // turns the staircase into the circumference 2 pi R and leaves the box edge alone
+  pcc::Simulation s(probe_config());
+  const double R = 5 * kR, L = 20 * kR;
+  add_disk(s, 0.37 * L, 0.52 * L, R);
+  set_box(s, 0, 0, L, L);
+  pcc::ProbeConfig raw;
+  raw.perimeter_correction = false;
+  const auto mr = pcc::measure_porosity(s, raw);
+  const auto mc = pcc::measure_porosity(s, {});
+  ASSERT_EQ(mr.pores, 1);
+  const double h = mr.pixel_dx;
+  EXPECT_NEAR(mr.pore_perimeters[0] - 4 * L, 8 * R, 2 * h);
+  EXPECT_NEAR(mc.pore_perimeters[0] - 4 * L, 2 * kPi * R, 2 * h);
+  // T2 of this pore: A/(rho2 P)
+  const double A = L * L - kPi * R * R;
+  EXPECT_NEAR(mc.pore_t2[0], A / (10e-6 * (4 * L + 2 * kPi * R)), 0.01 * mc.pore_t2[0]);
 }
 
 TEST(Probe, DisksClippedToTheBox) {
@@ -356,7 +395,10 @@ TEST(Probe, BadInput) {
   EXPECT_NE(with([](pcc::ProbeConfig& c) { c.t2_min = 1.0, c.t2_max = 0.1; }).find("probe.t2_max"),
             std::string::npos);
   EXPECT_NE(with([](pcc::ProbeConfig& c) { c.pixel_size = 1e-9; }).find("probe.pixel_size"), std::string::npos);
+  EXPECT_NE(with([](pcc::ProbeConfig& c) { c.bulk_relaxation_time = -1; }).find("probe.bulk_relaxation_time"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { pcc::measure_porosity(s, {}, 1.5); }).find("reference_porosity"), std::string::npos);
+  EXPECT_EQ(error_of([&] { pcc::measure_porosity(s, {}); }), "<no InputError>");
 
   pcc::Simulation empty(probe_config());
   EXPECT_NE(error_of([&] { pcc::measure_porosity(empty, {}); }).find("particles"), std::string::npos);

@@ -14,9 +14,10 @@
 // between the pore and solid times pi/4, which undoes the staircase overestimate of a digitised curve
 // of isotropic orientation, plus the pixel edges on the box edge, straight and counted as they are),
 // equivalent diameter d = sqrt(4A/pi), and the fast-diffusion NMR relaxation time
-// 1/T2 = rho2 * S/V = rho2 * P/A (2D, an extruded pore: S/V = P*t/(A*t) = P/A).
-// Cost: O(pixels + covered pixels of the disks and bands); ~4.4 M pixels for the default 50 x 100 mm
-// sample at Rmin/8. Single-threaded, deterministic.
+// 1/T2 = rho2 * S/V = rho2 * P/A (2D, an extruded pore: S/V = P*t/(A*t) = P/A), optionally plus a
+// bulk term 1/T2_B.
+// Cost: O(pixels + covered pixels of the disks and bands); 4.5 M pixels for the default 50 x 100 mm
+// sample at Rmin/8 (about 0.06 s). Single-threaded, deterministic.
 // Units: SI (m, m^2, s, m/s).
 #pragma once
 #include <cstdint>
@@ -30,9 +31,13 @@ namespace pcc {
 struct ProbeConfig {
   double pixel_size = 0;              ///< pixel edge [m]; 0: min particle radius / 8
   double surface_relaxivity = 10e-6;  ///< rho2 [m/s] (carbonates: about 5-20 um/s)
+  /// Bulk-fluid relaxation T2_B [s] added as 1/T2 = 1/T2_B + rho2*S/V; 0: none (the formula).
+  /// Water: about 2-3 s, which matters here: DEM pores are ~100x larger than the rock's.
+  double bulk_relaxation_time = 0;
   int histogram_bins = 40;            ///< bins of the pore-size and T2 histograms (log-spaced)
   /// Histogram ranges. 0: automatic, whole decades around the data. Give fixed ranges to compare two
-  /// measurements bin by bin (the automatic ones coincide only when the data span the same decades).
+  /// measurements bin by bin (the automatic ones coincide only when the data span the same decades);
+  /// pores outside a fixed range are not binned but reported (PorosityMeasurement::*_outside, ...).
   double pore_size_min = 0, pore_size_max = 0;  ///< equivalent diameter range [m]
   double t2_min = 0, t2_max = 0;                ///< T2 range [s]
   /// Cement of broken bonds (micro-cracks) counts as pore (true, the default: a broken bond carries
@@ -63,11 +68,16 @@ struct PorosityMeasurement {
   double reference_porosity = std::numeric_limits<double>::quiet_NaN();
 
   /// Equivalent-diameter histogram: bins+1 log-spaced edges [m], number of pores per bin (sums to
-  /// pores) and pore area fraction of the box per bin (sums to porosity).
+  /// pores - pores_outside_size_range) and pore area fraction of the box per bin (sums to porosity -
+  /// pore_size_fraction_outside). Outside counts are nonzero only for a fixed range.
   std::vector<double> pore_size_edges, pore_size_counts, pore_size_fraction;
+  int pores_outside_size_range = 0;
+  double pore_size_fraction_outside = 0;
   /// T2 histogram: bins+1 log-spaced edges [s], pore area fraction of the box per bin (sums to
-  /// porosity; NMR amplitude is proportional to the pore fluid volume).
+  /// porosity - t2_amplitude_below - t2_amplitude_above; NMR amplitude is proportional to the pore
+  /// fluid volume).
   std::vector<double> t2_edges, t2_amplitude;
+  double t2_amplitude_below = 0, t2_amplitude_above = 0;  ///< pore fraction outside a fixed T2 range
   double t2_logmean = std::numeric_limits<double>::quiet_NaN();  ///< area-weighted geometric mean T2 [s]
   int pores = 0;
 

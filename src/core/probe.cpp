@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "pcc_lab/config.hpp"
+#include "pcc_lab/nmr.hpp"
 
 namespace pcc {
 namespace {
@@ -90,8 +92,14 @@ std::vector<double> log_edges(double vmin, double vmax, double fix_lo, double fi
   double lo = fix_lo, hi = fix_hi;
   if (!(vmin > 0)) vmin = vmax > 0 ? vmax : 1.0;
   if (!(vmax > 0)) vmax = vmin;
-  if (lo <= 0) lo = std::pow(10.0, std::floor(std::log10(vmin)));
-  if (hi <= 0) hi = std::pow(10.0, std::ceil(std::log10(vmax)));
+  if (lo <= 0) {
+    lo = std::pow(10.0, std::floor(std::log10(vmin)));
+    if (lo > vmin) lo /= 10.0;  // round-off of log10 at a power of ten
+  }
+  if (hi <= 0) {
+    hi = std::pow(10.0, std::ceil(std::log10(vmax)));
+    if (hi < vmax) hi *= 10.0;
+  }
   if (hi <= lo) hi = fix_hi > 0 ? hi : lo * 10.0;
   if (hi <= lo) lo = hi / 10.0;  // fixed hi below the automatic lo
   std::vector<double> e(bins + 1);
@@ -102,11 +110,13 @@ std::vector<double> log_edges(double vmin, double vmax, double fix_lo, double fi
   return e;
 }
 
-/// Bin of v in log-spaced edges; values outside are counted in the end bins.
+/// Bin of v in log-spaced edges: -1 below the first edge, bins (= edges.size() - 1) at or above the
+/// last one (a fixed range that does not cover the data; automatic ranges always do).
 inline int bin_of(double v, const std::vector<double>& e) {
   const int bins = static_cast<int>(e.size()) - 1;
-  if (!(v > e[0])) return 0;
-  if (v >= e[bins]) return bins - 1;
+  if (v < e[0]) return -1;
+  if (v > e[bins]) return bins;
+  if (v == e[bins]) return bins - 1;
   const double f = std::log(v / e[0]) / std::log(e[bins] / e[0]);
   return std::min(bins - 1, std::max(0, static_cast<int>(f * bins)));
 }
@@ -124,6 +134,8 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   check_range("probe.pore_size_min", cfg.pore_size_min, "probe.pore_size_max", cfg.pore_size_max);
   check_range("probe.t2_min", cfg.t2_min, "probe.t2_max", cfg.t2_max);
   if (cfg.max_pixels < 1) fail("probe.max_pixels", "must be >= 1");
+  if (!std::isfinite(cfg.bulk_relaxation_time) || cfg.bulk_relaxation_time < 0)
+    fail("probe.bulk_relaxation_time", "must be >= 0 s (0: no bulk term), got " + num(cfg.bulk_relaxation_time));
   if (!std::isnan(n0) && !(n0 >= 0 && n0 < 1))
     fail("reference_porosity", "must be a fraction in [0, 1) (or NaN: none), got " + num(n0));
 
@@ -149,7 +161,8 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   // ---- grid ----
   const double h = cfg.pixel_size > 0 ? cfg.pixel_size : rmin / 8.0;
   const double fx = std::ceil(W / h - 1e-9), fy = std::ceil(H / h - 1e-9);
-  if (fx * fy > static_cast<double>(cfg.max_pixels))
+  // labels and the fill stack are 32-bit
+  if (fx * fy > std::min(static_cast<double>(cfg.max_pixels), 2147483647.0))
     fail("probe.pixel_size", num(h) + " m gives " + num(fx * fy) + " pixels, more than probe.max_pixels (" +
                                  std::to_string(cfg.max_pixels) + ")");
   const int nx = std::max(1, static_cast<int>(fx)), ny = std::max(1, static_cast<int>(fy));
@@ -188,7 +201,7 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   // pixels leak through. A band of half-width h/2 along the line of centres of every touching pair
   // gives an 8-connected solid line there (expected area: h^3/(12 R) per contact, ~1 % of a pixel).
   {
-    const double seal = 0.5 * std::min(hx, hy);
+    const double seal = 0.5 * std::max(hx, hy);
     double rmax = 0;
     for (double R : P.r) rmax = std::max(rmax, R);
     // cell list over the particles' bounding box, cells of 2*rmax
@@ -254,9 +267,13 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   out.porosity = static_cast<double>(n_pore) / static_cast<double>(N);
   if (!std::isnan(n0)) {
     out.reference_porosity = n0;
-    out.damage_vs_reference = (out.porosity - n0) / (1.0 - n0);  // Eq. 1
-    out.porosity_change_vs_reference =
-        n0 > 0 ? (out.porosity - n0) / n0 : std::numeric_limits<double>::quiet_NaN();
+    // Eq. 1 and Table 2's change rate, from nmr.hpp (they need n < 1: a box with no solid left is
+    // the only way to reach it here)
+    const double n = out.porosity;
+    out.damage_vs_reference = n < 1.0 ? porosity_damage(n0, n) : 1.0;
+    out.porosity_change_vs_reference = !(n0 > 0) ? std::numeric_limits<double>::quiet_NaN()
+                                       : n < 1.0 ? porosity_change_rate(n0, n)
+                                                 : (n - n0) / n0;
   }
 
   // ---- pores: 4-connected components (flood fill), area and perimeter ----
@@ -305,6 +322,7 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   const int npores = static_cast<int>(cnt.size());
   out.pores = npores;
   const double corr = cfg.perimeter_correction ? kPiProbe / 4.0 : 1.0;
+  const double inv_bulk = cfg.bulk_relaxation_time > 0 ? 1.0 / cfg.bulk_relaxation_time : 0.0;
   out.pore_areas.resize(npores);
   out.pore_perimeters.resize(npores);
   out.pore_t2.resize(npores);
@@ -315,7 +333,9 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   for (int k = 0; k < npores; ++k) {
     const double A = cnt[k] * pa;
     const double Pm = corr * (sv[k] * hy + sh[k] * hx) + (bv[k] * hy + bh[k] * hx);
-    const double t2 = A / (cfg.surface_relaxivity * Pm);  // 1/T2 = rho2 * S/V, S/V = P/A in 2D
+    // 1/T2 = 1/T2_bulk + rho2 * S/V, S/V = P/A in 2D (fast diffusion)
+    const double rate = cfg.surface_relaxivity * Pm / A + inv_bulk;
+    const double t2 = 1.0 / rate;
     out.pore_areas[k] = A;
     out.pore_perimeters[k] = Pm;
     out.pore_t2[k] = t2;
@@ -334,15 +354,26 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   out.pore_size_edges = log_edges(npores ? dmin : h, npores ? dmax : h, cfg.pore_size_min, cfg.pore_size_max, bins);
   out.pore_size_counts.assign(bins, 0.0);
   out.pore_size_fraction.assign(bins, 0.0);
-  const double t2_pixel = h / (cfg.surface_relaxivity * 4.0 * corr);  // a one-pixel pore
+  const double t2_pixel = 1.0 / (cfg.surface_relaxivity * 4.0 * corr / h + inv_bulk);  // a one-pixel pore
   out.t2_edges = log_edges(npores ? tmin : t2_pixel, npores ? tmax : t2_pixel, cfg.t2_min, cfg.t2_max, bins);
   out.t2_amplitude.assign(bins, 0.0);
   for (int k = 0; k < npores; ++k) {
     const double f = out.pore_areas[k] / out.box_area;
     const int bd = bin_of(diam[k], out.pore_size_edges);
-    out.pore_size_counts[bd] += 1.0;
-    out.pore_size_fraction[bd] += f;
-    out.t2_amplitude[bin_of(out.pore_t2[k], out.t2_edges)] += f;
+    if (bd < 0 || bd >= bins) {
+      out.pores_outside_size_range += 1;
+      out.pore_size_fraction_outside += f;
+    } else {
+      out.pore_size_counts[bd] += 1.0;
+      out.pore_size_fraction[bd] += f;
+    }
+    const int bt = bin_of(out.pore_t2[k], out.t2_edges);
+    if (bt < 0)
+      out.t2_amplitude_below += f;
+    else if (bt >= bins)
+      out.t2_amplitude_above += f;
+    else
+      out.t2_amplitude[bt] += f;
   }
   if (cfg.keep_image) out.image = std::move(mask);
   return out;
