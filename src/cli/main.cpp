@@ -19,6 +19,10 @@
 #include "pcc_lab/bench.hpp"
 #include "pcc_lab/calibrate.hpp"
 #include "pcc_lab/campaign.hpp"
+#include "pcc_lab/corrosion.hpp"
+#include "pcc_lab/nmr.hpp"
+#include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/probe.hpp"
 #include <fstream>
 #include "pcc_lab/config.hpp"
 #include "pcc_lab/simulation.hpp"
@@ -46,6 +50,9 @@ const char* kUsage =
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
     "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable)\n"
+    "  pcc_lab nmr [--targets TABLE2.csv]          Eq. 1/Eq. 2 fits of the NMR porosity data (JSON)\n"
+    "  pcc_lab probe --sample S.h5 [--targets REF.h5]  virtual NMR probe: porosity, Eq. 1 damage, pore/T2 histograms\n"
+    "  pcc_lab damage --solution NAME [--days D]    D_p(t) of Eq. 9, 0..D days (default 90) (JSON)\n"
     "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
@@ -189,6 +196,78 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
+  if (a.cmd == "nmr") {
+    // Eq. 1 / Eq. 2 fits of the Table 2 NMR data (t = 0, D = 0 included), both damage measures
+    const std::string path = a.targets.empty() ? pcc::table2_default_path() : a.targets;
+    auto rows = pcc::load_table2(path);
+    ordered_json j;
+    j["data_file"] = path;
+    j["rows"] = ordered_json::array();
+    for (const auto& r : rows)
+      j["rows"].push_back({{"solution", r.solution}, {"days", r.days}, {"n0", r.n0}, {"n", r.n},
+                           {"damage_eq1", pcc::porosity_damage(r.n0, r.n)}, {"change_rate", pcc::porosity_change_rate(r.n0, r.n)}});
+    j["fits"] = ordered_json::array();
+    for (const auto& s : pcc::table2_solutions(rows))
+      for (auto m : {pcc::DamageMeasure::damage_eq1, pcc::DamageMeasure::change_rate}) {
+        auto f = pcc::fit_damage_law(rows, s, m);
+        j["fits"].push_back({{"solution", s}, {"measure", m == pcc::DamageMeasure::damage_eq1 ? "damage_eq1" : "change_rate"},
+                             {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals}});
+      }
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  if (a.cmd == "probe") {
+    // virtual NMR probe on a saved sample (optionally against an uncorroded reference sample)
+    if (a.sample.empty()) throw pcc::InputError("probe needs --sample SAMPLE.h5 [--targets REFERENCE.h5]");
+    pcc::Config c = load_config(a);
+    auto measure = [&](const std::string& path) {
+      pcc::Simulation sim(c);
+      pcc::Config stored = pcc::load_sample(path, sim);
+      pcc::Simulation s2(stored);
+      pcc::load_sample(path, s2);
+      return pcc::measure_porosity(s2, pcc::ProbeConfig{});
+    };
+    double ref = std::nan("");
+    if (!a.targets.empty()) ref = measure(a.targets).porosity;
+    pcc::Simulation sim(c);
+    pcc::Config stored = pcc::load_sample(a.sample, sim);
+    pcc::Simulation s2(stored);
+    pcc::load_sample(a.sample, s2);
+    auto m = pcc::measure_porosity(s2, pcc::ProbeConfig{}, ref);
+    ordered_json j;
+    j["sample_file"] = a.sample;
+    j["porosity"] = m.porosity;
+    j["reference_porosity"] = ref;
+    j["damage_eq1"] = m.damage_vs_reference;
+    j["pores"] = m.pores;
+    j["pore_size_edges_m"] = m.pore_size_edges;
+    j["pore_size_counts"] = m.pore_size_counts;
+    j["t2_edges_s"] = m.t2_edges;
+    j["t2_amplitude"] = m.t2_amplitude;
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  if (a.cmd == "damage") {
+    // D_p(t) of Eq. 9 for a solution (Table 6 corrected), held past the vertex
+    pcc::Config c = load_config(a);
+    auto kin = pcc::kinetics_from_config(c);
+    ordered_json j;
+    j["solution"] = kin.solution;
+    j["b1"] = kin.b1;
+    j["b2"] = kin.b2;
+    j["c"] = kin.c;
+    j["vertex_days"] = std::isfinite(kin.vertex()) ? ordered_json(kin.vertex()) : ordered_json(nullptr);
+    j["days"] = ordered_json::array();
+    j["bond_damage"] = ordered_json::array();
+    const double tmax = c.corrosion.days > 0 ? c.corrosion.days : 90.0;
+    for (int k = 0; k <= 90; ++k) {
+      const double t = tmax * k / 90.0;
+      j["days"].push_back(t);
+      j["bond_damage"].push_back(kin.damage(t));
+    }
+    std::cout << j.dump() << std::endl;
+    return 0;
+  }
   if (a.cmd == "campaign") {
     pcc::Config c = load_config(a);
     if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
@@ -278,7 +357,7 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, nmr, probe, damage, bench, config, keys)");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "pcc_lab/crack_analysis.hpp"
 #include <mutex>
 #include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/probe.hpp"
 #include "pcc_lab/version.hpp"
 
 #ifndef PCC_LAB_DEFAULT_CONFIG
@@ -180,6 +181,12 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     const auto removed = create_flaws(sim, flaws);
     report("genesis", 1.0, std::to_string(flaws.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
   }
+  // virtual NMR probe before corrosion (the uncorroded reference n0)
+  double n0 = std::nan(""), n1p = std::nan(""), dnmr = std::nan("");
+  try {
+    n0 = measure_porosity(sim, ProbeConfig{}).porosity;
+  } catch (const std::exception&) {
+  }
   // chemical corrosion before loading (paper: immersion, then the triaxial test)
   CorrosionReport corr;
   corr.solution = job.config.corrosion.solution;
@@ -192,6 +199,12 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
       report("corroding", double(k) / job.config.corrosion.increments, os.str(), false);
     });
     for (const auto& w : corr.warnings) report("corroding", 1.0, "warning: " + w, true);
+  }
+  try {
+    auto m = measure_porosity(sim, ProbeConfig{}, n0);
+    n1p = m.porosity;
+    dnmr = m.damage_vs_reference;
+  } catch (const std::exception&) {
   }
   sim.update_timestep();
   BiaxialTest test(sim, job.config.test);
@@ -223,6 +236,9 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   j["bond_damage"] = corr.bond_damage;
   j["corrosion_cracks"] = corr.corrosion_cracks;
   j["warnings"] = corr.warnings;
+  j["probe_porosity_before"] = n0;
+  j["probe_porosity_after"] = n1p;
+  j["probe_damage_eq1"] = dnmr;
   {
     // crack analysis (Section 4): n1 = sigma_i/sigma_p (Eq. 11), wing cracks, coalescence, stages
     double dmean = 0;
