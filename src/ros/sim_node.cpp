@@ -16,6 +16,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <cstdio>
 #include <sstream>
 #include <thread>
 
@@ -79,7 +80,9 @@ class SimNode {
     pub_status_ = nh_.advertise<pcc_lab::LabStatus>("lab_status", 10, true);
     pub_info_ = nh_.advertise<std_msgs::String>("test_info", 1, true);
     pub_summary_ = nh_.advertise<std_msgs::String>("summary", 1, true);
-    pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 2);
+    // markers are not latched (large); a new subscriber (rviz opened late) gets a fresh frame
+    pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>(
+        "markers", 2, [this](const ros::SingleSubscriberPublisher&) { markers_wanted_ = true; });
 
     srv_.push_back(nh_.advertiseService("generate_sample", &SimNode::generate, this));
     srv_.push_back(nh_.advertiseService("create_flaws", &SimNode::flaws, this));
@@ -569,6 +572,7 @@ class SimNode {
     // particles: SPHERE_LIST markers share one scale, so radii go in 4 bins (one marker each)
     double rmin = 1e30, rmax = 0;
     for (double R : P.r) { rmin = std::min(rmin, R); rmax = std::max(rmax, R); }
+    const double zb = 1.1 * rmax, zc = 1.2 * rmax, zf = 1.3 * rmax;  // above the spheres' tops
     const int bins = 4;
     std::vector<double> field(P.size(), 0.0);
     double fmax = 1e-30;
@@ -615,12 +619,12 @@ class SimNode {
     // bonds coloured by damage (green intact -> orange corroded)
     {
       auto m = base("bonds", 0, visualization_msgs::Marker::LINE_LIST);
-      m.scale.x = 0.1 * rmin;
+      m.scale.x = 0.3 * rmin;
       for (std::size_t b = 0; b < sim_->bonds.size(); ++b) {
         if (!sim_->bonds.intact[b]) continue;
         geometry_msgs::Point p, q;
-        p.x = P.x[sim_->bonds.i[b]]; p.y = P.y[sim_->bonds.i[b]]; p.z = 0.001;
-        q.x = P.x[sim_->bonds.j[b]]; q.y = P.y[sim_->bonds.j[b]]; q.z = 0.001;
+        p.x = P.x[sim_->bonds.i[b]]; p.y = P.y[sim_->bonds.i[b]]; p.z = zb;
+        q.x = P.x[sim_->bonds.j[b]]; q.y = P.y[sim_->bonds.j[b]]; q.z = zb;
         std_msgs::ColorRGBA c;
         const double D = sim_->bonds.damage[b];
         c.r = 0.2 + 0.8 * D; c.g = 0.7 - 0.3 * D; c.b = 0.2; c.a = 0.6;
@@ -636,8 +640,8 @@ class SimNode {
       for (const auto& e : sim_->cracks) {
         geometry_msgs::Point p, q;
         const double dx = 0.5 * e.size * std::cos(e.orientation), dy = 0.5 * e.size * std::sin(e.orientation);
-        p.x = e.x - dx; p.y = e.y - dy; p.z = 0.002;
-        q.x = e.x + dx; q.y = e.y + dy; q.z = 0.002;
+        p.x = e.x - dx; p.y = e.y - dy; p.z = zc;
+        q.x = e.x + dx; q.y = e.y + dy; q.z = zc;
         std_msgs::ColorRGBA c;
         c.a = 1.0;
         if (e.mode == pcc::CrackMode::tensile) c.r = 1.0;
@@ -669,7 +673,7 @@ class SimNode {
       for (const auto& fl : flaws_) {
         geometry_msgs::Point p, q;
         fl.endpoints(p.x, p.y, q.x, q.y);
-        p.z = q.z = 0.003;
+        p.z = q.z = zf;
         f.points.push_back(p);
         f.points.push_back(q);
       }
@@ -705,6 +709,7 @@ class SimNode {
           set_phase(pcc_lab::LabStatus::ERROR, std::string("simulation error: ") + e.what());
         }
       }
+      if (markers_wanted_.exchange(false)) publish_markers(true);
       if (std::chrono::duration<double>(Clock::now() - last_status).count() > status_period_) {
         last_status = Clock::now();
         publish_status();
@@ -767,6 +772,7 @@ class SimNode {
   std::size_t published_cracks_ = 0, first_test_crack_ = 0;
   Clock::time_point t_start_, last_markers_;
   std::atomic<bool> running_{true};
+  std::atomic<bool> markers_wanted_{false};
   std::thread worker_;
 };
 
@@ -780,6 +786,7 @@ int main(int argc, char** argv) {
     SimNode node;
     ros::waitForShutdown();
   } catch (const std::exception& e) {
+    std::fprintf(stderr, "pcc_sim_node: error: %s\n", e.what());
     ROS_FATAL_STREAM("pcc_sim_node: " << e.what());
     return 2;
   }
