@@ -140,7 +140,7 @@ class SimNode {
     return p == pcc_lab::LabStatus::CORRODING || p == pcc_lab::LabStatus::CONFINING || p == pcc_lab::LabStatus::CONFINED ||
            p == pcc_lab::LabStatus::LOADING || p == pcc_lab::LabStatus::POST_PEAK;
   }
-  bool has_sample() { return sim_ != nullptr; }
+  bool has_sample() { return has_sample_; }  // set by the worker: no race with sim_
 
   /// Run `f` on the worker thread (between cycles) and wait for it; exceptions become messages.
   bool run_on_worker(const std::function<std::string()>& f, std::string& message) {
@@ -192,7 +192,10 @@ class SimNode {
       set_phase(pcc_lab::LabStatus::SAMPLE_READY, os.str());
       return os.str();
     }, msg);
-    if (!ok && !sim_) set_phase(pcc_lab::LabStatus::IDLE, "generate_sample failed: " + msg);
+    if (!ok) {
+      if (has_sample_) set_phase(pcc_lab::LabStatus::SAMPLE_READY, "generate_sample failed (previous sample kept): " + msg);
+      else set_phase(pcc_lab::LabStatus::IDLE, "generate_sample failed: " + msg);
+    }
     rs.success = ok;
     rs.message = ok ? msg : "generate_sample failed: " + msg;
     return true;
@@ -201,6 +204,7 @@ class SimNode {
   bool flaws(pcc_lab::CreateFlaws::Request& rq, pcc_lab::CreateFlaws::Response& rs) {
     if (!has_sample()) return reject(rs, "create_flaws: no sample (generate_sample first)");
     if (busy()) return reject(rs, "create_flaws: not while a test or corrosion runs (phase " + phase() + ")");
+    if (phase() == pcc_lab::LabStatus::DONE) return reject(rs, "create_flaws: the sample is already tested: generate or load a new one");
     if (rq.x0.size() != rq.y0.size() || rq.x0.size() != rq.x1.size() || rq.x0.size() != rq.y1.size())
       return reject(rs, "create_flaws: x0, y0, x1, y1 must have the same length");
     if (rq.x0.empty() && rq.layout.empty()) return reject(rs, "create_flaws: give segments or a layout name");
@@ -223,6 +227,7 @@ class SimNode {
   bool corrode(pcc_lab::Corrode::Request& rq, pcc_lab::Corrode::Response& rs) {
     if (!has_sample()) return reject(rs, "corrode: no sample (generate_sample first)");
     if (busy()) return reject(rs, "corrode: not while a test runs (phase " + phase() + ")");
+    if (phase() == pcc_lab::LabStatus::DONE) return reject(rs, "corrode: the sample is already tested: generate or load a new one");
     if (rq.days < 0) return reject(rs, "corrode: days must be >= 0 (got " + std::to_string(rq.days) + ")");
     if (rq.under_load && rq.stress < 0) return reject(rs, "corrode: stress must be >= 0");
     std::string msg;
@@ -273,6 +278,7 @@ class SimNode {
     std::string msg;
     const bool ok = run_on_worker([&]() -> std::string {
       cfg_.test.confining_stress = rq.pressure;
+      sim_->config.test = cfg_.test;  // the summary reports the applied confinement
       sim_->update_timestep();
       test_ = std::make_unique<pcc::BiaxialTest>(*sim_, cfg_.test);
       test_->set_hold(!load_requested_);
@@ -306,8 +312,10 @@ class SimNode {
     const bool ok = run_on_worker([&]() -> std::string {
       if (!test_ || test_->phase() != pcc::BiaxialTest::Phase::confining) throw pcc::InputError("start_loading: loading already started");
       test_->set_loading(rq.strain_rate, rq.stop_peak_fraction, rq.max_axial_strain);
+      const bool was_held = test_->holding();
       test_->release_hold();
-      return test_->holding() ? "loading starts" : "loading starts once the confinement is reached";
+      cv_.notify_all();
+      return was_held ? "loading starts" : "loading starts once the confinement is reached";
     }, msg);
     rs.success = ok;
     rs.message = msg;
@@ -319,6 +327,7 @@ class SimNode {
     std::string msg;
     const bool ok = run_on_worker([&]() -> std::string {
       test_->request_stop("operator_stop");
+      test_->release_hold();  // a held test must take the cycle that stops it
       return "stop requested";
     }, msg);
     rs.success = ok;
@@ -375,6 +384,7 @@ class SimNode {
     rs.success = run_on_worker([&]() -> std::string {
       test_.reset();
       sim_.reset();
+      has_sample_ = false;
       flaws_.clear();
       cfg_ = base_;
       load_requested_ = false;
@@ -430,6 +440,7 @@ class SimNode {
   void adopt(std::unique_ptr<pcc::Simulation> sim, const pcc::Config& c) {
     test_.reset();
     sim_ = std::move(sim);
+    has_sample_ = true;
     cfg_ = c;
     flaws_.clear();
     load_requested_ = false;
@@ -690,7 +701,7 @@ class SimNode {
       std::function<void()> task;
       {
         std::unique_lock<std::mutex> l(q_mx_);
-        if (tasks_.empty() && !(test_ && running_test()))
+        if (tasks_.empty() && !(test_ && running_test() && !test_->holding()))
           cv_.wait_for(l, std::chrono::milliseconds(50));
         if (!tasks_.empty()) {
           task = std::move(tasks_.front());
@@ -701,7 +712,7 @@ class SimNode {
         task();
         continue;
       }
-      if (test_ && running_test()) {
+      if (test_ && running_test() && !test_->holding()) {
         try {
           step_test();
         } catch (const std::exception& e) {
@@ -710,6 +721,8 @@ class SimNode {
         }
       }
       if (markers_wanted_.exchange(false)) publish_markers(true);
+      if (test_ && test_->holding() && phase() == pcc_lab::LabStatus::CONFINING)
+        set_phase(pcc_lab::LabStatus::CONFINED, "confined: call start_loading");
       if (std::chrono::duration<double>(Clock::now() - last_status).count() > status_period_) {
         last_status = Clock::now();
         publish_status();
@@ -773,6 +786,7 @@ class SimNode {
   Clock::time_point t_start_, last_markers_;
   std::atomic<bool> running_{true};
   std::atomic<bool> markers_wanted_{false};
+  std::atomic<bool> has_sample_{false};
   std::thread worker_;
 };
 

@@ -1,0 +1,65 @@
+<?xml version="1.0"?>
+<!-- pcc_lab virtual rock lab: the simulation node, the load frame, the data logger and the NMR probe.
+     roslaunch pcc_lab lab.launch                       the whole lab; the load frame runs $(arg protocol)
+     roslaunch pcc_lab lab.launch load_frame:=false     an idle lab to drive with rosservice (docs/ros.md)
+     Everything stays on loopback (ROS_HOSTNAME=localhost); roslaunch starts its own master if none runs
+     (pick its port with roslaunch -p PORT, or ROS_MASTER_URI). See docs/ros.md. -->
+<launch>
+  <env name="ROS_HOSTNAME" value="localhost"/>
+
+  <!-- simulation node -->
+  <arg name="config" default="" doc="pcc_sim_node ~config: YAML config file ('' = the package's config/default.yaml)"/>
+  <arg name="overrides" default="" doc="pcc_sim_node ~overrides: 'key=value key=value' config overrides, e.g. 'sample.rmin=0.0004 test.axial_strain_rate=2'"/>
+  <arg name="seed" default="1" doc="pcc_sim_node ~seed: random seed of genesis (-1 = config seed)"/>
+  <arg name="threads" default="0" doc="pcc_sim_node ~threads: OpenMP threads (0 = all cores, -1 = config)"/>
+  <arg name="frame_id" default="map" doc="frame of the stress/crack/marker messages"/>
+  <arg name="marker_period" default="0.5" doc="[s] minimum interval between two marker updates"/>
+  <arg name="color_field" default="displacement" doc="particle colour of the markers: displacement, stress or damage"/>
+  <arg name="sim_output" default="screen" doc="output of pcc_sim_node: screen or log"/>
+
+  <!-- load frame -->
+  <arg name="load_frame" default="true" doc="start load_frame_node (runs the protocol)"/>
+  <arg name="protocol" default="$(find pcc_lab)/config/protocol_default.yaml" doc="load-frame protocol YAML file"/>
+  <arg name="end_on_done" default="false" doc="true: the load frame exits when the test is done and ends the whole launch (required)"/>
+  <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of confinement + loading (0 = none)"/>
+
+  <!-- results -->
+  <arg name="output_dir" default="$(env HOME)/pcc_lab_results" doc="folder of the result files (created if missing)"/>
+  <arg name="test_name" default="lab_test" doc="base name of the result files: &lt;output_dir&gt;/&lt;test_name&gt;.{h5,json,png}"/>
+  <arg name="plot" default="true" doc="the load frame plots &lt;test_name&gt;.h5 (if the logger wrote it) to &lt;test_name&gt;.png"/>
+
+  <!-- data logger and NMR probe (nodes/data_logger_node.py, nodes/nmr_probe_node.py) -->
+  <arg name="logger" default="true" doc="start data_logger_node (writes &lt;output_dir&gt;/&lt;test_name&gt;.h5)"/>
+  <arg name="flush_period" default="1.0" doc="[s] data logger ~flush_period"/>
+  <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
+
+  <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" required="true">
+    <param name="config" type="str" value="$(arg config)"/>
+    <param name="overrides" type="str" value="$(arg overrides)"/>
+    <param name="seed" type="int" value="$(arg seed)"/>
+    <param name="threads" type="int" value="$(arg threads)"/>
+    <param name="frame_id" type="str" value="$(arg frame_id)"/>
+    <param name="marker_period" type="double" value="$(arg marker_period)"/>
+    <param name="color_field" type="str" value="$(arg color_field)"/>
+  </node>
+
+  <node if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen"
+        required="$(arg end_on_done)">
+    <param name="protocol" type="str" value="$(arg protocol)"/>
+    <param name="shutdown_on_done" value="$(arg end_on_done)"/>
+    <param name="max_test_seconds" type="double" value="$(arg max_test_seconds)"/>
+    <param name="output_dir" type="str" value="$(arg output_dir)"/>
+    <param name="test_name" type="str" value="$(arg test_name)"/>
+    <param name="plot" value="$(arg plot)"/>
+    <param name="wait_for_logger" value="$(arg logger)"/>
+    <param name="wait_for_nmr" value="$(arg nmr)"/>
+  </node>
+
+  <node if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen">
+    <param name="output_dir" type="str" value="$(arg output_dir)"/>
+    <param name="test_name" type="str" value="$(arg test_name)"/>
+    <param name="flush_period" type="double" value="$(arg flush_period)"/>
+  </node>
+
+  <node if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen"/>
+</launch>

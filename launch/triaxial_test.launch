@@ -1,0 +1,73 @@
+<?xml version="1.0"?>
+<!-- One confined (biaxial, "triaxial" in the lab's words) compression test in the virtual lab, start to end:
+     genesis -> optional flaws -> optional corrosion -> confinement -> axial loading to failure -> summary.
+     The launch ends by itself when the test is done (load_frame is required="true").
+       roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60
+       roslaunch pcc_lab triaxial_test.launch overrides:="sample.width=0.02 sample.height=0.04 sample.rmin=0.0004" threads:=1
+     Results in $(arg output_dir): <test_name>.json (load frame: get_summary + protocol), <test_name>.h5
+     (data logger), <test_name>.png (plot of the .h5), <test_name>.bag (record:=true). See docs/ros.md. -->
+<launch>
+  <arg name="solution" default="air" doc="corrosive solution: air (none), pH3, pH5, pH7, distilled_water"/>
+  <arg name="days" default="0" doc="[d] immersion time (0 = no corrosion)"/>
+  <arg name="flaws" default="" doc="flaw layout name, e.g. two_flaw_beta45 ('' = intact sample)"/>
+  <arg name="seed" default="1" doc="random seed of the sample (genesis)"/>
+  <arg name="resolution" default="0" doc="[m] minimum particle radius rmin (0 = config sample.rmin, 0.27 mm)"/>
+  <arg name="confinement" default="10e6" doc="[Pa] confining pressure"/>
+  <arg name="strain_rate" default="0" doc="[1/s] axial strain rate (0 = config test.axial_strain_rate)"/>
+  <arg name="output_dir" default="$(env HOME)/pcc_lab_results" doc="folder of the result files (created if missing)"/>
+  <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws if flaws else ''))"
+       doc="base name of the result files (default &lt;solution&gt;_&lt;days&gt;d_seed&lt;seed&gt;[_&lt;flaws&gt;])"/>
+  <arg name="record" default="false" doc="rosbag record the lab topics (not markers) to &lt;output_dir&gt;/&lt;test_name&gt;.bag"/>
+  <arg name="rviz" default="false" doc="start rviz with rviz/pcc_lab.rviz"/>
+  <arg name="threads" default="0" doc="OpenMP threads of pcc_sim_node (0 = all cores)"/>
+  <arg name="overrides" default="" doc="config overrides for pcc_sim_node, 'key=value key=value' (e.g. 'sample.rmin=0.0004')"/>
+  <arg name="config" default="" doc="pcc_sim_node config YAML ('' = config/default.yaml)"/>
+  <arg name="protocol" default="$(find pcc_lab)/config/protocol_default.yaml" doc="load-frame protocol YAML (the args above override it)"/>
+  <arg name="logger" default="true" doc="start the data logger (writes &lt;output_dir&gt;/&lt;test_name&gt;.h5)"/>
+  <arg name="nmr" default="true" doc="start the NMR porosity probe node"/>
+  <arg name="plot" default="true" doc="plot &lt;test_name&gt;.h5 to &lt;test_name&gt;.png when the test is done"/>
+  <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of confinement + loading (0 = none)"/>
+  <arg name="color_field" default="displacement" doc="marker colour: displacement, stress or damage"/>
+
+  <env name="ROS_HOSTNAME" value="localhost"/>
+
+  <include file="$(find pcc_lab)/launch/lab.launch">
+    <arg name="config" value="$(arg config)"/>
+    <arg name="overrides" value="$(arg overrides)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="threads" value="$(arg threads)"/>
+    <arg name="color_field" value="$(arg color_field)"/>
+    <arg name="load_frame" value="false"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
+    <arg name="test_name" value="$(arg test_name)"/>
+    <arg name="logger" value="$(arg logger)"/>
+    <arg name="nmr" value="$(arg nmr)"/>
+  </include>
+
+  <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="true">
+    <param name="protocol" type="str" value="$(arg protocol)"/>
+    <param name="solution" type="str" value="$(arg solution)"/>
+    <param name="days" type="double" value="$(arg days)"/>
+    <param name="flaws_layout" type="str" value="$(arg flaws)"/>
+    <param name="seed" type="int" value="$(arg seed)"/>
+    <param name="rmin" type="double" value="$(arg resolution)"/>
+    <param name="confining_pressure" type="double" value="$(arg confinement)"/>
+    <param name="axial_strain_rate" type="double" value="$(arg strain_rate)"/>
+    <param name="output_dir" type="str" value="$(arg output_dir)"/>
+    <param name="test_name" type="str" value="$(arg test_name)"/>
+    <param name="shutdown_on_done" value="true"/>
+    <param name="max_test_seconds" type="double" value="$(arg max_test_seconds)"/>
+    <param name="plot" value="$(arg plot)"/>
+    <param name="wait_for_logger" value="$(arg logger)"/>
+    <param name="wait_for_nmr" value="$(arg nmr)"/>
+    <param name="logger_timeout" type="double" value="10"/>
+    <!-- give rosbag time to subscribe before the first message -->
+    <param name="start_delay" type="double" value="$(eval 2.0 if record else 0.0)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="log"
+        launch-prefix="bash -c 'mkdir -p &quot;$0&quot; &amp;&amp; exec &quot;$@&quot;' '$(arg output_dir)'"
+        args="-O '$(arg output_dir)/$(arg test_name).bag' stress_strain cracks crack_counts lab_status test_info summary porosity porosity_fit load_frame/status load_frame/protocol"/>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
+</launch>

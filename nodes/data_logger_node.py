@@ -1,0 +1,561 @@
+#!/usr/bin/python3
+"""data_logger_node: writes one HDF5 file per test of the pcc_lab virtual rock lab.
+
+Subscribes to everything the lab publishes (stress_strain, cracks, crack_counts, lab_status, test_info,
+summary, porosity, load_frame/status, load_frame/protocol) and writes one HDF5 file per test with h5py,
+laid out like the CLI's biaxial result file (src/core/hdf5_io.cpp write_header / write_record /
+write_cracks, src/core/app.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
+/porosity, /status, /crack_counts, /load_frame and /gaps. docs/logger_and_probe.md describes the layout.
+
+Private parameters:
+  ~output_dir    folder of the files (default ~/pcc_lab_results; created)
+  ~test_name     base name: <output_dir>/<test_name>.h5, a second test of the same run <test_name>_2.h5,
+                 ...; '' (default): <output_dir>/test_<test_id>_<UTC time>.h5
+  ~flush_period  [s] buffered rows are appended and the file flushed this often (default 0.5; <= 1)
+  ~close_grace   [s] after the summary (or a done/error phase) the file stays open this long for
+                 messages still in flight on other topics, then it is closed (default 2.0)
+  ~startup_wait  [s] the first batch is processed this long after subscribing, so that latched
+                 messages of an already finished test are recognised and not logged (default 1.0)
+
+A test starts when test_info arrives with a new test_id, or when the first stress_strain of a new test
+arrives (seq_no 0, or any message with no file open). The file is closed (its path logged) after the
+summary, when a new test starts, when the sample changes, and on shutdown.
+
+Callbacks only append to an in-memory queue; a writer thread appends the rows to resizable chunked
+datasets and flushes the file every ~flush_period, so a SIGKILLed logger leaves a readable file holding
+everything up to its last flush. Contents come from the messages only (header stamps, never the wall
+clock), so playing a rosbag of the topics into the logger gives the same datasets.
+"""
+import collections
+import datetime
+import json
+import os
+import threading
+import time
+
+import h5py
+import numpy as np
+import rospy
+from std_msgs.msg import String
+
+from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
+
+LOGGER_VERSION = "1.0.0"
+
+# ------------------------------------------------------------------------------------------ layout
+# group -> (chunk rows, [(dataset, dtype, units, description)]); rows are tuples in this column order.
+S = "S"  # fixed-length byte strings (never variable length: kill-safe, SWMR-friendly)
+LAYOUT = {
+    "stress_strain": (1024, [
+        ("step", "i8", "-", "cycle number"),
+        ("time", "f8", "s", "simulated time"),
+        ("axial_strain", "f8", "-", "(H0-H)/H0, compression positive"),
+        ("lateral_strain", "f8", "-", "(W0-W)/W0, compression positive"),
+        ("volumetric_strain", "f8", "-", "1 - H*W/(H0*W0), compression positive"),
+        ("axial_stress", "f8", "Pa", "mean platen stress, compression positive"),
+        ("lateral_stress", "f8", "Pa", "mean lateral wall stress, compression positive"),
+        ("deviatoric_stress", "f8", "Pa", "axial - lateral stress"),
+        ("tensile_cracks", "i8", "-", "cumulative load-induced tensile cracks"),
+        ("shear_cracks", "i8", "-", "cumulative load-induced shear cracks"),
+        ("seq_no", "i8", "-", "message sequence number within the test (gaps: /gaps)"),
+        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
+    ]),
+    "cracks": (4096, [
+        ("step", "i8", "-", "cycle of the break"),
+        ("time", "f8", "s", "simulated time of the break"),
+        ("axial_strain", "f8", "-", "axial strain at the break"),
+        ("axial_stress", "f8", "Pa", "axial stress at the break"),
+        ("x", "f8", "m", "crack centre x (bond contact point)"),
+        ("y", "f8", "m", "crack centre y"),
+        ("orientation", "f8", "rad", "crack line direction from +x, [0, pi)"),
+        ("size", "f8", "m", "crack length 2*Rbar"),
+        ("mode", "i4", "-", "1 tensile, 2 shear"),
+        ("bond_id", "i8", "-", "bond index in the sample"),
+        ("cause", "i4", "-", "0 load, 1 corrosion"),
+        ("seq_no", "i8", "-", "message sequence number (restarts at 0 when a test starts)"),
+        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
+    ]),
+    "crack_counts": (1024, [
+        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
+        ("tensile", "i8", "-", "load-induced tensile cracks in the current test"),
+        ("shear", "i8", "-", "load-induced shear cracks in the current test"),
+        ("corrosion", "i8", "-", "bonds broken during corrosion"),
+        ("total", "i8", "-", "all broken bonds"),
+        ("bonds", "i8", "-", "bonds in the sample"),
+        ("intact_bonds", "i8", "-", "intact bonds"),
+    ]),
+    "porosity": (64, [
+        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
+        ("source", S + "16", "-", "dem (virtual NMR probe) or lab_table2 (replayed Table 2 data)"),
+        ("solution", S + "32", "-", "corrosive solution"),
+        ("days", "f8", "d", "immersion time (days: the paper's unit; 1 d = 86400 s)"),
+        ("porosity", "f8", "-", "pore area fraction n"),
+        ("reference_porosity", "f8", "-", "uncorroded porosity n0 (NaN if unknown)"),
+        ("damage", "f8", "-", "Eq. 1 damage (n - n0)/(1 - n0) (NaN if no reference)"),
+        ("bond_damage", "f8", "-", "bond damage D_p applied to the bonds (NaN if unknown)"),
+    ]),
+    "status": (256, [
+        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
+        ("phase", S + "16", "-", "lab phase (pcc_lab/LabStatus constants)"),
+        ("message", S + "256", "-", "status message (UTF-8, truncated to 256 bytes)"),
+        ("progress", "f8", "-", "0..1 within the phase"),
+        ("step", "i8", "-", "DEM cycle"),
+        ("test_id", "i8", "-", "test id of the simulation node"),
+        ("axial_strain", "f8", "-", "axial strain"),
+        ("axial_stress", "f8", "Pa", "axial stress"),
+        ("lateral_stress", "f8", "Pa", "lateral stress"),
+    ]),
+    "load_frame": (64, [
+        ("stamp", "f8", "s", "ROS time of arrival (std_msgs/String has no header)"),
+        ("status", S + "1024", "-", "load_frame/status text (UTF-8, truncated to 1024 bytes)"),
+    ]),
+    "gaps": (64, [
+        ("stamp", "f8", "s", "header stamp of the message that revealed the gap"),
+        ("topic", S + "32", "-", "topic whose seq_no jumped"),
+        ("expected", "i8", "-", "seq_no expected next"),
+        ("got", "i8", "-", "seq_no received"),
+    ]),
+}
+GROUP_ATTRS = {
+    "cracks": {"mode_names": "1: tensile, 2: shear", "cause_names": "0: load, 1: corrosion"},
+    "gaps": {"description": "sequence-number discontinuities: got > expected means got - expected "
+                            "messages were lost; got < expected (not 0) means a repeat or reordering"},
+}
+SAMPLE_GROUPS = ("cracks", "crack_counts", "porosity", "status", "load_frame", "gaps")
+RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
+
+
+def fixed(text, n):
+    """UTF-8 bytes of `text`, truncated to n bytes without splitting a character."""
+    b = (text or "").encode("utf-8")
+    if len(b) <= n:
+        return b
+    return b[:n].decode("utf-8", "ignore").encode("utf-8")
+
+
+def hstamp(header):
+    return header.stamp.secs + 1e-9 * header.stamp.nsecs
+
+
+def fnum(v):
+    """A float, NaN for None/non-numbers."""
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+class Table(object):
+    """One group of equal-length 1-D datasets, appended in blocks."""
+
+    def __init__(self, f, name):
+        chunk, cols = LAYOUT[name]
+        g = f.require_group(name)
+        for k, v in GROUP_ATTRS.get(name, {}).items():
+            g.attrs[k] = v
+        self.cols = cols
+        self.ds = []
+        for cname, dt, units, desc in cols:
+            d = g.create_dataset(cname, shape=(0,), maxshape=(None,), dtype=dt, chunks=(chunk,))
+            d.attrs["units"] = units
+            d.attrs["description"] = desc
+            self.ds.append(d)
+        self.rows = []
+        self.count = 0
+
+    def write(self):
+        """Append the buffered rows (resize, then write: all datasets stay equally long)."""
+        if not self.rows:
+            return
+        n0, n = self.count, len(self.rows)
+        cols = list(zip(*self.rows))
+        for (cname, dt, _, _), d, col in zip(self.cols, self.ds, cols):
+            d.resize((n0 + n,))
+            d[n0:n0 + n] = np.asarray(col, dtype=dt)
+        self.count = n0 + n
+        self.rows = []
+
+
+class DataLogger(object):
+    def __init__(self):
+        self.output_dir = os.path.expanduser(rospy.get_param("~output_dir", "~/pcc_lab_results") or
+                                             "~/pcc_lab_results")
+        self.test_name = str(rospy.get_param("~test_name", "") or "")
+        self.flush_period = min(1.0, max(0.01, float(rospy.get_param("~flush_period", 0.5))))
+        self.close_grace = max(0.0, float(rospy.get_param("~close_grace", 2.0)))
+        self.startup_wait = max(0.0, float(rospy.get_param("~startup_wait", 1.0)))
+        os.makedirs(self.output_dir, exist_ok=True)
+
+        self.q = collections.deque()      # (kind, msg, arrival ROS time); callbacks only append
+        self.lock = threading.Lock()      # file operations (writer thread vs shutdown)
+        self.stop = threading.Event()
+
+        # writer-thread state
+        self.f = None                     # open h5py.File
+        self.path = None
+        self.tables = {}
+        self.test_id = None
+        self.has_info = False
+        self.closing_at = None            # monotonic deadline once the test is over
+        self.close_reason = "summary"
+        self.pending = {g: [] for g in SAMPLE_GROUPS}  # sample-level rows before a test file opens
+        self.ss_expected = None
+        self.crack_expected = None
+        self.finished_ids = set()         # tests known to be over (summary / done status)
+        self.logged_ids = set()           # tests that had a file in this run
+        self.files = 0                    # files opened in this run (~test_name suffixes)
+        self.protocol = ""
+        self.last_phase = None
+        self.last_status = None           # content of the last stored status / crack_counts row
+        self.last_counts = None
+        self.last_status_test_id = None
+        self.first_batch = True
+        self.batch_skip = set()           # tests the lookahead of the current batch found over
+        self.written = []                 # closed file paths
+
+        sub = lambda topic, typ, kind: rospy.Subscriber(  # noqa: E731
+            topic, typ, lambda m, k=kind: self.q.append((k, m, rospy.get_rostime())),
+            queue_size=None, buff_size=1 << 22, tcp_nodelay=True)
+        self.subs = [
+            sub("stress_strain", StressStrain, "ss"),
+            sub("cracks", CrackEvent, "crack"),
+            sub("crack_counts", CrackCounts, "counts"),
+            sub("lab_status", LabStatus, "status"),
+            sub("test_info", String, "info"),
+            sub("summary", String, "summary"),
+            sub("porosity", Porosity, "porosity"),
+            sub("load_frame/status", String, "lf_status"),
+            sub("load_frame/protocol", String, "lf_protocol"),
+        ]
+        self.t0 = time.monotonic()
+        self.thread = threading.Thread(target=self.loop, name="data_logger_writer", daemon=True)
+        self.thread.start()
+        rospy.on_shutdown(self.shutdown)
+        rospy.loginfo("data_logger: writing to %s (flush every %.2f s)", self.output_dir, self.flush_period)
+
+    # -------------------------------------------------------------------------------- writer loop
+    def loop(self):
+        while not self.stop.wait(self.flush_period):
+            if self.first_batch and time.monotonic() - self.t0 < self.startup_wait:
+                continue
+            try:
+                with self.lock:
+                    self.process()
+            except Exception as e:  # keep logging whatever happens to one batch
+                rospy.logerr("data_logger: %s: %s", type(e).__name__, e)
+        try:
+            with self.lock:
+                self.process()
+                self.close("shutdown")
+        except Exception as e:
+            rospy.logerr("data_logger: at shutdown: %s: %s", type(e).__name__, e)
+
+    def shutdown(self):
+        self.stop.set()
+        self.thread.join(timeout=20.0)
+
+    def process(self):
+        n = len(self.q)
+        batch = [self.q.popleft() for _ in range(n)]
+        self.lookahead(batch, self.first_batch)
+        self.first_batch = False
+        for kind, msg, rt in batch:
+            try:
+                getattr(self, "on_" + kind)(msg, rt)
+            except Exception as e:  # one bad message must not cost the rest of the batch
+                rospy.logerr("data_logger: %s message: %s: %s", kind, type(e).__name__, e)
+        if self.f is not None:
+            for t in self.tables.values():
+                t.write()
+            self.f.flush()
+            if self.closing_at is not None and time.monotonic() >= self.closing_at:
+                self.close(self.close_reason)
+
+    def lookahead(self, batch, first):
+        """Latched messages of a test that was over before the logger started: do not log it.
+
+        In the first batch (after ~startup_wait) a summary or a done/error status marks its test as over.
+        In any batch, test_info and the summary (or done/error status) of one test with no stress_strain
+        at all in the batch are the latched messages of a finished test, e.g. at the start of a rosbag.
+        """
+        over, infos, has_ss = set(), set(), False
+        for kind, msg, _ in batch:
+            if kind == "summary":
+                tid = self.parse(msg).get("test_id")
+                if tid is not None:
+                    over.add(int(tid))
+            elif kind == "status" and msg.phase in (LabStatus.DONE, LabStatus.ERROR):
+                over.add(int(msg.test_id))
+            elif kind == "info":
+                tid = self.parse(msg).get("test_id")
+                if tid is not None:
+                    infos.add(int(tid))
+            elif kind == "ss":
+                has_ss = True
+        skip = over if first else (over & infos if not has_ss else set())
+        if self.f is not None:
+            skip.discard(self.test_id)
+        self.batch_skip = set(skip)
+        skip -= self.finished_ids
+        if skip:
+            self.finished_ids |= skip
+            rospy.loginfo("data_logger: test(s) %s were over before the logger saw them (latched messages): "
+                          "not logged", sorted(skip))
+
+    # -------------------------------------------------------------------------------- files
+    def file_path(self, tid):
+        self.files += 1
+        if self.test_name:
+            base = self.test_name if self.files == 1 else "%s_%d" % (self.test_name, self.files)
+        else:
+            utc = datetime.datetime.utcnow().strftime("%Y%m%dT%H%M%SZ")
+            base = "test_%s_%s" % (tid if tid is not None else "unknown", utc)
+            k = 2
+            while os.path.exists(os.path.join(self.output_dir, base + ".h5")):
+                base = "test_%s_%s_%d" % (tid if tid is not None else "unknown", utc, k)
+                k += 1
+        return os.path.join(self.output_dir, base + ".h5")
+
+    def open(self, tid, info):
+        self.path = self.file_path(tid)
+        if os.path.exists(self.path):
+            rospy.logwarn("data_logger: overwriting %s", self.path)
+        self.f = h5py.File(self.path, "w")
+        self.tables = {name: Table(self.f, name) for name in LAYOUT}
+        self.f.require_group("summary")
+        a = self.f.attrs
+        a["program"] = "pcc_lab"
+        a["kind"] = "ros_test_log"
+        a["units"] = "SI (m, kg, s, N, Pa, rad); disk thickness t in m; porosity days in d"
+        a["logger_version"] = LOGGER_VERSION
+        a["protocol"] = self.protocol
+        a["complete"] = np.int64(0)
+        a["closed_reason"] = ""
+        self.test_id = tid
+        self.has_info = False
+        if tid is not None:
+            a["test_id"] = np.int64(tid)
+        if info is not None:
+            self.write_info(info)
+        self.closing_at = None
+        self.ss_expected = 0
+        if tid is not None:
+            self.logged_ids.add(tid)
+        # the sample's history since it was made (corrosion cracks, porosity, status) belongs to the test
+        for g, rows in self.pending.items():
+            self.tables[g].rows.extend(rows)
+        self.pending = {g: [] for g in SAMPLE_GROUPS}
+        for t in self.tables.values():
+            t.write()
+        self.f.flush()
+        rospy.loginfo("data_logger: test %s -> %s", tid, self.path)
+
+    def write_info(self, info):
+        a = self.f.attrs
+        for k in ("program", "version", "config", "solution"):
+            if k in info and info[k] is not None:
+                a[k] = str(info[k])
+        if "seed" in info:
+            a["seed"] = np.int64(info["seed"])
+        for k in ("days", "bond_damage", "confining_stress"):
+            if k in info:
+                a[k] = np.float64(fnum(info[k]))
+        for k in ("particles", "bonds", "flaws"):
+            if k in info:
+                a[k] = np.int64(info[k])
+        sol = str(info.get("solution", "air"))
+        days = fnum(info.get("days", 0.0))
+        a["label"] = sol + ("" if sol == "air" else ", %g d" % days)
+        a["test_info_json"] = json.dumps(info)
+        self.has_info = True
+
+    def write_summary(self, j, text):
+        g = self.f.require_group("summary")
+        for k, v in j.items():
+            if isinstance(v, bool):
+                g.attrs[k] = np.int64(v)
+            elif isinstance(v, int):
+                g.attrs[k] = np.int64(v)
+            elif isinstance(v, float):
+                g.attrs[k] = np.float64(v)
+            elif v is None:
+                g.attrs[k] = np.float64(float("nan"))
+            elif isinstance(v, str):
+                g.attrs[k] = v
+            else:
+                g.attrs[k] = json.dumps(v)
+        g.attrs["summary_json"] = text
+
+    def close(self, reason):
+        if self.f is None:
+            return
+        for t in self.tables.values():
+            t.write()
+        a = self.f.attrs
+        a["protocol"] = self.protocol
+        a["complete"] = np.int64(1 if "summary_json" in self.f["summary"].attrs else 0)
+        a["closed_reason"] = reason
+        counts = {k: t.count for k, t in self.tables.items()}
+        self.f.close()
+        self.f = None
+        self.tables = {}
+        self.closing_at = None
+        self.written.append(self.path)
+        rospy.loginfo("data_logger: closed %s (%s): %d stress_strain rows, %d cracks, %d porosity, %d gaps",
+                      self.path, reason, counts["stress_strain"], counts["cracks"], counts["porosity"],
+                      counts["gaps"])
+
+    def start_closing(self, reason):
+        if self.f is not None:
+            if self.closing_at is None or reason == "summary":
+                self.close_reason = reason
+            self.closing_at = time.monotonic() + self.close_grace
+
+    def add(self, group, row):
+        if self.f is not None:
+            self.tables[group].rows.append(row)
+        else:
+            self.pending[group].append(row)
+
+    def gap(self, topic, expected, got, stamp):
+        rospy.logwarn("data_logger: %s seq_no gap: expected %d, got %d (%s)", topic, expected, got,
+                      "%d lost" % (got - expected) if got > expected else "repeat/reordered")
+        self.add("gaps", (stamp, fixed(topic, 32), expected, got))
+
+    @staticmethod
+    def parse(msg):
+        try:
+            j = json.loads(msg.data)
+            return j if isinstance(j, dict) else {}
+        except ValueError:
+            rospy.logwarn("data_logger: not JSON: %.80s", msg.data)
+            return {}
+
+    # -------------------------------------------------------------------------------- handlers
+    def on_info(self, msg, rt):
+        info = self.parse(msg)
+        tid = info.get("test_id")
+        tid = int(tid) if tid is not None else None
+        if tid is not None and tid in self.finished_ids:
+            return
+        if self.f is not None and self.test_id == tid:
+            if not self.has_info:
+                self.write_info(info)
+            return
+        if self.f is not None and self.test_id is not None and tid is not None and tid < self.test_id:
+            return  # stale
+        if tid is not None and tid in self.logged_ids:
+            return  # repeated latched message of a test already logged
+        if self.f is not None and not self.has_info:
+            # the file was opened by the test's first stress_strain (test_info came late or was missed)
+            self.test_id = tid
+            if tid is not None:
+                self.f.attrs["test_id"] = np.int64(tid)
+                self.logged_ids.add(tid)
+            self.write_info(info)
+            return
+        self.close("new_test")
+        self.open(tid, info)
+
+    def on_ss(self, m, rt):
+        seq = int(m.seq_no)
+        stamp = hstamp(m.header)
+        rows = self.tables["stress_strain"].count + len(self.tables["stress_strain"].rows) if self.f else 0
+        if self.f is None:
+            if seq != 0 and self.ss_expected is not None and seq == self.ss_expected:
+                rospy.logwarn("data_logger: stress_strain seq_no %d arrived after its test's file was closed: "
+                              "dropped (raise ~close_grace)", seq)
+                self.ss_expected = seq + 1
+                return
+            self.open(self.guess_test_id(), None)
+        elif seq == 0 and rows > 0:
+            self.close("new_test")
+            self.open(self.guess_test_id(), None)
+        if seq != self.ss_expected:
+            self.gap("stress_strain", self.ss_expected, seq, stamp)
+        self.ss_expected = seq + 1
+        self.tables["stress_strain"].rows.append((
+            m.step, m.time, m.axial_strain, m.lateral_strain, m.volumetric_strain, m.axial_stress,
+            m.lateral_stress, m.deviatoric_stress, m.tensile_cracks, m.shear_cracks, seq, stamp))
+
+    def guess_test_id(self):
+        tid = self.last_status_test_id
+        if tid is None or tid in self.logged_ids:
+            tid = (max(self.logged_ids) + 1) if self.logged_ids else tid
+        return tid
+
+    def on_crack(self, m, rt):
+        seq = int(m.seq_no)
+        stamp = hstamp(m.header)
+        if self.crack_expected is not None and seq != self.crack_expected and seq != 0:
+            self.gap("cracks", self.crack_expected, seq, stamp)
+        self.crack_expected = seq + 1
+        self.add("cracks", (m.step, m.time, m.axial_strain, m.axial_stress, m.x, m.y, m.orientation, m.size,
+                            m.mode, m.bond_id, m.cause, seq, stamp))
+
+    def on_counts(self, m, rt):
+        key = (m.tensile, m.shear, m.corrosion, m.total, m.bonds, m.intact_bonds)
+        if key == self.last_counts:
+            return  # published every 100 cycles: store changes only
+        self.last_counts = key
+        self.add("crack_counts", (hstamp(m.header),) + key)
+
+    def on_status(self, m, rt):
+        prev, phase = self.last_phase, m.phase
+        self.last_phase = phase
+        if self.last_status_test_id is not None and int(m.test_id) < self.last_status_test_id:
+            # test ids went back: the simulation node was restarted (or a rosbag is played): ids are new again
+            rospy.loginfo("data_logger: lab test_id went back from %d to %d: simulation node restarted",
+                          self.last_status_test_id, m.test_id)
+            self.logged_ids.clear()
+            self.finished_ids = set(self.batch_skip)
+        self.last_status_test_id = int(m.test_id)
+        if phase != prev:
+            new_sample = phase == LabStatus.IDLE or (
+                phase == LabStatus.SAMPLE_READY and prev not in (None, LabStatus.CORRODING, LabStatus.SAMPLE_READY,
+                                                                 LabStatus.IDLE))
+            if new_sample:
+                if self.f is not None:
+                    self.close("sample_changed" if self.closing_at is None else self.close_reason)
+                self.pending = {g: [] for g in SAMPLE_GROUPS}  # a new sample (or none): drop the old history
+            if phase in (LabStatus.DONE, LabStatus.ERROR) and self.f is not None and \
+                    (self.test_id is None or self.test_id == int(m.test_id)):
+                self.start_closing(phase)
+        key = (fixed(phase, 16), fixed(m.message, 256), m.progress, m.step, m.test_id, m.axial_strain,
+               m.axial_stress, m.lateral_stress)
+        if key == self.last_status:
+            return  # republished every status_period: store changes only
+        self.last_status = key
+        self.add("status", (hstamp(m.header),) + key)
+
+    def on_summary(self, msg, rt):
+        j = self.parse(msg)
+        tid = j.get("test_id")
+        tid = int(tid) if tid is not None else None
+        if self.f is not None and (tid is None or self.test_id is None or tid == self.test_id):
+            self.write_summary(j, msg.data)
+            self.start_closing("summary")
+        elif tid is not None:
+            self.finished_ids.add(tid)
+
+    def on_porosity(self, m, rt):
+        self.add("porosity", (hstamp(m.header), fixed(m.source, 16), fixed(m.solution, 32), m.days, m.porosity,
+                              m.reference_porosity, m.damage, m.bond_damage))
+
+    def on_lf_status(self, m, rt):
+        self.add("load_frame", (rt.to_sec(), fixed(m.data, 1024)))
+
+    def on_lf_protocol(self, m, rt):
+        self.protocol = m.data
+        if self.f is not None:
+            self.f.attrs["protocol"] = m.data
+
+
+def main():
+    rospy.init_node("data_logger")
+    DataLogger()
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

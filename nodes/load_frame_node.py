@@ -1,0 +1,621 @@
+#!/usr/bin/python3
+"""load_frame_node: the virtual servo-hydraulic load frame of the pcc_lab virtual rock lab.
+
+It drives pcc_sim_node through one test protocol (sample preparation, optional flaws, optional
+corrosion, confinement, strain-controlled axial loading to failure), watches lab_status, reports the
+failure and the test summary, and (by default) shuts itself down when done, so that a launch file with
+required="true" on this node ends by itself.
+
+Protocol: the YAML file ~protocol (default: config/protocol_default.yaml of the pcc_lab package), each
+key overridable by a private parameter of the same name (~confining_pressure, ~solution, ...). Every key,
+its unit and its default are documented in config/protocol_default.yaml and docs/ros.md.
+
+Run settings (private parameters, not protocol keys):
+  ~protocol          YAML protocol file ('' = the package's config/protocol_default.yaml)
+  ~output_dir        folder for <test_name>.json (summary) and the plot; '' = write no files
+  ~test_name         base name of the result files ('' = <solution>_<days>d_seed<seed>)
+  ~max_test_seconds  wall-clock limit of the confinement + loading phase [s] (0 = none; default 3600)
+  ~service_timeout   how long to wait for pcc_sim_node's services at start [s] (default 60)
+  ~shutdown_on_done  rospy.signal_shutdown() after the test (default true)
+  ~keep_alive        on error, stay alive (publishing 'error') instead of exiting non-zero (default false)
+  ~wait_for_logger   after the test wait for <output_dir>/<test_name>.h5 (data_logger_node) (default false)
+  ~logger_timeout    the longest wait for that file to be complete [s] (default 10)
+  ~plot              run scripts/plot_result.py on that file -> <output_dir>/<test_name>.png (default true)
+  ~plot_script       path of the plot script ('' = the package's scripts/plot_result.py)
+  ~start_delay       pause before the first service call [s], e.g. to let rosbag subscribe (default 0)
+  ~wait_for_nmr      after genesis and after corrosion, wait for the NMR probe's `porosity` message before
+                     the next step, so it measures the sample it means to (default false)
+  ~nmr_timeout       the longest such wait [s] (default 30)
+
+Publishes load_frame/status (std_msgs/String, latched): idle, preparing, corroding, confining, loading,
+failed_sample, done, error; and load_frame/protocol (std_msgs/String, latched): the protocol as JSON
+({"test_name", "protocol_file", "protocol": {key: value}}), read by data_logger_node.
+
+Exit status: 0 done, 1 error (a service said success: false, bad protocol, simulation error, the
+simulation node vanished), 3 timeout (max_test_seconds; the test is stopped with stop_loading first).
+"""
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import rospkg
+import rospy
+import yaml
+from std_msgs.msg import String
+
+try:
+    from std_srvs.srv import Trigger
+except ImportError:  # Debian's python3-std-srvs is not installed: a minimal std_srvs/Trigger client type
+    import struct
+
+    import genpy
+
+    class _TriggerRequest(genpy.Message):
+        _md5sum = "d41d8cd98f00b204e9800998ecf8427e"
+        _type = "std_srvs/TriggerRequest"
+        _has_header = False
+        _full_text = ""
+        __slots__ = []
+        _slot_types = []
+
+        def serialize(self, buff):
+            pass
+
+        def deserialize(self, data):
+            return self
+
+    class _TriggerResponse(genpy.Message):
+        _md5sum = "937c9679a518e3a18d831e57125ea522"
+        _type = "std_srvs/TriggerResponse"
+        _has_header = False
+        _full_text = "bool success\nstring message\n"
+        __slots__ = ["success", "message"]
+        _slot_types = ["bool", "string"]
+
+        def __init__(self, *args, **kwds):
+            super().__init__(*args, **kwds)
+            self.success = bool(getattr(self, "success", None) or False)
+            self.message = getattr(self, "message", None) or ""
+
+        def serialize(self, buff):
+            m = self.message.encode("utf-8")
+            buff.write(struct.pack("<BI", int(bool(self.success)), len(m)) + m)
+
+        def deserialize(self, data):
+            self.success = bool(data[0])
+            (n,) = struct.unpack("<I", data[1:5])
+            self.message = data[5:5 + n].decode("utf-8", "replace")
+            return self
+
+    class Trigger(object):
+        _type = "std_srvs/Trigger"
+        _md5sum = "937c9679a518e3a18d831e57125ea522"
+        _request_class = _TriggerRequest
+        _response_class = _TriggerResponse
+
+from pcc_lab.msg import LabStatus, Porosity
+from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, GenerateSample,
+                         GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, StartLoading,
+                         StartLoadingRequest)
+
+# Protocol keys: name -> (default, type). Documented in config/protocol_default.yaml.
+PROTOCOL_KEYS = {
+    # sample preparation
+    "generate": (True, bool),
+    "sample_file": ("", str),
+    "seed": (-1, int),
+    "width": (0.0, float),
+    "height": (0.0, float),
+    "rmin": (0.0, float),
+    "material_file": ("", str),
+    "flaws_layout": ("", str),
+    "flaw_aperture": (0.0, float),
+    # chemical corrosion
+    "solution": ("air", str),
+    "days": (0.0, float),
+    "corrosion_increments": (0, int),
+    "corrode_under_load": (False, bool),
+    "corrosion_stress": (0.0, float),
+    "corrosion_b1": (0.0, float),
+    "corrosion_b2": (0.0, float),
+    "corrosion_c": (0.0, float),
+    # biaxial test
+    "confining_pressure": (10e6, float),
+    "axial_strain_rate": (0.0, float),
+    "stop_peak_fraction": (0.0, float),
+    "max_axial_strain": (0.0, float),
+}
+
+RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
+
+
+class ProtocolError(Exception):
+    pass
+
+
+class TestFailed(Exception):
+    """A step of the protocol failed; message says why, code is the exit status."""
+
+    def __init__(self, message, code=1, summary=None):
+        super().__init__(message)
+        self.code = code
+        self.summary = summary
+
+
+def _to_bool(v):
+    if isinstance(v, bool):
+        return v
+    if isinstance(v, (int, float)):
+        return v != 0
+    s = str(v).strip().lower()
+    if s in ("true", "yes", "on", "1"):
+        return True
+    if s in ("false", "no", "off", "0", ""):
+        return False
+    raise ValueError("not a boolean: %r" % (v,))
+
+
+def _convert(key, value, typ):
+    try:
+        if typ is bool:
+            return _to_bool(value)
+        if typ is int:
+            if isinstance(value, str):
+                value = float(value)
+            if isinstance(value, float) and value != int(value):
+                raise ValueError("not an integer")
+            return int(value)
+        if typ is float:
+            return float(value)
+        return "" if value is None else str(value)
+    except (TypeError, ValueError) as e:
+        raise ProtocolError("protocol key %s: %r is not a %s (%s)" % (key, value, typ.__name__, e))
+
+
+def package_path():
+    try:
+        return rospkg.RosPack().get_path("pcc_lab")
+    except rospkg.ResourceNotFound:
+        return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def load_protocol():
+    """The protocol file, then the private parameters of the same names on top."""
+    path = rospy.get_param("~protocol", "") or os.path.join(package_path(), "config", "protocol_default.yaml")
+    data = {}
+    if path:
+        try:
+            with open(path) as f:
+                data = yaml.safe_load(f) or {}
+        except (OSError, yaml.YAMLError) as e:
+            raise ProtocolError("cannot read protocol %s: %s" % (path, e))
+        if not isinstance(data, dict):
+            raise ProtocolError("protocol %s: expected a mapping of keys" % path)
+    for k in data:
+        if k not in PROTOCOL_KEYS:
+            rospy.logwarn("load_frame: protocol %s: unknown key '%s' ignored", path, k)
+    p = {}
+    for key, (default, typ) in PROTOCOL_KEYS.items():
+        v = data.get(key, default)
+        v = rospy.get_param("~" + key, v)
+        p[key] = _convert(key, v, typ)
+    validate(p)
+    return path, p
+
+
+def validate(p):
+    bad = []
+    if not p["confining_pressure"] >= 0 or p["confining_pressure"] > 1e9:
+        bad.append("confining_pressure must be in [0, 1e9] Pa")
+    if p["axial_strain_rate"] < 0:
+        bad.append("axial_strain_rate must be >= 0 (0 = sim config)")
+    if not 0 <= p["stop_peak_fraction"] < 1:
+        bad.append("stop_peak_fraction must be in [0, 1) (0 = sim config)")
+    if not 0 <= p["max_axial_strain"] < 0.5:
+        bad.append("max_axial_strain must be in [0, 0.5) (0 = sim config)")
+    if p["days"] < 0:
+        bad.append("days must be >= 0")
+    for k in ("width", "height", "rmin", "flaw_aperture", "corrosion_stress"):
+        if p[k] < 0:
+            bad.append("%s must be >= 0" % k)
+    if not p["generate"] and p["sample_file"] == "":
+        rospy.logwarn("load_frame: generate is false and no sample_file: testing the sample already in pcc_sim_node")
+    if bad:
+        raise ProtocolError("bad protocol: " + "; ".join(bad))
+
+
+def fmt_days(d):
+    return ("%g" % d) if d == d else "nan"
+
+
+class LoadFrame:
+    def __init__(self):
+        self.pub = rospy.Publisher("load_frame/status", String, queue_size=10, latch=True)
+        self.pub_protocol = rospy.Publisher("load_frame/protocol", String, queue_size=1, latch=True)
+        self.phase = None
+        self.set_phase("idle")
+        self.cv = threading.Condition()
+        self.status = None        # latest LabStatus
+        self.status_time = 0.0    # wall time it arrived
+        self.sub = rospy.Subscriber("lab_status", LabStatus, self.on_status, queue_size=50)
+        self.porosity_count = 0
+        self.porosity_sub = rospy.Subscriber("porosity", Porosity, self.on_porosity, queue_size=20)
+        self.wait_for_nmr = _to_bool(rospy.get_param("~wait_for_nmr", False))
+        self.nmr_timeout = float(rospy.get_param("~nmr_timeout", 30.0))
+        self.t_start_wall = time.time()
+        self.max_test_seconds = float(rospy.get_param("~max_test_seconds", 3600.0))
+        self.service_timeout = float(rospy.get_param("~service_timeout", 60.0))
+        self.output_dir = str(rospy.get_param("~output_dir", "") or "")
+        self.test_name = str(rospy.get_param("~test_name", "") or "")
+        self.record = {}          # what goes into <test_name>.json besides the summary
+
+    # ---------------------------------------------------------------- helpers
+    def set_phase(self, phase):
+        if phase != self.phase:
+            self.phase = phase
+            self.pub.publish(String(data=phase))
+            rospy.loginfo("load_frame: phase %s", phase)
+
+    def on_porosity(self, msg):
+        with self.cv:
+            if msg.source == "dem":
+                self.porosity_count += 1
+                self.cv.notify_all()
+
+    def nmr_mark(self):
+        with self.cv:
+            return self.porosity_count
+
+    def wait_nmr(self, mark, what):
+        """Wait for an NMR probe measurement newer than `mark` (only with ~wait_for_nmr)."""
+        if not self.wait_for_nmr:
+            return
+        with self.cv:
+            ok = self.cv.wait_for(lambda: self.porosity_count > mark or rospy.is_shutdown(), timeout=self.nmr_timeout)
+        if ok and self.porosity_count > mark:
+            rospy.loginfo("load_frame: NMR probe measured the sample %s", what)
+        else:
+            rospy.logwarn("load_frame: no NMR porosity measurement %s within %.0f s; going on", what, self.nmr_timeout)
+
+    def on_status(self, msg):
+        with self.cv:
+            self.status = msg
+            self.status_time = time.monotonic()
+            self.cv.notify_all()
+
+    def call(self, name, typ, *req):
+        """Call a service; success false or a failed call raises TestFailed."""
+        try:
+            rs = rospy.ServiceProxy(name, typ)(*req)
+        except (rospy.ServiceException, rospy.ROSException) as e:
+            raise TestFailed("%s: call failed: %s" % (rospy.resolve_name(name), e))
+        if not rs.success:
+            raise TestFailed("%s: %s" % (rospy.resolve_name(name), rs.message))
+        rospy.loginfo("load_frame: %s: %s", name, rs.message)
+        return rs
+
+    def wait_services(self, names):
+        deadline = time.monotonic() + self.service_timeout
+        for n in names:
+            left = deadline - time.monotonic()
+            try:
+                rospy.wait_for_service(n, timeout=max(0.1, left))
+            except rospy.ROSException:
+                raise TestFailed("service %s not available after %.0f s (is pcc_sim_node running in this "
+                                 "namespace?)" % (rospy.resolve_name(n), self.service_timeout))
+        with self.cv:
+            ok = self.cv.wait_for(lambda: self.status is not None or rospy.is_shutdown(),
+                                  timeout=max(0.1, deadline - time.monotonic()))
+        if not ok or self.status is None:
+            raise TestFailed("no %s message from pcc_sim_node" % rospy.resolve_name("lab_status"))
+
+    # ---------------------------------------------------------------- the protocol
+    def run(self, p):
+        t0 = time.monotonic()
+        self.wait_services(["generate_sample", "create_flaws", "corrode", "set_confinement", "start_loading",
+                            "stop_loading", "get_summary", "load_sample"])
+        delay = float(rospy.get_param("~start_delay", 0.0))
+        if delay > 0:
+            rospy.sleep(delay)
+
+        # 1. sample
+        self.set_phase("preparing")
+        mark = self.nmr_mark()
+        if p["sample_file"]:
+            self.call("load_sample", SampleFile, p["sample_file"])
+            self.record["sample"] = {"file": p["sample_file"]}
+        elif p["generate"]:
+            rq = GenerateSampleRequest(width=p["width"], height=p["height"], rmin=p["rmin"], seed=p["seed"],
+                                       material_file=p["material_file"])
+            t = time.monotonic()
+            rs = self.call("generate_sample", GenerateSample, rq)
+            self.record["sample"] = {"particles": rs.particles, "bonds": rs.bonds, "porosity": rs.porosity,
+                                     "genesis_seconds": round(time.monotonic() - t, 3)}
+        if p["flaws_layout"]:
+            rq = CreateFlawsRequest(layout=p["flaws_layout"], aperture=p["flaw_aperture"])
+            rs = self.call("create_flaws", CreateFlaws, rq)
+            self.record["flaws"] = {"layout": p["flaws_layout"], "removed_particles": rs.removed_particles}
+        if p["sample_file"] or p["generate"]:
+            self.wait_nmr(mark, "after genesis")
+
+        # 2. corrosion
+        sol = p["solution"].strip()
+        if sol and sol != "air" and p["days"] > 0:
+            self.set_phase("corroding")
+            stress = p["corrosion_stress"]
+            if p["corrode_under_load"] and stress == 0:
+                stress = p["confining_pressure"]
+            rq = CorrodeRequest(solution=sol, b1=p["corrosion_b1"], b2=p["corrosion_b2"], c=p["corrosion_c"],
+                                days=p["days"], increments=p["corrosion_increments"],
+                                under_load=p["corrode_under_load"], stress=stress if p["corrode_under_load"] else 0.0)
+            t = time.monotonic()
+            mark = self.nmr_mark()
+            rs = self.call("corrode", Corrode, rq)
+            self.record["corrosion"] = {"bond_damage": rs.bond_damage, "corrosion_cracks": rs.corrosion_cracks,
+                                        "corrosion_seconds": round(time.monotonic() - t, 3)}
+            rospy.loginfo("load_frame: %s %s d: bond damage D_p = %.4f, %d corrosion cracks", sol,
+                          fmt_days(p["days"]), rs.bond_damage, rs.corrosion_cracks)
+            self.wait_nmr(mark, "after corrosion")
+        elif sol != "air" and p["days"] == 0:
+            rospy.loginfo("load_frame: solution %s with days = 0: no corrosion", sol)
+
+        # 3. confinement, then loading at once (the sim holds the confinement until start_loading)
+        with self.cv:
+            prev_id = self.status.test_id if self.status is not None else 0
+        self.set_phase("confining")
+        t_test = time.monotonic()
+        self.call("set_confinement", SetConfinement, p["confining_pressure"])
+        try:
+            self.call("start_loading", StartLoading,
+                      StartLoadingRequest(strain_rate=p["axial_strain_rate"],
+                                          stop_peak_fraction=p["stop_peak_fraction"],
+                                          max_axial_strain=p["max_axial_strain"]))
+        except TestFailed:
+            self.try_stop()
+            raise
+
+        # 4. monitor lab_status until done / error / timeout
+        timed_out = self.monitor(prev_id, t_test)
+
+        # 5. summary
+        rs = self.call("get_summary", GetSummary)
+        try:
+            summary = json.loads(rs.json)
+        except ValueError as e:
+            raise TestFailed("get_summary: JSON does not parse: %s" % e)
+        # the pressure this test ran at (pcc_sim_node's summary reports its config's test.confining_stress,
+        # not the set_confinement pressure: see docs/ros.md, known issues)
+        self.record["applied_confining_stress_mpa"] = p["confining_pressure"] / 1e6
+        rep = summary.get("confining_stress_mpa")
+        if isinstance(rep, (int, float)) and \
+                abs(rep * 1e6 - p["confining_pressure"]) > 1e-6 * max(1.0, p["confining_pressure"]):
+            rospy.logwarn("load_frame: get_summary says confining_stress_mpa %g but the test ran at %g MPa "
+                          "(set_confinement); see applied_confining_stress_mpa", rep, p["confining_pressure"] / 1e6)
+        self.record["test_seconds"] = round(time.monotonic() - t_test, 3)
+        self.record["lab_seconds"] = round(time.monotonic() - t0, 3)
+        if timed_out:
+            raise TestFailed("test stopped after max_test_seconds = %.0f s (summary of the stopped test kept)"
+                             % self.max_test_seconds, code=3, summary=summary)
+        return summary
+
+    def try_stop(self):
+        try:
+            rospy.ServiceProxy("stop_loading", Trigger)()
+        except Exception:  # noqa: BLE001 (best effort)
+            pass
+
+    def monitor(self, prev_id, t_test):
+        failed_reported = False
+        peak = 0.0
+        last_log = 0.0
+        my_id = None
+        stop_sent = None
+        while not rospy.is_shutdown():
+            with self.cv:
+                self.cv.wait(timeout=0.5)
+                st = self.status
+                age = time.monotonic() - self.status_time
+            now = time.monotonic()
+            if st is not None and st.test_id > prev_id:
+                my_id = st.test_id if my_id is None else my_id
+            if my_id is not None and st.test_id == my_id:
+                ph = st.phase
+                if ph in (LabStatus.LOADING, LabStatus.POST_PEAK):
+                    peak = max(peak, st.axial_stress)
+                if ph == LabStatus.ERROR:
+                    raise TestFailed("pcc_sim_node: %s" % st.message)
+                if ph in (LabStatus.CONFINING, LabStatus.CONFINED):
+                    self.set_phase("confining")
+                elif ph == LabStatus.LOADING and not failed_reported:
+                    self.set_phase("loading")
+                elif not failed_reported and (ph == LabStatus.POST_PEAK or
+                                              (ph == LabStatus.DONE and "post_peak" in st.message)):
+                    failed_reported = True
+                    self.set_phase("failed_sample")
+                    rospy.loginfo("load_frame: sample failed: axial stress %.1f MPa fell below 95%% of the "
+                                  "peak (%.1f MPa, sampled) at axial strain %.4f", st.axial_stress / 1e6,
+                                  peak / 1e6, st.axial_strain)
+                if ph == LabStatus.DONE:
+                    rospy.loginfo("load_frame: test %d done (%s)", my_id, st.message)
+                    return stop_sent is not None
+                if now - last_log > 5.0 and ph in RUNNING:
+                    last_log = now
+                    rospy.loginfo("load_frame: %s, axial strain %.5f, axial %.2f MPa, lateral %.2f MPa",
+                                  ph, st.axial_strain, st.axial_stress / 1e6, st.lateral_stress / 1e6)
+            elif st is not None and my_id is None and now - t_test > 10.0:
+                raise TestFailed("pcc_sim_node did not start a new test (lab_status test_id still %d, phase %s)"
+                                 % (st.test_id, st.phase))
+            if age > 30.0:
+                # the sim publishes lab_status every ~0.2 s while a test runs
+                try:
+                    rospy.wait_for_service("get_summary", timeout=2.0)
+                except rospy.ROSException:
+                    raise TestFailed("pcc_sim_node stopped (no lab_status for %.0f s, services gone)" % age)
+            if self.max_test_seconds > 0 and now - t_test > self.max_test_seconds:
+                if stop_sent is None:
+                    rospy.logwarn("load_frame: max_test_seconds = %.0f s reached: stop_loading",
+                                  self.max_test_seconds)
+                    self.try_stop()
+                    stop_sent = now
+                elif now - stop_sent > 30.0:
+                    raise TestFailed("test did not end within 30 s after stop_loading (max_test_seconds)", code=3)
+        raise TestFailed("shut down before the test ended")
+
+    # ---------------------------------------------------------------- results
+    def default_test_name(self, p):
+        seed = p["seed"] if p["seed"] >= 0 else rospy.get_param("pcc_sim_node/seed", 1)
+        return "%s_%sd_seed%s" % (p["solution"] or "air", fmt_days(p["days"]), seed)
+
+    def write_json(self, data):
+        if not self.output_dir:
+            return None
+        os.makedirs(self.output_dir, exist_ok=True)
+        path = os.path.join(self.output_dir, self.test_name + ".json")
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(data, f, indent=1, allow_nan=True)
+            f.write("\n")
+        os.replace(tmp, path)
+        rospy.loginfo("load_frame: wrote %s", path)
+        return path
+
+    def wait_h5(self, path, timeout):
+        """Wait until `path` exists, its size is stable and (if h5py is there) it opens for reading."""
+        deadline = time.monotonic() + timeout
+        last = None
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            try:
+                st = os.stat(path)
+            except OSError:
+                st = None
+            if st is not None:
+                cur = (st.st_size, st.st_mtime_ns)
+                if cur == last and st.st_size > 0 and self.h5_readable(path):
+                    return True
+                last = cur
+            time.sleep(0.5)
+        return False
+
+    @staticmethod
+    def h5_readable(path):
+        try:
+            import h5py
+        except ImportError:
+            return True
+        try:
+            with h5py.File(path, "r") as f:
+                # data_logger_node sets closed_reason when it closes the file
+                reason = f.attrs.get("closed_reason", None)
+                if isinstance(reason, bytes):
+                    reason = reason.decode("utf-8", "replace")
+                return reason is None or reason != ""
+        except (OSError, ValueError):
+            return False
+
+    def after_test(self):
+        if not self.output_dir:
+            return
+        h5 = os.path.join(self.output_dir, self.test_name + ".h5")
+        want_plot = _to_bool(rospy.get_param("~plot", True))
+        wait = _to_bool(rospy.get_param("~wait_for_logger", False))
+        timeout = float(rospy.get_param("~logger_timeout", 10.0))
+        if wait:
+            rospy.loginfo("load_frame: waiting up to %.0f s for the data logger's %s", timeout, h5)
+            if not self.wait_h5(h5, timeout):
+                rospy.logwarn("load_frame: %s not complete after %.0f s", h5, timeout)
+                return
+        elif not os.path.exists(h5):
+            if want_plot:
+                rospy.loginfo("load_frame: no %s (data logger off?): no plot", h5)
+            return
+        if os.path.getmtime(h5) < self.t_start_wall:
+            rospy.logwarn("load_frame: %s is older than this test: not plotted", h5)
+            return
+        if not want_plot:
+            return
+        script = rospy.get_param("~plot_script", "") or os.path.join(package_path(), "scripts", "plot_result.py")
+        png = os.path.join(self.output_dir, self.test_name + ".png")
+        cmd = ["/usr/bin/python3", script, h5, "-o", png]
+        rospy.loginfo("load_frame: %s", " ".join(cmd))
+        try:
+            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=180,
+                               universal_newlines=True)
+            out = r.stdout.strip()
+            if r.returncode == 0:
+                rospy.loginfo("load_frame: plot %s%s", png, ("\n" + out) if out else "")
+            else:
+                rospy.logwarn("load_frame: plot_result.py exit %d:\n%s", r.returncode, out)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            rospy.logwarn("load_frame: plot failed: %s", e)
+
+
+def main():
+    rospy.init_node("load_frame")
+    shutdown_on_done = _to_bool(rospy.get_param("~shutdown_on_done", True))
+    keep_alive = _to_bool(rospy.get_param("~keep_alive", False))
+    lf = LoadFrame()
+    code = 0
+    protocol_path, protocol = None, None
+    summary = None
+    message = ""
+    try:
+        protocol_path, protocol = load_protocol()
+        if not lf.test_name:
+            lf.test_name = lf.default_test_name(protocol)
+        rospy.loginfo("load_frame: protocol %s: %s", protocol_path, json.dumps(protocol))
+        lf.pub_protocol.publish(String(data=json.dumps({"test_name": lf.test_name, "protocol_file": protocol_path,
+                                                        "protocol": protocol})))
+        summary = lf.run(protocol)
+        message = "done"
+    except ProtocolError as e:
+        code, message = 1, str(e)
+    except TestFailed as e:
+        code, message, summary = e.code, str(e), e.summary
+    except rospy.ROSInterruptException:
+        code, message = 1, "interrupted"
+
+    if lf.test_name == "":
+        lf.test_name = "test"
+    result = dict(summary or {})
+    result["test_name"] = lf.test_name
+    result["result"] = "done" if code == 0 else ("timeout" if code == 3 else "error")
+    result["message"] = message
+    result["protocol_file"] = protocol_path
+    result["protocol"] = protocol
+    result.update(lf.record)
+    try:
+        lf.write_json(result)
+    except OSError as e:
+        rospy.logerr("load_frame: cannot write the result JSON: %s", e)
+
+    if code == 0:
+        rospy.loginfo("load_frame: summary %s", json.dumps(summary))
+        def num(key):
+            v = summary.get(key)
+            return float(v) if isinstance(v, (int, float)) else float("nan")
+        rospy.loginfo("load_frame: %s: peak axial %.1f MPa, E %.2f GPa, nu %.3f, D_p %.3f, cracks %s tensile / %s "
+                      "shear (stop: %s)", lf.test_name, num("peak_axial_stress_mpa"), num("youngs_modulus_gpa"),
+                      num("poisson_ratio"), num("bond_damage"), summary.get("tensile_cracks"),
+                      summary.get("shear_cracks"), summary.get("stop_reason"))
+        lf.set_phase("done")
+        lf.after_test()
+        if shutdown_on_done:
+            rospy.signal_shutdown("test done")
+            return 0
+        rospy.spin()
+        return 0
+
+    rospy.logerr("load_frame: %s", message)
+    lf.set_phase("error")
+    if keep_alive:
+        rospy.spin()
+        return 0
+    rospy.signal_shutdown("error: " + message)
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,336 @@
+#!/usr/bin/python3
+"""Run the paper's Table 1 test matrix in the virtual lab, one roslaunch per case, and tabulate it.
+
+Cases: air (no corrosion) plus pH3, pH5, pH7 and distilled_water after 20, 40 and 60 days of immersion,
+each for seeds 1..N. Every case is `roslaunch pcc_lab triaxial_test.launch solution:=.. days:=.. seed:=..
+test_name:=<solution>_<days>d_seed<seed> output_dir:=..`, run one after the other, each with its own
+ROS master on a free loopback port (ROS_MASTER_URI=http://localhost:PORT, roslaunch -p PORT), so a
+campaign never touches a master that is already running. The launch ends by itself when the test is done.
+
+Resumable: a case is skipped when its result already exists: <test_name>.json with "result": "done"
+and, when the data logger runs (the default when nodes/data_logger_node.py exists), <test_name>.h5.
+--force reruns everything.
+
+At the end it writes <output-dir>/summary.csv and summary.md from every load-frame <test_name>.json in
+<output-dir> (the get_summary JSON of each test, this run's and earlier ones'), with means over seeds
+when there is more than one.
+
+Examples:
+  scripts/run_campaign.py --dry-run
+  scripts/run_campaign.py --output-dir /tmp/campaign --only air,pH3 --seeds 1 \\
+      --overrides "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004" --threads 1
+Needs the catkin environment (source <build>/devel/setup.bash) and /usr/bin/python3.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+SOLUTIONS = ["pH3", "pH5", "pH7", "distilled_water"]
+DAYS = [20, 40, 60]
+COLUMNS = ["solution", "days", "seed", "result", "applied_confining_stress_mpa", "peak_axial_stress_mpa",
+           "peak_deviatoric_stress_mpa", "youngs_modulus_gpa", "poisson_ratio", "bond_damage",
+           "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks", "corrosion_cracks", "particles",
+           "stop_reason", "wall_seconds", "test_name"]
+MEAN_COLUMNS = ["peak_axial_stress_mpa", "youngs_modulus_gpa", "poisson_ratio", "bond_damage", "tensile_cracks",
+                "shear_cracks"]
+
+
+def package_dir():
+    try:
+        import rospkg
+        return rospkg.RosPack().get_path("pcc_lab")
+    except Exception:  # noqa: BLE001
+        return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def fmt_days(d):
+    return "%g" % d
+
+
+def test_name(solution, days, seed):
+    # the same as triaxial_test.launch's default test_name
+    return "%s_%sd_seed%d" % (solution, fmt_days(days), seed)
+
+
+def cases(only, seeds, first_seed, days_list):
+    out = []
+    sols = ["air"] + SOLUTIONS
+    if only:
+        unknown = [s for s in only if s not in sols]
+        if unknown:
+            raise SystemExit("run_campaign: unknown solution(s) %s (choose from %s)" % (", ".join(unknown),
+                                                                                     ", ".join(sols)))
+        sols = [s for s in sols if s in only]
+    for seed in range(first_seed, first_seed + seeds):
+        for s in sols:
+            for d in ([0] if s == "air" else days_list):
+                out.append((s, d, seed))
+    return out
+
+
+def free_port():
+    while True:
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+        if port != 11311 and port != 11411:
+            return port
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def is_done(outdir, name, logger):
+    """The case's result exists: its JSON says done, and with the logger its HDF5 exists too."""
+    j = read_json(os.path.join(outdir, name + ".json"))
+    if not (isinstance(j, dict) and j.get("result") == "done"):
+        return False
+    return not logger or os.path.exists(os.path.join(outdir, name + ".h5"))
+
+
+def launch_command(a, solution, days, seed, name, port, logger, nmr):
+    cmd = ["roslaunch", "-p", str(port), "pcc_lab", "triaxial_test.launch",
+           "solution:=%s" % solution, "days:=%s" % fmt_days(days), "seed:=%d" % seed, "test_name:=%s" % name,
+           "output_dir:=%s" % a.output_dir, "logger:=%s" % str(logger).lower(), "nmr:=%s" % str(nmr).lower(),
+           "threads:=%d" % a.threads, "confinement:=%r" % a.confinement]
+    if a.resolution:
+        cmd.append("resolution:=%r" % a.resolution)
+    if a.overrides:
+        cmd.append("overrides:=%s" % a.overrides)
+    if a.record:
+        cmd.append("record:=true")
+    if a.flaws:
+        cmd.append("flaws:=%s" % a.flaws)
+    cmd += a.launch_arg or []
+    return cmd
+
+
+def run_case(cmd, port, log_path, timeout):
+    env = dict(os.environ)
+    env["ROS_MASTER_URI"] = "http://localhost:%d" % port
+    env["ROS_HOSTNAME"] = "localhost"
+    env.pop("ROS_IP", None)
+    with open(log_path, "w") as log:
+        log.write("$ ROS_MASTER_URI=%s %s\n" % (env["ROS_MASTER_URI"], " ".join(shell_quote(c) for c in cmd)))
+        log.flush()
+        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        try:
+            return p.wait(timeout=timeout if timeout > 0 else None)
+        except subprocess.TimeoutExpired:
+            log.write("\nrun_campaign: timeout after %.0f s: SIGINT\n" % timeout)
+            log.flush()
+            os.killpg(p.pid, signal.SIGINT)
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+            return 124
+        except KeyboardInterrupt:
+            os.killpg(p.pid, signal.SIGINT)
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+            raise
+
+
+def shell_quote(s):
+    return s if s and all(c.isalnum() or c in "-_./:=,+@%" for c in s) else "'" + s.replace("'", "'\\''") + "'"
+
+
+def num(v):
+    return v if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+
+def fmt(v, col):
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        return "%.4f" % v if col in ("poisson_ratio", "bond_damage") else "%.3f" % v
+    return str(v)
+
+
+def collect(outdir):
+    """Every load-frame result JSON in outdir (all campaigns run there, not only this invocation's cases)."""
+    order = {s: k for k, s in enumerate(["air"] + SOLUTIONS)}
+    rows = []
+    for fn in sorted(os.listdir(outdir)):
+        if not fn.endswith(".json"):
+            continue
+        j = read_json(os.path.join(outdir, fn))
+        if not isinstance(j, dict) or "test_name" not in j or "result" not in j:
+            continue
+        proto = j.get("protocol") or {}
+        row = {c: j.get(c) for c in COLUMNS}
+        if row["solution"] is None:
+            row["solution"] = proto.get("solution", "?")
+        if row["days"] is None:
+            row["days"] = proto.get("days")
+        if row["seed"] is None:
+            row["seed"] = proto.get("seed")
+        if isinstance(row["days"], float) and row["days"] == int(row["days"]):
+            row["days"] = int(row["days"])
+        if row["bond_damage"] is None:
+            row["bond_damage"] = (j.get("corrosion") or {}).get("bond_damage",
+                                                                0.0 if row["solution"] == "air" else None)
+        rows.append(row)
+    rows.sort(key=lambda r: (order.get(r["solution"], 99), str(r["solution"]), r["days"] or 0, r["seed"] or 0,
+                             r["test_name"]))
+    return rows
+
+
+def write_summary(outdir):
+    rows = collect(outdir)
+    csv_path = os.path.join(outdir, "summary.csv")
+    with open(csv_path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(COLUMNS)
+        for r in rows:
+            w.writerow(["" if r[c] is None else r[c] for c in COLUMNS])
+    md_cols = ["solution", "days", "seed", "result", "peak_axial_stress_mpa", "youngs_modulus_gpa", "poisson_ratio",
+               "bond_damage", "tensile_cracks", "shear_cracks"]
+    heads = ["solution", "days [d]", "seed", "result", "peak axial stress [MPa]", "E [GPa]", "Poisson's ratio",
+             "bond damage D_p", "tensile cracks", "shear cracks"]
+    lines = ["# pcc_lab campaign summary", "",
+             "Paper Table 1 matrix in the virtual lab (scripts/run_campaign.py); one row per test, from the load "
+             "frame's `<test_name>.json` (pcc_sim_node get_summary).", "",
+             "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    for r in rows:
+        lines.append("| " + " | ".join(fmt(r[c], c) for c in md_cols) + " |")
+    seeds = sorted({r["seed"] for r in rows})
+    if len(seeds) > 1:
+        lines += ["", "## Means over seeds (done tests only; +- sample standard deviation)", "",
+                  "| solution | days [d] | n | " + " | ".join(MEAN_COLUMNS) + " |",
+                  "|" + "---|" * (3 + len(MEAN_COLUMNS))]
+        groups = {}
+        for r in rows:
+            if r["result"] == "done":
+                groups.setdefault((r["solution"], r["days"]), []).append(r)
+        for (s, d), g in groups.items():
+            cells = []
+            for c in MEAN_COLUMNS:
+                v = [num(r[c]) for r in g if num(r[c]) is not None]
+                if not v:
+                    cells.append("")
+                    continue
+                m = sum(v) / len(v)
+                sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
+                cells.append("%.3f +- %.3f" % (m, sd))
+            lines.append("| %s | %s | %d | %s |" % (s, fmt_days(d), len(g), " | ".join(cells)))
+    bad = [r["test_name"] for r in rows if r["result"] != "done"]
+    if bad:
+        lines += ["", "Not done (see logs/<test_name>.log and the JSON's message): " + ", ".join(bad)]
+    md_path = os.path.join(outdir, "summary.md")
+    with open(md_path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return csv_path, md_path, rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="\n".join(__doc__.split("\n")[1:]))
+    ap.add_argument("--output-dir", default=os.path.join(os.path.expanduser("~"), "pcc_lab_results", "campaign"),
+                    help="result folder (default ~/pcc_lab_results/campaign)")
+    ap.add_argument("--seeds", type=int, default=1, help="seeds per case: first-seed .. first-seed+N-1 (default 1)")
+    ap.add_argument("--first-seed", type=int, default=1, help="first seed (default 1)")
+    ap.add_argument("--days", default=",".join(str(d) for d in DAYS),
+                    help="immersion times [d] of the corroded cases (default 20,40,60)")
+    ap.add_argument("--only", default="", help="solutions to run, comma-separated (air,pH3,pH5,pH7,distilled_water)")
+    ap.add_argument("--resolution", type=float, default=0.0, help="rmin [m] (0 = config, 0.27 mm)")
+    ap.add_argument("--overrides", default="", help="pcc_sim_node config overrides 'key=value key=value'")
+    ap.add_argument("--threads", type=int, default=0, help="OpenMP threads per test (0 = all cores)")
+    ap.add_argument("--confinement", type=float, default=10e6, help="confining pressure [Pa] (default 10e6)")
+    ap.add_argument("--flaws", default="", help="flaw layout for every case (e.g. two_flaw_beta45; default none)")
+    ap.add_argument("--record", action="store_true", help="rosbag record every test (<test_name>.bag)")
+    lg = ap.add_mutually_exclusive_group()
+    lg.add_argument("--logger", dest="logger", action="store_true", default=None,
+                    help="run the data logger (HDF5 per test); default: if nodes/data_logger_node.py exists")
+    lg.add_argument("--no-logger", dest="logger", action="store_false")
+    ng = ap.add_mutually_exclusive_group()
+    ng.add_argument("--nmr", dest="nmr", action="store_true", default=None,
+                    help="run the NMR probe node; default: if nodes/nmr_probe_node.py exists")
+    ng.add_argument("--no-nmr", dest="nmr", action="store_false")
+    ap.add_argument("--timeout", type=float, default=7200.0, help="wall-clock limit per case [s] (default 7200)")
+    ap.add_argument("--launch-arg", action="append", metavar="NAME:=VALUE",
+                    help="extra triaxial_test.launch argument (repeatable)")
+    ap.add_argument("--force", action="store_true", help="rerun cases whose result exists")
+    ap.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    a = ap.parse_args()
+
+    a.output_dir = os.path.abspath(os.path.expanduser(a.output_dir))
+    if a.seeds < 1:
+        ap.error("--seeds must be >= 1")
+    try:
+        days_list = [float(d) if "." in d else int(d) for d in a.days.split(",") if d.strip()]
+    except ValueError:
+        ap.error("--days: comma-separated numbers")
+    pkg = package_dir()
+    if a.logger is None:
+        a.logger = os.path.exists(os.path.join(pkg, "nodes", "data_logger_node.py"))
+    if a.nmr is None:
+        a.nmr = os.path.exists(os.path.join(pkg, "nodes", "nmr_probe_node.py"))
+    only = [s.strip() for s in a.only.split(",") if s.strip()]
+    todo = cases(only, a.seeds, a.first_seed, days_list)
+
+    print("run_campaign: %d case(s) -> %s (logger %s, nmr %s)" % (len(todo), a.output_dir, a.logger, a.nmr),
+          flush=True)
+    if not a.dry_run:
+        os.makedirs(os.path.join(a.output_dir, "logs"), exist_ok=True)
+    failed = []
+    t_all = time.monotonic()
+    for k, (s, d, seed) in enumerate(todo, 1):
+        name = test_name(s, d, seed)
+        port = free_port()
+        cmd = launch_command(a, s, d, seed, name, port, a.logger, a.nmr)
+        tag = "[%d/%d] %s" % (k, len(todo), name)
+        if not a.force and is_done(a.output_dir, name, a.logger):
+            print("%s: result exists, skipped" % tag, flush=True)
+            continue
+        if a.dry_run:
+            print("%s: ROS_MASTER_URI=http://localhost:%d %s" % (tag, port, " ".join(shell_quote(c) for c in cmd)))
+            continue
+        log_path = os.path.join(a.output_dir, "logs", name + ".log")
+        t0 = time.monotonic()
+        print("%s: running (port %d, log %s)" % (tag, port, log_path), flush=True)
+        rc = run_case(cmd, port, log_path, a.timeout)
+        j = read_json(os.path.join(a.output_dir, name + ".json"))
+        dt = time.monotonic() - t0
+        if rc == 0 and j and j.get("result") == "done":
+            print("%s: done in %.1f s: peak axial %.1f MPa, E %.2f GPa, nu %.3f, D_p %.3f" % (
+                tag, dt, j.get("peak_axial_stress_mpa") or float("nan"), j.get("youngs_modulus_gpa") or float("nan"),
+                j.get("poisson_ratio") or float("nan"), j.get("bond_damage") or 0.0), flush=True)
+            if a.logger and not os.path.exists(os.path.join(a.output_dir, name + ".h5")):
+                print("%s: warning: the data logger wrote no %s.h5" % (tag, name), flush=True)
+        else:
+            why = (j or {}).get("message") or ("roslaunch exit %d" % rc)
+            print("%s: FAILED after %.1f s: %s (see %s)" % (tag, dt, why, log_path), flush=True)
+            failed.append(name)
+    if a.dry_run:
+        return 0
+    csv_path, md_path, rows = write_summary(a.output_dir)
+    print("run_campaign: %d result(s) in %s and %s; %.1f s" % (len(rows), csv_path, md_path,
+                                                              time.monotonic() - t_all))
+    if failed:
+        print("run_campaign: %d case(s) failed: %s" % (len(failed), ", ".join(failed)), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
