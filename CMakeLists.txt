@@ -102,5 +102,8 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   set_tests_properties(slow_quasi_static PROPERTIES LABELS "slow")
   add_test(NAME cli COMMAND bash ${PROJECT_SOURCE_DIR}/test/test_cli.sh ${PCC_CLI} ${PROJECT_SOURCE_DIR})
   add_test(NAME plot_result COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_plot_result.py)
+  # ---- ROS integration tests (rostest), each through test/ros/run_rostest.sh (sources devel/setup.bash)
+  # ROSTESTS-BEGIN
+  # ROSTESTS-END
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
 endif()
