@@ -1,29 +1,36 @@
 #!/usr/bin/env bash
-# The main job: install, build, then run the default lab test on uncorroded (air) limestone and on the
-# same sample (same seed) after 60 days in the pH 3 solution; write HDF5 + JSON results and PNG plots.
-# Results go to $PCC_RESULTS (default <repo>/results).
+# The main job: install, build, then run the virtual lab (roslaunch pcc_lab triaxial_test.launch) on
+# uncorroded limestone (air) and on the same sample (same seed) after 60 days in the pH 3 solution.
+# Each test leaves <name>.h5 (data logger), <name>.json (summary), <name>.png (plot), and the pH 3 test a
+# rosbag; at the end a comparison plot and table. Results go to $PCC_RESULTS (default <repo>/results).
+# Extra roslaunch args can follow, e.g.  bash scripts/run_main.sh resolution:=0.0004
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$("$repo/scripts/setup.sh" | tail -n 1)
 out=${PCC_RESULTS:-$repo/results}
 mkdir -p "$out"
-bin="$build/devel/lib/pcc_lab/pcc_lab"
+set +u
+source "$build/devel/setup.bash"
+set -u
+export ROS_HOSTNAME=localhost
+unset ROS_MASTER_URI
 seed=${PCC_SEED:-1}
-echo "[main] air (Table 3 material, 10 MPa confinement), seed $seed -> $out" >&2
-"$bin" biaxial --seed "$seed" --out "$out/air_default.h5" | tail -n 1 > "$out/air_default.json"
-echo "[main] pH3, 60 days of corrosion, same sample" >&2
-"$bin" biaxial --seed "$seed" --solution pH3 --days 60 --out "$out/pH3_60d.h5" | tail -n 1 > "$out/pH3_60d.json"
-/usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_default.h5" -o "$out/air_default.png" --label "air (Table 3)"
-/usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_default.h5" "$out/pH3_60d.h5" -o "$out/pH3_vs_air.png" \
+echo "[main] air reference (Table 3 material, 10 MPa confinement), seed $seed -> $out" >&2
+roslaunch pcc_lab triaxial_test.launch solution:=air days:=0 seed:="$seed" output_dir:="$out" test_name:=air_seed"$seed" "$@"
+echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
+roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
+/usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_seed$seed.h5" "$out/pH3_60d_seed$seed.h5" -o "$out/pH3_vs_air.png" \
   --label "air" --label "pH3, 60 d"
-/usr/bin/python3 - "$out/air_default.json" "$out/pH3_60d.json" <<'PY'
+/usr/bin/python3 - "$out/air_seed$seed.json" "$out/pH3_60d_seed$seed.json" <<'PY' | tee "$out/pH3_vs_air.txt"
 import json, sys
 a, c = (json.load(open(p)) for p in sys.argv[1:3])
+for j, p in ((a, sys.argv[1]), (c, sys.argv[2])):
+    if j.get("result", "done") != "done":
+        sys.exit("[main] test failed: %s: %s" % (p, j.get("message")))
 print("%-28s %12s %12s" % ("", "air", "pH3 60 d"))
 for k in ["bond_damage", "peak_axial_stress_mpa", "peak_deviatoric_stress_mpa", "youngs_modulus_gpa",
           "poisson_ratio", "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks", "wall_seconds"]:
-    fa, fc = a.get(k), c.get(k)
-    f = (lambda v: "%12.3f" % v if isinstance(v, float) else "%12s" % v)
-    print("%-28s %s %s" % (k, f(fa), f(fc)))
+    f = lambda v: "%12.3f" % v if isinstance(v, float) else "%12s" % v
+    print("%-28s %s %s" % (k, f(a.get(k)), f(c.get(k))))
 PY
-echo "[main] results in $out: air_default.{h5,json,png} pH3_60d.{h5,json} pH3_vs_air.png" >&2
+echo "[main] results in $out: air_seed$seed.{h5,json,png}, pH3_60d_seed$seed.{h5,json,png,bag}, pH3_vs_air.{png,txt}" >&2
