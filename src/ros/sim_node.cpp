@@ -285,6 +285,7 @@ class SimNode {
       test_->on_sample = [this](const pcc::StressStrainSample& s) { publish_sample(s); };
       ss_seq_ = 0;
       crack_seq_ = 0;
+      counts_sent_ = false;
       first_test_crack_ = sim_->cracks.size();
       published_cracks_ = sim_->cracks.size();
       t_start_ = Clock::now();
@@ -449,6 +450,8 @@ class SimNode {
     x_ref_ = sim_->particles.x;
     y_ref_ = sim_->particles.y;
     published_cracks_ = sim_->cracks.size();
+    crack_seq_ = 0;  // crack events of a new sample count from 0 (corrosion cracks first)
+    counts_sent_ = false;
     {
       std::lock_guard<std::mutex> l(summary_mx_);
       summary_.clear();
@@ -506,6 +509,9 @@ class SimNode {
       m.bond_id = e.bond;
       pub_crack_.publish(m);
     }
+    if (sim_->cracks.size() == counted_cracks_ && counts_sent_) return;  // only when something changed
+    counted_cracks_ = sim_->cracks.size();
+    counts_sent_ = true;
     pcc_lab::CrackCounts c;
     c.header.stamp = ros::Time::now();
     for (std::size_t k = 0; k < sim_->cracks.size(); ++k) {
@@ -782,7 +788,8 @@ class SimNode {
   double progress_ = 0, last_strain_ = 0, last_axial_ = 0, last_lateral_ = 0;
   std::int64_t last_step_ = 0;
   std::uint64_t test_id_ = 0, ss_seq_ = 0, crack_seq_ = 0;
-  std::size_t published_cracks_ = 0, first_test_crack_ = 0;
+  std::size_t published_cracks_ = 0, first_test_crack_ = 0, counted_cracks_ = 0;
+  bool counts_sent_ = false;
   Clock::time_point t_start_, last_markers_;
   std::atomic<bool> running_{true};
   std::atomic<bool> markers_wanted_{false};
