@@ -293,6 +293,9 @@ class DataLogger(object):
             elif kind == "ss":
                 has_ss = True
         skip = over if first else (over & infos if not has_ss else set())
+        if first and has_ss and infos:
+            # a test that ended within the logger's first batch: its stress_strain is here, log it
+            skip.discard(max(infos))
         if self.f is not None:
             skip.discard(self.test_id)
         self.batch_skip = set(skip)

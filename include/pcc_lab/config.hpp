@@ -113,6 +113,8 @@ struct Config {
   /// InputError naming the key (or the file and line).
   static Config from_file(const std::string& path);
   static Config from_yaml_string(const std::string& text, const std::string& origin = "<string>");
+  /// Apply a YAML file's keys on top of this config (same checks as from_file).
+  void merge_file(const std::string& path);
   /// Apply one `section.key=value` override (the CLI's --set).
   void set(const std::string& assignment);
   void set(const std::string& key, const std::string& value);

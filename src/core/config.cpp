@@ -182,6 +182,22 @@ Config Config::from_file(const std::string& path) {
   return c;
 }
 
+void Config::merge_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError("cannot read config file '" + path + "'");
+  } catch (const YAML::Exception& ex) {
+    throw InputError("malformed YAML in '" + path + "': " + ex.what());
+  }
+  if (!root.IsNull() && !root.IsMap())
+    throw InputError("malformed config '" + path + "': top level must be a mapping of sections");
+  Config c = *this;
+  walk(c, root, "");
+  *this = c;
+}
+
 void Config::set(const std::string& key, const std::string& value) { find(trim(key)).set(*this, value); }
 
 void Config::set(const std::string& assignment) {

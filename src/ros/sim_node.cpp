@@ -168,7 +168,7 @@ class SimNode {
     std::string msg;
     const bool ok = run_on_worker([&]() -> std::string {
       pcc::Config c = base_;
-      if (!rq.material_file.empty()) c = pcc::Config::from_file(rq.material_file);
+      if (!rq.material_file.empty()) c.merge_file(rq.material_file);  // on top of the node's config
       c.output.progress = false;
       if (base_.simulation.threads) c.simulation.threads = base_.simulation.threads;
       if (rq.width > 0) c.sample.width = rq.width;
@@ -214,7 +214,12 @@ class SimNode {
       std::vector<pcc::Flaw> f;
       if (!rq.layout.empty()) f = pcc::flaw_layout(rq.layout, *sim_);
       for (std::size_t k = 0; k < rq.x0.size(); ++k) f.push_back(pcc::Flaw::from_segment(rq.x0[k], rq.y0[k], rq.x1[k], rq.y1[k], rq.aperture));
-      const auto removed = pcc::create_flaws(*sim_, f);
+      std::size_t removed = 0;
+      try {
+        removed = pcc::create_flaws(*sim_, f);
+      } catch (const std::exception& e) {
+        throw pcc::InputError(std::string("create_flaws failed: ") + e.what());
+      }
       rs.removed_particles = removed;
       flaws_.insert(flaws_.end(), f.begin(), f.end());
       return std::to_string(f.size()) + " flaw(s), " + std::to_string(removed) + " particles removed";
@@ -351,7 +356,11 @@ class SimNode {
     if (rq.path.empty()) return reject(rs, "save_sample: path is empty");
     std::string msg;
     rs.success = run_on_worker([&]() -> std::string {
-      pcc::save_sample(rq.path, *sim_);
+      try {
+        pcc::save_sample(rq.path, *sim_);
+      } catch (const std::exception& e) {
+        throw pcc::InputError(std::string("save_sample failed: ") + e.what());
+      }
       return "saved " + rq.path;
     }, msg);
     rs.message = msg;
@@ -618,7 +627,8 @@ class SimNode {
       const double d = 2 * 0.5 * (lo + hi);
       m.scale.x = m.scale.y = m.scale.z = d;
       for (std::size_t k = 0; k < P.size(); ++k) {
-        if (P.r[k] < lo || (P.r[k] >= hi && b < bins - 1) || (b == bins - 1 && P.r[k] > hi)) continue;
+        const int bk = rmax > rmin ? std::min(bins - 1, static_cast<int>((P.r[k] - rmin) / (rmax - rmin) * bins)) : 0;
+        if (bk != b) continue;
         geometry_msgs::Point p;
         p.x = P.x[k];
         p.y = P.y[k];
