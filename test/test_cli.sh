@@ -245,8 +245,8 @@ fi
 # ================================================================ 9. config
 run cfg config --set test.confining_stress=5e6
 check "config --set test.confining_stress=5e6: exit 0" rc_is cfg 0
-check "config prints confining_stress: 5e+06" grep -Eq 'confining_stress: (5e\+0?6|5000000)([[:space:]]|$)' "$tmp/cfg.out"
-# note: PyYAML (YAML 1.1) reads 5e+06 as a string, hence float()
+check "config prints confining_stress: 5.0e+06" grep -Eq 'confining_stress: (5(\.0)?e\+0?6|5000000)([[:space:]]|$)' "$tmp/cfg.out"
+# note: numbers are written with a mantissa dot (5.0e+06) so that YAML 1.1 readers see a number
 check "config output is parseable YAML with test.confining_stress == 5e6" \
     "$PY" -c 'import sys, yaml; d = yaml.safe_load(open(sys.argv[1])); assert float(d["test"]["confining_stress"]) == 5e6' "$tmp/cfg.out"
 

@@ -102,13 +102,9 @@ TEST(NmrTable2, ShippedCsvHasTheExactNumbers) {
 
 TEST(NmrTable2, DefaultPath) {
   const std::string p = table2_default_path();
-  const std::string tail = "data/table2_nmr_porosity.csv";
-#ifdef PCC_LAB_DATA_DIR
-  EXPECT_EQ(p, std::string(PCC_LAB_DATA_DIR) + "/table2_nmr_porosity.csv");
-#else
-  EXPECT_EQ(p, tail);
-#endif
-  EXPECT_NE(p.find("table2_nmr_porosity.csv"), std::string::npos);
+  // the library is built with PCC_LAB_DATA_DIR = <repo>/data: the shipped file, wherever the test runs
+  EXPECT_EQ(p, std::string(PCC_SOURCE_DIR) + "/data/table2_nmr_porosity.csv");
+  EXPECT_EQ(load_table2(p).size(), 12u);
 }
 
 TEST(NmrTable2, MalformedCsvThrowsNamingFileAndLine) {
