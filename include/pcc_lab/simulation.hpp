@@ -124,16 +124,29 @@ class Simulation {
   double servo_velocity(int w, double target_force, double vmax = -1) const;
 
  private:
+  // The cycle: lists (serial), then inside one parallel region: per block (one thread each), tile by
+  // tile along the particle index: packed state, contacts and bonds, walls, and the integration of the
+  // particles whose resultant is complete; serially the boundary items, crack events and wall sums;
+  // per block the integration of the particles the boundary items touch; wall motion.
+  struct WallSum {
+    double force = 0, shear = 0, stiffness = 0;
+    int contacts = 0;
+  };
+  struct Red {  // per block: largest displacement^2, radius growth, speed^2, spin; sum of v - v
+    double md2 = 0, mdr = 0, mv2 = 0, mw = 0, probe = 0;
+  };
   void stage_neighbors();
-  void stage_contacts();
-  void stage_bonds();
-  void stage_walls();
+  void stage_block_forces();
+  void stage_boundary();
   void stage_integrate();
   void stage_move_walls();
-  void stage_pack();
+  void pack_range(std::int64_t p0, std::int64_t p1);
+  void walls_range(int w, std::int32_t c0, std::int32_t c1, WallSum& s);
+  void integrate_range(std::int64_t p0, std::int64_t p1, Red& r);
   void contacts_kernel(const std::vector<std::int32_t>& items);
   void bonds_kernel(const std::vector<std::int32_t>& items, std::vector<CrackEvent>& events);
   void record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events);
+  void build_chunks();
 
   void rebuild_lists();
   void check_blowup();
@@ -151,20 +164,60 @@ class Simulation {
     double knA, ksA, knI, inv_area, r_over_I, sigma_c, tau_c;
   };
   std::vector<BondCoef> bcoef_;
-  // packed copies for the hot loops: particle state (one cache line each), resultants, bond forces
+  // packed copies for the hot loops: particle state (one cache line each, pad zero) and resultants
+  // (pad: scratch of the SIMD scatter, never read). Particle p uses record slot_[p] of both. acc_ is
+  // zero at the start of every cycle: zeroed when the lists are rebuilt and by the integration after
+  // it has read a particle's resultant. Scalar builds: slot_[p] = p. SIMD builds: per block a ring
+  // of ring_ records (slot b*ring_ + p mod ring_) that holds the tiles in flight, then one record per
+  // particle that waits for the boundary items (outside [early_[2b], early_[2b+1])): all stay in cache.
   struct alignas(64) Hot {
-    double x, y, vx, vy, w, r;
+    double x, y, vx, vy, w, r, pad0, pad1;
   };
   struct alignas(32) Acc {
-    double fx, fy, mz;
+    double fx, fy, mz, pad;
   };
   std::vector<Hot> hot_;
   std::vector<Acc> acc_;
-
+  std::vector<std::uint32_t> slot_;
+  std::int64_t ring_ = 0;
+  void integrate_run(std::int64_t p0, std::int64_t p1, Acc* F, Red& r);  // F: the records of p0, p0+1, ...
+  // The SIMD loop's view of the items (AVX-512 builds): per block (and one for the boundary) chunks of
+  // 8 "links" in order of the first particle. A link is a listed pair (linear contact) with, where the
+  // pair is bonded, its parallel bond, or a bond whose pair is not listed. Both laws share the pair's
+  // kinematics; their forces are added to the particles once per link. Lanes: pmask (pairs), bmask
+  // (bonds); compact: the lanes' pair (bond) indices are kp0, kp0+1, ... (kb0, ...) in lane order.
+  struct alignas(64) LinkChunk {
+    std::uint32_t a8[8], b8[8];  // record slots (slot_) of the two ends times 8
+    std::int32_t kp0, kb0;
+    std::uint32_t n, pmask, bmask, pcompact, bcompact, pad_;
+    // no bond lane can break while |M| <= mom_lim, Fn >= fn_lim and |Fs| <= fs_lim (conservative limits
+    // from the lanes' 1/A, Rbar/I and strengths); otherwise the exact check runs (LinkCold)
+    double mom_lim, fn_lim, fs_lim, pad2_;
+    double kn[8], ks[8], knA[8], ksA[8], knI[8];
+  };
+  struct alignas(64) LinkCold {  // read only for scattered indices and when a bond may break
+    std::int32_t kp[8], kb[8];
+    double ia[8], roi[8], sc[8], tc[8];  // 1/A, Rbar/I, sigma_c, tau_c
+  };
+  std::vector<std::vector<LinkChunk>> link_chunks_;
+  std::vector<std::vector<LinkCold>> link_cold_;
+  void links_simd(int blk, std::size_t c0, std::size_t c1, std::vector<CrackEvent>& events);
+  // Tiles of a block: particles [p0, p1), the chunks [c0, c1) of the links whose first particle lies
+  // there, the wall candidates [w0, w1) of each wall among them; links reach up to particle pack_hi.
+  // After tile t every particle below its p1 has all its block forces; those in [early_[2b],
+  // early_[2b+1]) (untouched by boundary items) are integrated right away, the rest after the boundary.
+  struct Tile {
+    std::int64_t p0, p1, pack_hi;
+    std::int32_t c0, c1;
+    std::int32_t w0[4], w1[4];
+  };
+  std::vector<std::vector<Tile>> tiles_;
+  std::vector<std::int64_t> early_;
   std::vector<std::vector<CrackEvent>> block_events_;  // per block + one for the boundary
   double max_disp2_ = 0, max_v2_ = 0;
   std::vector<double> inv_m_, inv_I_;  // 1/m, 1/I (refreshed with the lists)
-  std::vector<double> red_;  // per-block maxima of the integration stage
+  std::vector<Red> red_;     // per-block maxima of the integration stage
+  std::vector<std::array<WallSum, 4>> wall_part_;  // per block: wall sums of the cycle
   double wall_moved_ = 0;    // largest wall travel since the last rebuild [m]
   std::array<double, 4> wall_pos0_{};
 };
