@@ -167,18 +167,8 @@ Config Config::from_yaml_string(const std::string& text, const std::string& orig
 }
 
 Config Config::from_file(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError("cannot read config file '" + path + "'");
-  } catch (const YAML::Exception& ex) {
-    throw InputError("malformed YAML in '" + path + "': " + ex.what());
-  }
   Config c;
-  if (!root.IsNull() && !root.IsMap())
-    throw InputError("malformed config '" + path + "': top level must be a mapping of sections");
-  walk(c, root, "");
+  c.merge_file(path);
   return c;
 }
 
