@@ -122,6 +122,8 @@ class Simulation {
   /// Velocity that drives wall w toward the target normal force (servo of model-notes Sec. 1:
   /// v = G*(F_target - F), G = alpha_s/(K_wall*dt)), limited to servo_max_velocity.
   double servo_velocity(int w, double target_force, double vmax = -1) const;
+  /// Set the velocities of all four walls so they hold the given axial (platens) and lateral stresses [Pa].
+  void servo_walls(double axial_stress, double lateral_stress, double vmax = -1);
 
  private:
   // The cycle: lists (serial), then inside one parallel region: per block (one thread each), tile by

@@ -79,15 +79,13 @@ bool BiaxialTest::advance() {
     if (on_phase) on_phase(phase_);
     return false;
   }
-  const double t = sim_.params.thickness, s = tc_.confining_stress;
+  const double s = tc_.confining_stress;
   if (phase_ == Phase::confining) {
     if (confined_) {  // a released hold: loading starts now, exactly where the CLI's would have
       if (!hold_) start_loading();
       return true;
     }
-    sim_.walls[kBottom].vel = sim_.servo_velocity(kBottom, s * sim_.width() * t);
-    sim_.walls[kTop].vel = sim_.servo_velocity(kTop, s * sim_.width() * t);
-    servo_lateral();
+    sim_.servo_walls(s, s);
     sim_.step();
     const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
     const double tol = tc_.confine_tolerance * std::max(s, 1e5);

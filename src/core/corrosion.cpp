@@ -93,17 +93,14 @@ CorrosionReport run_corrosion(Simulation& sim, const Config& cfg, const std::fun
   const std::size_t first = sim.cracks.size();
   const CrackCause saved = sim.context_cause;
   sim.context_cause = CrackCause::corrosion;
-  const double t = sim.params.thickness, s = cc.confining_stress;
+  const double s = cc.confining_stress;
   for (int inc = 1; inc <= cc.increments; ++inc) {
     // damage grows along Eq. 9 in time; uniform over the bonds (the paper's shrink of every bond)
     const double day = cc.days * inc / cc.increments;
     apply_bond_damage(sim, kin.damage(day));
     for (int k = 0; k < cc.relax_steps; ++k) {
       // stress-free: walls follow the sample at zero stress; under load: held at s
-      sim.walls[kBottom].vel = sim.servo_velocity(kBottom, s * sim.width() * t);
-      sim.walls[kTop].vel = sim.servo_velocity(kTop, s * sim.width() * t);
-      sim.walls[kLeft].vel = sim.servo_velocity(kLeft, s * sim.height() * t);
-      sim.walls[kRight].vel = sim.servo_velocity(kRight, s * sim.height() * t);
+      sim.servo_walls(s, s);
       sim.step();
       ++rep.steps;
     }

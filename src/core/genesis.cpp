@@ -204,10 +204,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   sim.params.friction = saved_mu;
   sim.update_timestep();
   for (int k = 0; k < g.relax_steps; ++k) {
-    sim.walls[kBottom].vel = sim.servo_velocity(kBottom, g.relax_stress * sim.width() * sim.params.thickness);
-    sim.walls[kTop].vel = sim.servo_velocity(kTop, g.relax_stress * sim.width() * sim.params.thickness);
-    sim.walls[kLeft].vel = sim.servo_velocity(kLeft, g.relax_stress * sim.height() * sim.params.thickness);
-    sim.walls[kRight].vel = sim.servo_velocity(kRight, g.relax_stress * sim.height() * sim.params.thickness);
+    sim.servo_walls(g.relax_stress, g.relax_stress);
     sim.step();
     ++steps;
   }

@@ -1172,6 +1172,14 @@ double Simulation::porosity() const {
   return 1.0 - a / (width() * height());
 }
 
+void Simulation::servo_walls(double axial_stress, double lateral_stress, double vmax) {
+  const double t = params.thickness;
+  walls[kBottom].vel = servo_velocity(kBottom, axial_stress * width() * t, vmax);
+  walls[kTop].vel = servo_velocity(kTop, axial_stress * width() * t, vmax);
+  walls[kLeft].vel = servo_velocity(kLeft, lateral_stress * height() * t, vmax);
+  walls[kRight].vel = servo_velocity(kRight, lateral_stress * height() * t, vmax);
+}
+
 double Simulation::servo_velocity(int w, double target_force, double vmax_in) const {
   const Wall& wl = walls[w];
   const double K = wl.stiffness > 0 ? wl.stiffness : wall_kn(params.thickness, params.wall_modulus);
