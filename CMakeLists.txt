@@ -109,6 +109,11 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     add_test(NAME rostest_${t} COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_rostest.sh ${t} ${CMAKE_BINARY_DIR})
     set_tests_properties(rostest_${t} PROPERTIES LABELS ros TIMEOUT 300)
   endforeach()
+  # the Table 7 campaign through the virtual lab (scripts/run_campaign.py --matrix table7, two roslaunch cases)
+  add_test(NAME ros_campaign_table7 COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
+           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/campaign_table7.py ${PCC_CLI})
+  set_tests_properties(ros_campaign_table7 PROPERTIES LABELS ros TIMEOUT 600)
   # ROSTESTS-END
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
+  add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
 endif()

@@ -1,8 +1,14 @@
 #!/usr/bin/python3
-"""Run the paper's Table 1 test matrix in the virtual lab, one roslaunch per case, and tabulate it.
+"""Run the paper's Table 1 or Table 7 test matrix in the virtual lab, one roslaunch per case, and tabulate it.
 
-Cases: air (no corrosion) plus pH3, pH5, pH7 and distilled_water after 20, 40 and 60 days of immersion,
-each for seeds 1..N. Every case is `roslaunch pcc_lab triaxial_test.launch solution:=.. days:=.. seed:=..
+--matrix table1 (default): air (no corrosion) plus pH3, pH5, pH7 and distilled_water after 20, 40 and 60
+days of immersion, each for seeds 1..N.
+--matrix table7: the flawed-sample study (paper Section 4): air, pH3, pH5, pH7, distilled_water (60 days;
+--days sets it) x bridge angle beta 45, 75, 105 deg (--betas), flaw layout two_flaw_beta<beta>, seeds 1..N;
+test names <solution>_<days>d_seed<seed>_two_flaw_beta<beta> (triaxial_test.launch's default with flaws).
+Besides summary.csv/md it writes <output-dir>/table8.csv (the columns of `pcc_lab campaign`:
+solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean) and table8.md, from the same
+get_summary crack analysis as the CLI's. Every case is `roslaunch pcc_lab triaxial_test.launch solution:=.. days:=.. seed:=..
 test_name:=<solution>_<days>d_seed<seed> output_dir:=..`, run one after the other, each with its own
 ROS master on a free loopback port (ROS_MASTER_URI=http://localhost:PORT, roslaunch -p PORT), so a
 campaign never touches a master that is already running. The launch ends by itself when the test is done.
@@ -17,6 +23,8 @@ when there is more than one.
 
 Examples:
   scripts/run_campaign.py --dry-run
+  scripts/run_campaign.py --matrix table7 --seeds 5 --output-dir ~/pcc_lab_results/table7 \\
+      --config "$(rospack find pcc_lab)/config/limestone_calibrated.yaml"
   scripts/run_campaign.py --output-dir /tmp/campaign --only air,pH3 --seeds 1 \\
       --overrides "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004" --threads 1
 Needs the catkin environment (source <build>/devel/setup.bash) and /usr/bin/python3.
@@ -54,9 +62,25 @@ def fmt_days(d):
     return "%g" % d
 
 
-def test_name(solution, days, seed):
+def test_name(solution, days, seed, flaws=""):
     # the same as triaxial_test.launch's default test_name
-    return "%s_%sd_seed%d" % (solution, fmt_days(days), seed)
+    return "%s_%sd_seed%d" % (solution, fmt_days(days), seed) + ("_" + flaws if flaws else "")
+
+
+def table7_cases(only, seeds, first_seed, days, betas):
+    """(solution, days, seed, flaw layout) of the Table 7 matrix."""
+    sols = ["air"] + SOLUTIONS
+    unknown = [s for s in only if s not in sols]
+    if unknown:
+        raise SystemExit("run_campaign: unknown solution(s) %s (choose from %s)" % (", ".join(unknown), ", ".join(sols)))
+    out = []
+    for s in sols:
+        if only and s not in only:
+            continue
+        for b in betas:
+            for seed in range(first_seed, first_seed + seeds):
+                out.append((s, 0 if s == "air" else days, seed, "two_flaw_beta%d" % b))
+    return out
 
 
 def cases(only, seeds, first_seed, days_list):
@@ -100,7 +124,7 @@ def is_done(outdir, name, logger):
     return not logger or os.path.exists(os.path.join(outdir, name + ".h5"))
 
 
-def launch_command(a, solution, days, seed, name, port, logger, nmr):
+def launch_command(a, solution, days, seed, name, port, logger, nmr, flaws=""):
     cmd = ["roslaunch", "-p", str(port), "pcc_lab", "triaxial_test.launch",
            "solution:=%s" % solution, "days:=%s" % fmt_days(days), "seed:=%d" % seed, "test_name:=%s" % name,
            "output_dir:=%s" % a.output_dir, "logger:=%s" % str(logger).lower(), "nmr:=%s" % str(nmr).lower(),
@@ -111,8 +135,10 @@ def launch_command(a, solution, days, seed, name, port, logger, nmr):
         cmd.append("overrides:=%s" % a.overrides)
     if a.record:
         cmd.append("record:=true")
-    if a.flaws:
-        cmd.append("flaws:=%s" % a.flaws)
+    if flaws or a.flaws:
+        cmd.append("flaws:=%s" % (flaws or a.flaws))
+    if a.config:
+        cmd.append("config:=%s" % os.path.abspath(a.config))
     cmd += a.launch_arg or []
     return cmd
 
@@ -241,16 +267,72 @@ def write_summary(outdir):
     return csv_path, md_path, rows
 
 
+def write_table8(outdir):
+    """table8.csv / table8.md (the columns of `pcc_lab campaign`) from every done flawed test in outdir."""
+    groups, order = {}, {s: k for k, s in enumerate(["air"] + SOLUTIONS)}
+    for fn in sorted(os.listdir(outdir)):
+        j = read_json(os.path.join(outdir, fn)) if fn.endswith(".json") else None
+        if not isinstance(j, dict) or j.get("result") != "done":
+            continue
+        layout = (j.get("flaws") or {}).get("layout", "") if isinstance(j.get("flaws"), dict) else ""
+        if not layout.startswith("two_flaw_beta"):
+            continue
+        try:
+            beta = int(float(layout[len("two_flaw_beta"):]))
+        except ValueError:
+            continue
+        sol = j.get("solution") or (j.get("protocol") or {}).get("solution", "?")
+        groups.setdefault((sol, beta), []).append(j)
+
+    def mean(v):
+        v = [x for x in v if isinstance(x, (int, float)) and not math.isnan(x)]
+        return sum(v) / len(v) if v else float("nan")
+
+    def sd(v):
+        v = [x for x in v if isinstance(x, (int, float)) and not math.isnan(x)]
+        if len(v) < 2:
+            return 0.0
+        m = sum(v) / len(v)
+        return math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
+
+    keys = sorted(groups, key=lambda k: (order.get(k[0], 99), k[0], k[1]))
+    with open(os.path.join(outdir, "table8.csv"), "w") as f:
+        f.write("solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean\n")
+        for k in keys:
+            g = groups[k]
+            pk = [x.get("peak_axial_stress_mpa") for x in g]
+            f.write("%s,%d,%d,%.2f,%.2f,%.2f,%.3f\n" % (k[0], k[1], len(g), mean(pk), sd(pk),
+                                                      mean([x.get("crack_initiation_stress_mpa") for x in g]),
+                                                      mean([x.get("n1") for x in g])))
+    with open(os.path.join(outdir, "table8.md"), "w") as f:
+        f.write("| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
+                "| bridge coalesced (pre-peak) |\n|---|---|---|---|---|---|---|---|\n")
+        for k in keys:
+            g = groups[k]
+            pk = [x.get("peak_axial_stress_mpa") for x in g]
+            co = sum(1 for x in g if x.get("coalescence"))
+            pre = sum(1 for x in g if x.get("coalescence") and x.get("coalescence_pre_peak"))
+            f.write("| %s | %d | %d | %.2f | %.2f | %.2f | %.3f | %d/%d (%d) |\n" % (
+                k[0], k[1], len(g), mean(pk), sd(pk), mean([x.get("crack_initiation_stress_mpa") for x in g]),
+                mean([x.get("n1") for x in g]), co, len(g), pre))
+    return sum(len(g) for g in groups.values())
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="\n".join(__doc__.split("\n")[1:]))
     ap.add_argument("--output-dir", default=os.path.join(os.path.expanduser("~"), "pcc_lab_results", "campaign"),
                     help="result folder (default ~/pcc_lab_results/campaign)")
+    ap.add_argument("--matrix", choices=["table1", "table7"], default="table1",
+                    help="table1: intact samples, solutions x 20/40/60 d (default); table7: flawed samples, "
+                         "solutions x beta 45/75/105, 60 d")
+    ap.add_argument("--betas", default="45,75,105", help="bridge angles [deg] of --matrix table7 (default 45,75,105)")
+    ap.add_argument("--config", default="", help="pcc_sim_node config YAML (default: the package's config/default.yaml)")
     ap.add_argument("--seeds", type=int, default=1, help="seeds per case: first-seed .. first-seed+N-1 (default 1)")
     ap.add_argument("--first-seed", type=int, default=1, help="first seed (default 1)")
-    ap.add_argument("--days", default=",".join(str(d) for d in DAYS),
-                    help="immersion times [d] of the corroded cases (default 20,40,60)")
+    ap.add_argument("--days", default=None,
+                    help="immersion times [d] of the corroded cases (default 20,40,60; table7: 60)")
     ap.add_argument("--only", default="", help="solutions to run, comma-separated (air,pH3,pH5,pH7,distilled_water)")
     ap.add_argument("--resolution", type=float, default=0.0, help="rmin [m] (0 = config, 0.27 mm)")
     ap.add_argument("--overrides", default="", help="pcc_sim_node config overrides 'key=value key=value'")
@@ -276,17 +358,33 @@ def main():
     a.output_dir = os.path.abspath(os.path.expanduser(a.output_dir))
     if a.seeds < 1:
         ap.error("--seeds must be >= 1")
+    if a.days is None:
+        a.days = "60" if a.matrix == "table7" else ",".join(str(d) for d in DAYS)
     try:
         days_list = [float(d) if "." in d else int(d) for d in a.days.split(",") if d.strip()]
+        betas = [int(b) for b in a.betas.split(",") if b.strip()]
     except ValueError:
-        ap.error("--days: comma-separated numbers")
+        ap.error("--days / --betas: comma-separated numbers")
+    if any(d < 0 for d in days_list):
+        ap.error("--days: immersion times must be >= 0")
+    if a.matrix == "table7" and len(days_list) != 1:
+        ap.error("--days: --matrix table7 takes one immersion time (the paper's is 60)")
+    if a.matrix == "table7" and a.flaws:
+        ap.error("--flaws: --matrix table7 sets the layout of each case (use --betas)")
+    if any(not 0 < b < 180 for b in betas):
+        ap.error("--betas: bridge angles must be in (0, 180) deg")
+    if a.config and not os.path.isfile(a.config):
+        ap.error("--config: no such file: %s" % a.config)
     pkg = package_dir()
     if a.logger is None:
         a.logger = os.path.exists(os.path.join(pkg, "nodes", "data_logger_node.py"))
     if a.nmr is None:
         a.nmr = os.path.exists(os.path.join(pkg, "nodes", "nmr_probe_node.py"))
     only = [s.strip() for s in a.only.split(",") if s.strip()]
-    todo = cases(only, a.seeds, a.first_seed, days_list)
+    if a.matrix == "table7":
+        todo = table7_cases(only, a.seeds, a.first_seed, days_list[0], betas)
+    else:
+        todo = [(s, d, seed, "") for s, d, seed in cases(only, a.seeds, a.first_seed, days_list)]
 
     print("run_campaign: %d case(s) -> %s (logger %s, nmr %s)" % (len(todo), a.output_dir, a.logger, a.nmr),
           flush=True)
@@ -294,10 +392,10 @@ def main():
         os.makedirs(os.path.join(a.output_dir, "logs"), exist_ok=True)
     failed = []
     t_all = time.monotonic()
-    for k, (s, d, seed) in enumerate(todo, 1):
-        name = test_name(s, d, seed)
+    for k, (s, d, seed, fl) in enumerate(todo, 1):
+        name = test_name(s, d, seed, fl or a.flaws)
         port = free_port()
-        cmd = launch_command(a, s, d, seed, name, port, a.logger, a.nmr)
+        cmd = launch_command(a, s, d, seed, name, port, a.logger, a.nmr, fl)
         tag = "[%d/%d] %s" % (k, len(todo), name)
         if not a.force and is_done(a.output_dir, name, a.logger):
             print("%s: result exists, skipped" % tag, flush=True)
@@ -326,6 +424,9 @@ def main():
     csv_path, md_path, rows = write_summary(a.output_dir)
     print("run_campaign: %d result(s) in %s and %s; %.1f s" % (len(rows), csv_path, md_path,
                                                               time.monotonic() - t_all))
+    if a.matrix == "table7":
+        t8 = write_table8(a.output_dir)
+        print("run_campaign: Table 8 summary of %d flawed test(s) in %s" % (t8, os.path.join(a.output_dir, "table8.csv")))
     if failed:
         print("run_campaign: %d case(s) failed: %s" % (len(failed), ", ".join(failed)), file=sys.stderr)
         return 1

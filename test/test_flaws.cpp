@@ -121,9 +121,82 @@ TEST(CrackAnalysis, CoalescenceOnAConstructedCrackSet) {
   EXPECT_EQ(a.stages[0].tensile + a.stages[0].shear + a.stages[1].tensile + a.stages[1].shear + a.stages[2].tensile +
                 a.stages[2].shear,
             14);
+  EXPECT_TRUE(a.coalescence_pre_peak);
+  EXPECT_NEAR(a.coalescence_ratio, a.coalescence_stress / 100e6, 1e-12);
+  EXPECT_EQ(a.coalescence_stage, "secondary");
+  EXPECT_EQ(a.bridge_cracks, 13);
+  EXPECT_TRUE(a.flaws_linked);
+  // wing cracks per tip: the inner tips face the bridge; the right tip of flaw 0 cracks first at 40 MPa
+  ASSERT_EQ(a.tips.size(), 4u);
+  EXPECT_FALSE(a.tips[0].inner);
+  EXPECT_TRUE(a.tips[1].inner);
+  EXPECT_TRUE(a.tips[2].inner);
+  EXPECT_FALSE(a.tips[3].inner);
+  EXPECT_DOUBLE_EQ(a.tips[1].first_stress, 40e6);
+  EXPECT_EQ(a.tips[1].first_mode, CrackMode::tensile);
+  EXPECT_NEAR(a.tips[1].first_ratio, 0.4, 1e-12);
+  EXPECT_TRUE(std::isnan(a.tips[0].first_stress));  // nothing near the outer tip of flaw 0
+  EXPECT_EQ(a.tips[0].first_mode, CrackMode::none);
+  EXPECT_DOUBLE_EQ(a.first_tip_stress, 40e6);
+  EXPECT_EQ(a.first_tip_mode, CrackMode::tensile);
+  EXPECT_EQ(a.tips_first_tensile, 2);  // the two inner tips; the chain ends 3.5 mm short of the outer tip of flaw 1
   // without the bridge cracks: no coalescence
   std::vector<CrackEvent> sparse(ev.begin(), ev.begin() + 3);
   EXPECT_FALSE(analyse_cracks(sparse, 0, rec, fl, 0.6e-3).coalescence);
+}
+
+TEST(CrackAnalysis, LinkOutsideTheBridgeIsNotCoalescence) {
+  // the same two flaws, joined by a chain that runs around the outside (outer tip to outer tip, 6 mm above
+  // the bridge): the flaws are linked, the rock bridge is not
+  std::vector<Flaw> fl{Flaw::from_segment(0.010, 0.05, 0.014, 0.05, 0), Flaw::from_segment(0.020, 0.05, 0.024, 0.05, 0)};
+  std::vector<CrackEvent> ev;
+  double s = 30e6;
+  auto add = [&](double x, double y) {
+    CrackEvent e;
+    e.x = x; e.y = y; e.axial_stress = s; e.axial_strain = s / 50e9; e.mode = CrackMode::tensile; e.size = 0.5e-3;
+    ev.push_back(e);
+    s += 1e6;
+  };
+  for (double y = 0.0505; y < 0.0562; y += 0.0005) add(0.0095, y);
+  for (double x = 0.0100; x < 0.0242; x += 0.0005) add(x, 0.056);
+  for (double y = 0.0555; y > 0.0502; y -= 0.0005) add(0.0245, y);
+  std::vector<StressStrainSample> rec;
+  for (int k = 0; k <= 100; ++k) {
+    StressStrainSample r;
+    r.axial_strain = k * 4e-5;
+    r.axial_stress = 50e9 * r.axial_strain;
+    rec.push_back(r);
+  }
+  auto a = analyse_cracks(ev, 0, rec, fl, 0.6e-3);
+  EXPECT_TRUE(a.flaws_linked);
+  EXPECT_FALSE(a.coalescence);
+  EXPECT_EQ(a.bridge_cracks, 0);
+  EXPECT_TRUE(std::isnan(a.coalescence_stress));
+  EXPECT_EQ(a.coalescence_stage, "none");
+}
+
+TEST(CrackAnalysis, CoalescenceAfterThePeakIsReportedAsFailureStage) {
+  std::vector<Flaw> fl{Flaw::from_segment(0.010, 0.05, 0.014, 0.05, 0), Flaw::from_segment(0.020, 0.05, 0.024, 0.05, 0)};
+  std::vector<StressStrainSample> rec;
+  for (int k = 0; k <= 100; ++k) {
+    StressStrainSample r;
+    r.axial_strain = k * 2e-5;
+    r.axial_stress = k <= 50 ? 2e6 * k : 100e6 - 0.5e6 * (k - 50);
+    rec.push_back(r);
+  }
+  std::vector<CrackEvent> ev;
+  for (int k = 0; k <= 12; ++k) {  // the bridge chain forms on the softening branch, strain 1.2e-3 .. 1.44e-3
+    CrackEvent e;
+    e.x = 0.0145 + k * 0.0005; e.y = 0.05; e.axial_strain = 1.2e-3 + k * 2e-5;
+    e.axial_stress = 100e6 - 0.5e6 * (e.axial_strain / 2e-5 - 50); e.mode = CrackMode::tensile; e.size = 0.5e-3;
+    ev.push_back(e);
+  }
+  auto a = analyse_cracks(ev, 0, rec, fl, 0.6e-3);
+  EXPECT_TRUE(a.coalescence);
+  EXPECT_FALSE(a.coalescence_pre_peak);
+  EXPECT_EQ(a.coalescence_stage, "failure");
+  EXPECT_LT(a.coalescence_ratio, 1.0);
+  EXPECT_EQ(a.bridge_cracks_pre_peak, 0);
 }
 
 TEST(Campaign, ResumesAfterBeingStopped) {

@@ -46,6 +46,10 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
 
 /// Summary JSON of a finished test (shared by CLI and ROS).
 nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds);
+/// The crack analysis of a finished test (paper Section 4: sigma_i, n1 of Eq. 11, wing cracks per flaw tip,
+/// rock-bridge coalescence, stages) added to a summary: the same keys from the CLI and from the ROS lab.
+void add_crack_analysis(nlohmann::ordered_json& j, const Simulation& sim, const BiaxialTest& test,
+                        const std::vector<Flaw>& flaws);
 
 /// Write a complete biaxial result file.
 void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,

@@ -156,6 +156,50 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
   return j;
 }
 
+void add_crack_analysis(nlohmann::ordered_json& j, const Simulation& sim, const BiaxialTest& test,
+                        const std::vector<Flaw>& flaws) {
+  // crack analysis (Section 4): n1 = sigma_i/sigma_p (Eq. 11), wing cracks, coalescence, stages
+  double dmean = 0;
+  for (double R : sim.particles.r) dmean += 2 * R;
+  dmean /= std::max<std::size_t>(1, sim.particles.size());
+  auto ca = analyse_cracks(sim.cracks, test.first_loading_crack(), test.record(), flaws, dmean);
+  j["n1"] = ca.n1;
+  j["first_crack_mode"] = ca.first_mode == CrackMode::tensile ? "tensile" : (ca.first_mode == CrackMode::shear ? "shear" : "none");
+  j["flaws"] = flaws.size();
+  j["early_cracks_at_tips"] = ca.early_at_tips;
+  j["early_tensile"] = ca.early_tensile;
+  j["early_shear"] = ca.early_shear;
+  j["crack_clusters"] = ca.clusters;
+  j["largest_cluster"] = ca.largest_cluster;
+  auto mode_name = [](CrackMode m) {
+    return m == CrackMode::tensile ? "tensile" : (m == CrackMode::shear ? "shear" : "none");
+  };
+  j["first_tip_crack_stress_mpa"] = mpa(ca.first_tip_stress);
+  j["first_tip_crack_mode"] = mode_name(ca.first_tip_mode);
+  j["tips_first_tensile"] = ca.tips_first_tensile;
+  j["tips"] = nlohmann::ordered_json::array();
+  for (const auto& t : ca.tips)
+    j["tips"].push_back({{"flaw", t.flaw}, {"end", t.end}, {"inner", t.inner},
+                         {"first_stress_mpa", mpa(t.first_stress)}, {"first_ratio", t.first_ratio},
+                         {"first_mode", mode_name(t.first_mode)}, {"pre_peak_cracks", t.pre_peak},
+                         {"pre_peak_tensile", t.pre_peak_tensile}});
+  j["bridge_cracks"] = ca.bridge_cracks;
+  j["bridge_cracks_pre_peak"] = ca.bridge_cracks_pre_peak;
+  j["coalescence"] = ca.coalescence;
+  j["coalescence_stress_mpa"] = mpa(ca.coalescence_stress);
+  j["coalescence_strain"] = ca.coalescence_strain;
+  j["coalescence_ratio"] = ca.coalescence_ratio;
+  j["coalescence_pre_peak"] = ca.coalescence_pre_peak;
+  j["coalescence_stage"] = ca.coalescence_stage;
+  j["flaws_linked"] = ca.flaws_linked;
+  j["flaws_linked_stress_mpa"] = mpa(ca.flaws_linked_stress);
+  j["stages"] = nlohmann::ordered_json::array();
+  for (const auto& st : ca.stages)
+    j["stages"].push_back({{"name", st.name}, {"start_strain", st.start_strain}, {"end_strain", st.end_strain},
+                           {"start_stress_mpa", mpa(st.start_stress)}, {"end_stress_mpa", mpa(st.end_stress)},
+                           {"tensile", st.tensile}, {"shear", st.shear}});
+}
+
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(job.config);
@@ -239,28 +283,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   j["probe_porosity_before"] = n0;
   j["probe_porosity_after"] = n1p;
   j["probe_damage_eq1"] = dnmr;
-  {
-    // crack analysis (Section 4): n1 = sigma_i/sigma_p (Eq. 11), wing cracks, coalescence, stages
-    double dmean = 0;
-    for (double R : sim.particles.r) dmean += 2 * R;
-    dmean /= std::max<std::size_t>(1, sim.particles.size());
-    auto ca = analyse_cracks(sim.cracks, test.first_loading_crack(), test.record(), flaws, dmean);
-    j["n1"] = ca.n1;
-    j["first_crack_mode"] = ca.first_mode == CrackMode::tensile ? "tensile" : (ca.first_mode == CrackMode::shear ? "shear" : "none");
-    j["flaws"] = flaws.size();
-    j["early_cracks_at_tips"] = ca.early_at_tips;
-    j["early_tensile"] = ca.early_tensile;
-    j["early_shear"] = ca.early_shear;
-    j["crack_clusters"] = ca.clusters;
-    j["largest_cluster"] = ca.largest_cluster;
-    j["coalescence"] = ca.coalescence;
-    j["coalescence_stress_mpa"] = mpa(ca.coalescence_stress);
-    j["stages"] = nlohmann::ordered_json::array();
-    for (const auto& st : ca.stages)
-      j["stages"].push_back({{"name", st.name}, {"start_strain", st.start_strain}, {"end_strain", st.end_strain},
-                             {"start_stress_mpa", mpa(st.start_stress)}, {"end_stress_mpa", mpa(st.end_stress)},
-                             {"tensile", st.tensile}, {"shear", st.shear}});
-  }
+  add_crack_analysis(j, sim, test, flaws);
   if (!job.result_file.empty()) {
     write_result(job.result_file, sim, test, j, flaws);
     j["result_file"] = job.result_file;

@@ -42,14 +42,16 @@ std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, 
 
 void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases) {
   struct Acc {
-    std::vector<double> peak, si, n1;
-    int coalesced = 0, tips = 0, early = 0, tensile = 0, shear = 0;
+    std::vector<double> peak, si, n1, coal_ratio, tip_ratio;
+    int coalesced = 0, pre_peak = 0, linked = 0, tips_cracked = 0, tips_tensile = 0, first_tensile = 0;
   };
   std::map<std::pair<std::string, int>, Acc> acc;
   std::vector<std::pair<std::string, int>> order;
   std::ofstream det(out_dir + "/table8_details.csv");
-  det << "case,solution,beta_deg,seed,peak_axial_stress_mpa,crack_initiation_stress_mpa,n1,coalescence,"
-         "coalescence_stress_mpa,early_cracks_at_tips,early_tensile,early_shear,tensile_cracks,shear_cracks,bond_damage\n";
+  det << "case,solution,beta_deg,seed,peak_axial_stress_mpa,crack_initiation_stress_mpa,n1,first_crack_mode,coalescence,"
+         "coalescence_stress_mpa,coalescence_ratio,coalescence_pre_peak,coalescence_stage,bridge_cracks,flaws_linked,"
+         "first_tip_crack_stress_mpa,first_tip_crack_mode,tips_first_tensile,early_cracks_at_tips,early_tensile,"
+         "early_shear,tensile_cracks,shear_cracks,bond_damage\n";
   for (const auto& c : cases) {
     const std::string jp = out_dir + "/runs/" + c.name() + ".json";
     std::ifstream f(jp);
@@ -69,10 +71,26 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
     a.peak.push_back(peak);
     a.si.push_back(si);
     a.n1.push_back(n1);
-    const bool co = j.value("coalescence", false);
+    auto num = [&](const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan(""); };
+    auto str = [&](const char* k) { return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string("none"); };
+    const bool co = j.value("coalescence", false), pre = j.value("coalescence_pre_peak", false);
     a.coalesced += co;
+    a.pre_peak += co && pre;
+    a.linked += j.value("flaws_linked", false);
+    if (co) a.coal_ratio.push_back(num("coalescence_ratio"));
+    a.first_tensile += str("first_crack_mode") == "tensile";
+    if (j.contains("tips") && j["tips"].is_array())
+      for (const auto& t : j["tips"]) {
+        if (!t.contains("first_mode") || t["first_mode"] == "none") continue;
+        ++a.tips_cracked;
+        a.tips_tensile += t["first_mode"] == "tensile";
+        if (t["first_ratio"].is_number()) a.tip_ratio.push_back(t["first_ratio"].get<double>());
+      }
     det << c.name() << "," << c.solution << "," << key.second << "," << c.seed << "," << peak << "," << si << "," << n1 << ","
-        << (co ? 1 : 0) << "," << (j["coalescence_stress_mpa"].is_number() ? j["coalescence_stress_mpa"].get<double>() : std::nan(""))
+        << str("first_crack_mode") << "," << (co ? 1 : 0) << "," << num("coalescence_stress_mpa") << ","
+        << num("coalescence_ratio") << "," << (pre ? 1 : 0) << "," << str("coalescence_stage") << ","
+        << j.value("bridge_cracks", 0) << "," << (j.value("flaws_linked", false) ? 1 : 0) << ","
+        << num("first_tip_crack_stress_mpa") << "," << str("first_tip_crack_mode") << "," << j.value("tips_first_tensile", 0)
         << "," << j.value("early_cracks_at_tips", 0) << "," << j.value("early_tensile", 0) << "," << j.value("early_shear", 0)
         << "," << j.value("tensile_cracks", 0) << "," << j.value("shear_cracks", 0) << "," << j.value("bond_damage", 0.0) << "\n";
   }
@@ -93,16 +111,25 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
   };
   std::ofstream csv(out_dir + "/table8.csv"), md(out_dir + "/table8.md");
   csv << "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean\n";
-  md << "| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean | coalesced runs |\n";
-  md << "|---|---|---|---|---|---|---|---|\n";
+  md << "| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
+        "| bridge coalesced (pre-peak) | coalescence / peak | first tip cracks tensile | first tip crack / peak "
+        "| first cracks tensile | flaws linked anywhere |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& k : order) {
     const Acc& a = acc[k];
     char line[512];
     std::snprintf(line, sizeof line, "%s,%d,%zu,%.2f,%.2f,%.2f,%.3f\n", k.first.c_str(), k.second, a.peak.size(), mean(a.peak),
                   stdev(a.peak), mean(a.si), mean(a.n1));
     csv << line;
-    std::snprintf(line, sizeof line, "| %s | %d | %zu | %.2f | %.2f | %.2f | %.3f | %d/%zu |\n", k.first.c_str(), k.second,
-                  a.peak.size(), mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), a.coalesced, a.peak.size());
+    const double cr = mean(a.coal_ratio);
+    char crs[32];
+    if (std::isfinite(cr)) std::snprintf(crs, sizeof crs, "%.2f", cr);
+    else std::snprintf(crs, sizeof crs, "-");
+    std::snprintf(line, sizeof line,
+                  "| %s | %d | %zu | %.2f | %.2f | %.2f | %.3f | %d/%zu (%d) | %s | %d/%d | %.2f | %d/%zu | %d/%zu |\n",
+                  k.first.c_str(), k.second, a.peak.size(), mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), a.coalesced,
+                  a.peak.size(), a.pre_peak, crs, a.tips_tensile, a.tips_cracked, mean(a.tip_ratio), a.first_tensile,
+                  a.peak.size(), a.linked, a.peak.size());
     md << line;
   }
 }

@@ -563,6 +563,7 @@ class SimNode {
     j["bond_damage"] = corr_.bond_damage;
     j["corrosion_cracks"] = corr_.corrosion_cracks;
     j["warnings"] = corr_.warnings;
+    pcc::add_crack_analysis(j, *sim_, *test_, flaws_);  // the same analysis keys as the CLI
     j["test_id"] = test_id_;
     {
       std::lock_guard<std::mutex> l(summary_mx_);

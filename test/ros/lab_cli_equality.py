@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""rostest lab_cli_equality: a full small test through load_frame_node (seed 1, air) writes
-<output_dir>/<test_name>.json whose summary equals `pcc_lab biaxial` for the same config and seed, and
-whose peak axial stress is the maximum of the stress_strain messages received during the test."""
+"""rostest lab_cli_equality: a full small test of a flawed sample through load_frame_node (seed 1, air, flaw
+layout two_flaw_beta45) writes <output_dir>/<test_name>.json whose summary, crack analysis included (n1,
+wing cracks per tip, rock-bridge coalescence), equals `pcc_lab biaxial --flaws two_flaw_beta45` for the same
+config and seed, and whose peak axial stress is the maximum of the stress_strain messages received during
+the test."""
 import json
 import os
 import shutil
@@ -24,7 +26,14 @@ from pcc_lab.msg import StressStrain  # noqa: E402
 SAME_KEYS = ["particles", "bonds", "steps", "seed", "peak_axial_stress_mpa", "peak_deviatoric_stress_mpa",
              "youngs_modulus_gpa", "poisson_ratio", "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks",
              "confining_stress_mpa", "axial_strain_at_peak", "intact_bonds", "loading_steps", "confining_steps",
-             "timestep_s", "stop_reason", "solution", "days", "bond_damage", "corrosion_cracks", "version"]
+             "timestep_s", "stop_reason", "solution", "days", "bond_damage", "corrosion_cracks", "version",
+             # crack analysis (paper Section 4), computed by the same core function in both
+             "n1", "first_crack_mode", "early_cracks_at_tips", "early_tensile", "early_shear",
+             "first_tip_crack_stress_mpa", "first_tip_crack_mode", "tips_first_tensile", "tips", "bridge_cracks",
+             "bridge_cracks_pre_peak", "coalescence", "coalescence_stress_mpa", "coalescence_ratio",
+             "coalescence_pre_peak", "coalescence_stage", "flaws_linked", "flaws_linked_stress_mpa",
+             "crack_clusters", "largest_cluster", "stages"]
+LAYOUT = "two_flaw_beta45"
 
 
 def close(a, b, rel=1e-12):
@@ -49,7 +58,7 @@ class LabCliEquality(unittest.TestCase):
     def test_lab_equals_cli(self):
         t0 = time.monotonic()
         cli = H.find_cli()
-        cmd = [cli, "biaxial", "--quiet", "--seed", str(H.SEED), "--threads", "1"]
+        cmd = [cli, "biaxial", "--quiet", "--seed", str(H.SEED), "--threads", "1", "--flaws", LAYOUT]
         for s in H.SMALL_OVERRIDES.split():
             cmd += ["--set", s]
         # the CLI runs beside the lab (one thread each)
@@ -61,7 +70,7 @@ class LabCliEquality(unittest.TestCase):
         H.wait_connected(sub)
         lf = H.rosrun("load_frame_node.py", "load_frame",
                       {"output_dir": self.dir, "test_name": "lab_cli", "seed": H.SEED, "solution": "air",
-                       "plot": False, "shutdown_on_done": True, "wait_for_logger": False, "wait_for_nmr": False,
+                       "flaws_layout": LAYOUT, "plot": False, "shutdown_on_done": True, "wait_for_logger": False, "wait_for_nmr": False,
                        "max_test_seconds": 100},
                       os.path.join(self.dir, "load_frame.log"))
         rc = lf.wait(120.0)
@@ -84,6 +93,11 @@ class LabCliEquality(unittest.TestCase):
         bad = [(k, lab.get(k), ref.get(k)) for k in SAME_KEYS
                if k in ref and not (lab.get(k) is None and ref.get(k) is None) and not close(lab.get(k), ref.get(k))]
         self.assertEqual(bad, [], "summary keys differing lab vs CLI (key, lab, cli): %s" % bad)
+        missing = [k for k in SAME_KEYS if k not in lab or k not in ref]
+        self.assertEqual(missing, [], "summary keys missing from the lab or the CLI JSON")
+        self.assertEqual(len(lab["tips"]), 4)  # two flaws, two tips each
+        self.assertEqual(lab["flaws"]["layout"], LAYOUT)
+        self.assertGreater(lab["flaws"]["removed_particles"], 0)
 
         # the peak is the maximum of the published samples (the summary's peak is the max over the record)
         time.sleep(0.5)  # the last samples are in flight

@@ -1,0 +1,109 @@
+#!/usr/bin/python3
+"""Test of the Table 7 campaign outputs and scripts/table8_figures.py (no pytest needed).
+
+  /usr/bin/python3 test/test_table8_figures.py BIN
+
+BIN is the pcc_lab binary. Runs `pcc_lab campaign --matrix table7 --seeds 2` on a tiny sample (16 x 32 mm,
+Rmin 0.4 mm, ~480 disks, 30 runs, both cores) into a temp dir, checks table8.csv (the issue's exact columns),
+table8.md and table8_details.csv (the crack-analysis columns: rock-bridge coalescence, wing cracks per tip),
+then runs the figure script and checks the PNGs and the paired beta-effect table. About 30 s on 2 cores.
+Last line printed: "N passed, M failed"; exit status 0 only if nothing failed.
+"""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCRIPT = os.path.join(HERE, "..", "scripts", "table8_figures.py")
+TINY = ["sample.width=0.016", "sample.height=0.032", "sample.rmin=0.0004"]
+results = {"passed": 0, "failed": 0}
+
+
+def check(name, cond, detail=""):
+    results["passed" if cond else "failed"] += 1
+    print(("PASS " if cond else "FAIL ") + name + ("" if cond else "  [%s]" % detail), flush=True)
+
+
+def is_png(path, min_bytes=20000):
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+        return head == b"\x89PNG\r\n\x1a\n" and os.path.getsize(path) >= min_bytes
+    except OSError:
+        return False
+
+
+def main():
+    if len(sys.argv) < 2:
+        print("usage: test_table8_figures.py BIN", file=sys.stderr)
+        return 2
+    binary = os.path.abspath(sys.argv[1])
+    tmp = tempfile.mkdtemp(prefix="table8_figures_test_")
+    out = os.path.join(tmp, "campaign")
+    try:
+        cmd = [binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2", "--quiet"]
+        for s in TINY:
+            cmd += ["--set", s]
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=400)
+        check("campaign exits 0", p.returncode == 0, p.stderr[-2000:])
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        rep = json.loads(lines[-1]) if lines else {}
+        check("campaign JSON: 30 cases ran", rep.get("cases") == 30 and rep.get("ran") == 30, str(rep))
+
+        with open(os.path.join(out, "table8.csv")) as f:
+            header = f.readline().strip()
+            rows = list(csv.DictReader([header] + f.read().splitlines()))
+        check("table8.csv columns are the issue's",
+              header == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean", header)
+        check("table8.csv has 15 rows of 2 runs", len(rows) == 15 and all(r["runs"] == "2" for r in rows), str(len(rows)))
+        check("table8.csv solutions", sorted({r["solution"] for r in rows}) ==
+              sorted(["air", "pH3", "pH5", "pH7", "distilled_water"]))
+        check("n1 = sigma_i/sigma_p in (0, 1]", all(0 < float(r["n1_mean"]) <= 1 for r in rows))
+        md = open(os.path.join(out, "table8.md")).read()
+        check("table8.md has the coalescence and wing-crack columns",
+              "bridge coalesced (pre-peak)" in md and "first tip cracks tensile" in md, md[:400])
+        det = list(csv.DictReader(open(os.path.join(out, "table8_details.csv"))))
+        check("table8_details.csv: one row per run", len(det) == 30, str(len(det)))
+        need = ["coalescence", "coalescence_ratio", "coalescence_pre_peak", "coalescence_stage", "bridge_cracks",
+                "flaws_linked", "first_tip_crack_mode", "tips_first_tensile", "first_crack_mode"]
+        check("table8_details.csv crack-analysis columns", all(k in det[0] for k in need), str(list(det[0].keys())))
+        check("coalescence_stage values",
+              all(d["coalescence_stage"] in ("none", "initiation", "secondary", "failure") for d in det))
+        check("a coalesced run has a ratio, an uncoalesced one none",
+              all((d["coalescence"] == "1") == (d["coalescence_ratio"] not in ("nan", "-nan", "")) for d in det))
+        j = json.load(open(os.path.join(out, "runs", "air_beta45_seed1.json")))
+        check("run JSON: four tips, two inner", len(j["tips"]) == 4 and sum(t["inner"] for t in j["tips"]) == 2,
+              json.dumps(j.get("tips")))
+
+        fig = os.path.join(tmp, "figs")
+        p = subprocess.run(["/usr/bin/python3", SCRIPT, out, "--out", fig, "--case", "air_beta45_seed1",
+                            "--case", "pH3_beta105_seed2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           timeout=300)
+        check("table8_figures.py exits 0", p.returncode == 0, p.stderr[-2000:])
+        for n in ("fig11_peak_n1_vs_beta.png", "fig10_stages_air_beta45_seed1.png", "fig10_stages_pH3_beta105_seed2.png"):
+            check(n, is_png(os.path.join(fig, n)))
+        be = list(csv.DictReader(open(os.path.join(fig, "beta_effect.csv"))))
+        check("beta_effect.csv: 3 pairs x (5 solutions + all)", len(be) == 18, str(len(be)))
+        allrow = [r for r in be if r["solution"] == "all" and r["beta_low"] == "45" and r["beta_high"] == "105"]
+        ok = False
+        if allrow:
+            # recompute the pooled paired difference from the details
+            P = {(d["solution"], d["beta_deg"], d["seed"]): float(d["peak_axial_stress_mpa"]) for d in det}
+            diffs = [P[(s, "105", k)] - P[(s, "45", k)] for (s, b, k) in P if b == "45"]
+            ok = abs(sum(diffs) / len(diffs) - float(allrow[0]["peak_diff_mean_mpa"])) < 2e-3
+        check("beta_effect pooled 45 -> 105 difference matches the details", ok)
+        p = subprocess.run(["/usr/bin/python3", SCRIPT, os.path.join(tmp, "nothing_here")], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, timeout=60)
+        check("table8_figures.py on a missing folder exits non-zero", p.returncode != 0)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print("%d passed, %d failed" % (results["passed"], results["failed"]))
+    return 0 if results["failed"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
