@@ -250,6 +250,34 @@ check "config prints confining_stress: 5.0e+06" grep -Eq 'confining_stress: (5(\
 check "config output is parseable YAML with test.confining_stress == 5e6" \
     "$PY" -c 'import sys, yaml; d = yaml.safe_load(open(sys.argv[1])); assert float(d["test"]["confining_stress"]) == 5e6' "$tmp/cfg.out"
 
+# ================================================================ 9b. cracks: re-analysis of a stored flawed result
+run fl biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 2 --flaws two_flaw_beta45 --out "$tmp/fl.h5"
+check "biaxial --flaws two_flaw_beta45 --out fl.h5: exit 0" rc_is fl 0
+check "biaxial --flaws: JSON has 4 tips and the coalescence keys" \
+    jq "$tmp/fl.out" "len(d['tips']) == 4 and all(k in d for k in ['coalescence','coalescence_stage','flaws_linked','bridge_cracks','early_crack_tips'])"
+run cr cracks --result "$tmp/fl.h5"
+check "cracks --result fl.h5: exit 0" rc_is cr 0
+cat >"$tmp/same.py" <<'EOF'
+import json, sys
+a = json.loads([l for l in open(sys.argv[1]) if l.strip()][-1])
+b = json.loads([l for l in open(sys.argv[2]) if l.strip()][-1])
+keys = ["n1", "first_crack_mode", "early_crack_tips", "tips", "tips_first_tensile", "bridge_cracks", "coalescence",
+        "coalescence_stress_mpa", "coalescence_stage", "flaws_linked", "crack_clusters", "largest_cluster", "stages",
+        "peak_axial_stress_mpa", "crack_initiation_stress_mpa"]
+diff = [k for k in keys if a.get(k) != b.get(k)]
+print("differ:", diff, file=sys.stderr)
+sys.exit(1 if diff else 0)
+EOF
+check "cracks: the re-analysis equals the run's own crack analysis" "$PY" "$tmp/same.py" "$tmp/fl.out" "$tmp/cr.out"
+run cr_wide cracks --result "$tmp/fl.h5" --tip-distance 0.02 --touch-distance 0.004
+check "cracks --tip-distance 0.02 --touch-distance 0.004: every tip has a first crack, the bridge coalesces" \
+    jq "$tmp/cr_wide.out" "all(t['first_mode'] != 'none' for t in d['tips']) and d['coalescence'] and d['tip_distance'] == 0.02"
+bad_input cracks_noresult  --result        cracks
+bad_input cracks_missing   no_such.h5      cracks --result "$tmp/no_such.h5"
+bad_input cracks_sample    stress_strain   cracks --result "$tmp/s.h5"
+bad_input cracks_negative  distances       cracks --result "$tmp/fl.h5" --touch-distance -1
+bad_input cracks_nan       --tip-distance  cracks --result "$tmp/fl.h5" --tip-distance abc
+
 # ================================================================ 10. bench
 case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
 if [ -d "$case_dir" ]; then

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pcc_lab/biaxial.hpp"
+#include "pcc_lab/flaws.hpp"
 #include "pcc_lab/simulation.hpp"
 
 namespace pcc {
@@ -45,6 +46,17 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
 /// Load a sample file into sim (particles, bonds, walls, contact history, cracks). The config stored
 /// in the file is returned (its sample/material sections describe the sample).
 Config load_sample(const std::string& path, Simulation& sim);
+/// What a biaxial result file holds for the crack analysis.
+struct StoredTest {
+  std::vector<StressStrainSample> record;
+  std::vector<CrackEvent> cracks;
+  std::size_t first_loading_crack = 0;  ///< index of the first crack of the axial stage
+  std::vector<Flaw> flaws;
+  std::vector<double> radii;            ///< particle radii at the end of the test [m]
+  std::string summary_json;             ///< the run's summary (attribute /summary/summary_json), if any
+};
+/// Read a biaxial result file (`pcc_lab biaxial --out`). Throws InputError naming what is missing.
+StoredTest read_stored_test(const std::string& path);
 /// Read the YAML config stored in a file's root attribute `config`.
 std::string read_config_text(const std::string& path);
 

@@ -20,6 +20,7 @@
 #include "pcc_lab/calibrate.hpp"
 #include "pcc_lab/campaign.hpp"
 #include "pcc_lab/corrosion.hpp"
+#include "pcc_lab/crack_analysis.hpp"
 #include "pcc_lab/nmr.hpp"
 #include "pcc_lab/hdf5_io.hpp"
 #include "pcc_lab/probe.hpp"
@@ -50,6 +51,9 @@ const char* kUsage =
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
     "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable)\n"
+    "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
+    "                 [--touch-distance M] [--early-cracks N]\n"
+    "      re-analyse a stored biaxial result: n1 (Eq. 11), wing cracks per tip, rock-bridge coalescence (JSON)\n"
     "  pcc_lab nmr [--targets TABLE2.csv]          Eq. 1/Eq. 2 fits of the NMR porosity data (JSON)\n"
     "  pcc_lab probe --sample S.h5 [--targets REF.h5]  virtual NMR probe: porosity, Eq. 1 damage, pore/T2 histograms\n"
     "  pcc_lab damage --solution NAME [--days D]    D_p(t) of Eq. 9, 0..D days (default 90) (JSON)\n"
@@ -71,7 +75,20 @@ struct Args {
   long long seed = 0;
   int threads = -1;
   long long steps = 20000;
+  std::string result;                 // cracks: the result file
+  pcc::CrackAnalysisParams crack;     // cracks: analysis distances [m] (0: defaults)
 };
+
+double to_double(const std::string& flag, const std::string& v) {
+  try {
+    size_t pos = 0;
+    double x = std::stod(v, &pos);
+    if (pos != v.size() || !std::isfinite(x)) throw 0;
+    return x;
+  } catch (...) {
+    throw pcc::InputError(flag + " expects a number, got '" + v + "'");
+  }
+}
 
 long long to_int(const std::string& flag, const std::string& v) {
   try {
@@ -112,6 +129,12 @@ Args parse(int argc, char** argv) {
     else if (f == "--matrix") a.matrix = value();
     else if (f == "--workers") a.workers = static_cast<int>(to_int(f, value()));
     else if (f == "--days") a.days = value();
+    else if (f == "--result") a.result = value();
+    else if (f == "--tip-distance") a.crack.tip_distance = to_double(f, value());
+    else if (f == "--link-distance") a.crack.link_distance = to_double(f, value());
+    else if (f == "--bridge-halfwidth") a.crack.bridge_halfwidth = to_double(f, value());
+    else if (f == "--touch-distance") a.crack.touch_distance = to_double(f, value());
+    else if (f == "--early-cracks") a.crack.early_cracks = static_cast<int>(to_int(f, value()));
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
   return a;
@@ -214,6 +237,11 @@ int run(int argc, char** argv) {
                              {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals}});
       }
     std::cout << j.dump() << std::endl;
+    return 0;
+  }
+  if (a.cmd == "cracks") {
+    if (a.result.empty()) throw pcc::InputError("cracks needs --result RESULT.h5 (a pcc_lab biaxial --out file)");
+    std::cout << pcc::run_cracks_job(a.result, a.crack).dump() << std::endl;
     return 0;
   }
   if (a.cmd == "probe") {
@@ -357,7 +385,7 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, nmr, probe, damage, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, cracks, nmr, probe, damage, bench, config, keys)");
 }
 
 }  // namespace

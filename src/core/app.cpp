@@ -79,6 +79,7 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
   write_header(w, sim.config, extra);
   write_record(w, test.record());
   write_cracks(w, sim.cracks);
+  w.attr("/cracks", "first_loading_crack", static_cast<std::int64_t>(test.first_loading_crack()));
   write_state(w, sim);
   w.group("/summary");
   for (const auto& kv : summary.items()) {
@@ -102,6 +103,14 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
     w.dataset("/flaws/x1", x1, "m", "flaw end x");
     w.dataset("/flaws/y1", y1, "m", "flaw end y");
     w.dataset("/flaws/aperture", ap, "m", "flaw opening");
+    std::vector<double> cx, cy, len, ang;
+    for (const auto& f : flaws) {
+      cx.push_back(f.cx); cy.push_back(f.cy); len.push_back(f.length); ang.push_back(f.angle);
+    }
+    w.dataset("/flaws/cx", cx, "m", "flaw centre x");
+    w.dataset("/flaws/cy", cy, "m", "flaw centre y");
+    w.dataset("/flaws/length", len, "m", "flaw length");
+    w.dataset("/flaws/angle", ang, "rad", "flaw direction from +x");
   }
 }
 
@@ -156,19 +165,27 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
   return j;
 }
 
+double mean_diameter(const std::vector<double>& radii) {
+  double dmean = 0;
+  for (double R : radii) dmean += 2 * R;
+  return dmean / static_cast<double>(std::max<std::size_t>(1, radii.size()));
+}
+
 void add_crack_analysis(nlohmann::ordered_json& j, const Simulation& sim, const BiaxialTest& test,
                         const std::vector<Flaw>& flaws) {
   // crack analysis (Section 4): n1 = sigma_i/sigma_p (Eq. 11), wing cracks, coalescence, stages
-  double dmean = 0;
-  for (double R : sim.particles.r) dmean += 2 * R;
-  dmean /= std::max<std::size_t>(1, sim.particles.size());
-  auto ca = analyse_cracks(sim.cracks, test.first_loading_crack(), test.record(), flaws, dmean);
+  auto ca = analyse_cracks(sim.cracks, test.first_loading_crack(), test.record(), flaws, mean_diameter(sim.particles.r));
+  crack_analysis_json(j, ca, flaws.size());
+}
+
+void crack_analysis_json(nlohmann::ordered_json& j, const CrackAnalysis& ca, std::size_t nflaws) {
   j["n1"] = ca.n1;
   j["first_crack_mode"] = ca.first_mode == CrackMode::tensile ? "tensile" : (ca.first_mode == CrackMode::shear ? "shear" : "none");
-  j["flaws"] = flaws.size();
+  j["flaws"] = nflaws;
   j["early_cracks_at_tips"] = ca.early_at_tips;
   j["early_tensile"] = ca.early_tensile;
   j["early_shear"] = ca.early_shear;
+  j["early_crack_tips"] = ca.early_tip;  // per early crack: tip 2*flaw + end it starts at, -1: away from the tips
   j["crack_clusters"] = ca.clusters;
   j["largest_cluster"] = ca.largest_cluster;
   auto mode_name = [](CrackMode m) {
@@ -198,6 +215,26 @@ void add_crack_analysis(nlohmann::ordered_json& j, const Simulation& sim, const 
     j["stages"].push_back({{"name", st.name}, {"start_strain", st.start_strain}, {"end_strain", st.end_strain},
                            {"start_stress_mpa", mpa(st.start_stress)}, {"end_stress_mpa", mpa(st.end_stress)},
                            {"tensile", st.tensile}, {"shear", st.shear}});
+}
+
+nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params) {
+  if (params.tip_distance < 0 || params.link_distance < 0 || params.bridge_halfwidth < 0 || params.touch_distance < 0)
+    throw InputError("cracks: distances must be >= 0 (0: the default)");
+  if (params.early_cracks < 0) throw InputError("cracks: --early-cracks must be >= 0");
+  const StoredTest t = read_stored_test(result_file);
+  const double d = mean_diameter(t.radii);
+  auto ca = analyse_cracks(t.cracks, t.first_loading_crack, t.record, t.flaws, d, params);
+  nlohmann::ordered_json j;
+  j["result_file"] = result_file;
+  j["peak_axial_stress_mpa"] = mpa(ca.sigma_p);
+  j["crack_initiation_stress_mpa"] = mpa(ca.sigma_i);
+  j["mean_diameter"] = d;
+  j["tip_distance"] = params.tip_distance > 0 ? params.tip_distance : 3.0 * d;
+  j["link_distance"] = params.link_distance > 0 ? params.link_distance : 1.5 * d;
+  j["bridge_halfwidth"] = params.bridge_halfwidth;  // 0: half of each bridge's length
+  j["touch_distance"] = params.touch_distance > 0 ? params.touch_distance : d;
+  crack_analysis_json(j, ca, t.flaws.size());
+  return j;
 }
 
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {

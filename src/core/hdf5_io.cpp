@@ -284,6 +284,84 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
   write_cracks(w, sim.cracks);
 }
 
+StoredTest read_stored_test(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open result file '" + path + "'");
+  StoredTest t;
+  try {
+    for (const char* g : {"/stress_strain", "/cracks", "/particles"})
+      if (!exists(f, g)) throw InputError("no " + std::string(g) + " (not a biaxial result file)");
+    const auto step = read_ds<std::int64_t>(f, "/stress_strain/step", H5T_NATIVE_INT64);
+    const auto time = read_ds<double>(f, "/stress_strain/time", H5T_NATIVE_DOUBLE);
+    const auto ea = read_ds<double>(f, "/stress_strain/axial_strain", H5T_NATIVE_DOUBLE);
+    const auto el = read_ds<double>(f, "/stress_strain/lateral_strain", H5T_NATIVE_DOUBLE);
+    const auto ev = read_ds<double>(f, "/stress_strain/volumetric_strain", H5T_NATIVE_DOUBLE);
+    const auto sa = read_ds<double>(f, "/stress_strain/axial_stress", H5T_NATIVE_DOUBLE);
+    const auto sl = read_ds<double>(f, "/stress_strain/lateral_stress", H5T_NATIVE_DOUBLE);
+    const auto sd = read_ds<double>(f, "/stress_strain/deviatoric_stress", H5T_NATIVE_DOUBLE);
+    const auto tc = read_ds<std::int64_t>(f, "/stress_strain/tensile_cracks", H5T_NATIVE_INT64);
+    const auto sc = read_ds<std::int64_t>(f, "/stress_strain/shear_cracks", H5T_NATIVE_INT64);
+    for (std::size_t k = 0; k < step.size(); ++k) {
+      StressStrainSample r;
+      r.step = step[k]; r.time = time[k]; r.axial_strain = ea[k]; r.lateral_strain = el[k]; r.volumetric_strain = ev[k];
+      r.axial_stress = sa[k]; r.lateral_stress = sl[k]; r.deviatoric_stress = sd[k];
+      r.tensile_cracks = tc[k]; r.shear_cracks = sc[k];
+      t.record.push_back(r);
+    }
+    const auto cstep = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
+    const auto ctime = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
+    const auto cea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
+    const auto csa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
+    const auto cx = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
+    const auto cy = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
+    const auto co = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
+    const auto cs = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
+    const auto cm = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
+    const auto cb = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
+    const auto cc = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
+    for (std::size_t k = 0; k < cstep.size(); ++k) {
+      CrackEvent e;
+      e.step = cstep[k]; e.time = ctime[k]; e.axial_strain = cea[k]; e.axial_stress = csa[k]; e.x = cx[k]; e.y = cy[k];
+      e.orientation = co[k]; e.size = cs[k]; e.mode = static_cast<CrackMode>(cm[k]); e.bond = cb[k];
+      e.cause = static_cast<CrackCause>(cc[k]);
+      t.cracks.push_back(e);
+    }
+    // the first crack of the axial stage: stored since 2026-12; older files: the first crack at or after the
+    // record's first step
+    const std::int64_t flc = read_num_attr<std::int64_t>(f, "/cracks", "first_loading_crack", H5T_NATIVE_INT64, -1);
+    if (flc >= 0) t.first_loading_crack = static_cast<std::size_t>(flc);
+    else {
+      const std::int64_t s0 = t.record.empty() ? 0 : t.record.front().step;
+      while (t.first_loading_crack < t.cracks.size() && t.cracks[t.first_loading_crack].step < s0) ++t.first_loading_crack;
+    }
+    if (t.first_loading_crack > t.cracks.size()) throw InputError("/cracks first_loading_crack out of range");
+    if (exists(f, "/flaws")) {
+      const auto ap = read_ds<double>(f, "/flaws/aperture", H5T_NATIVE_DOUBLE);
+      if (exists(f, "/flaws/cx")) {
+        const auto fx = read_ds<double>(f, "/flaws/cx", H5T_NATIVE_DOUBLE), fy = read_ds<double>(f, "/flaws/cy", H5T_NATIVE_DOUBLE);
+        const auto fl = read_ds<double>(f, "/flaws/length", H5T_NATIVE_DOUBLE), fa = read_ds<double>(f, "/flaws/angle", H5T_NATIVE_DOUBLE);
+        for (std::size_t k = 0; k < fx.size(); ++k) {
+          Flaw q;
+          q.cx = fx[k]; q.cy = fy[k]; q.length = fl[k]; q.angle = fa[k]; q.aperture = ap[k];
+          t.flaws.push_back(q);
+        }
+      } else {
+        const auto x0 = read_ds<double>(f, "/flaws/x0", H5T_NATIVE_DOUBLE), y0 = read_ds<double>(f, "/flaws/y0", H5T_NATIVE_DOUBLE);
+        const auto x1 = read_ds<double>(f, "/flaws/x1", H5T_NATIVE_DOUBLE), y1 = read_ds<double>(f, "/flaws/y1", H5T_NATIVE_DOUBLE);
+        for (std::size_t k = 0; k < x0.size(); ++k) t.flaws.push_back(Flaw::from_segment(x0[k], y0[k], x1[k], y1[k], ap[k]));
+      }
+    }
+    t.radii = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
+    if (exists(f, "/summary")) t.summary_json = read_str_attr(f, "/summary", "summary_json");
+  } catch (const std::exception& e) {
+    H5Fclose(f);
+    throw InputError("result file '" + path + "': " + e.what());
+  }
+  H5Fclose(f);
+  return t;
+}
+
 std::string read_config_text(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

@@ -28,7 +28,7 @@ SAME_KEYS = ["particles", "bonds", "steps", "seed", "peak_axial_stress_mpa", "pe
              "confining_stress_mpa", "axial_strain_at_peak", "intact_bonds", "loading_steps", "confining_steps",
              "timestep_s", "stop_reason", "solution", "days", "bond_damage", "corrosion_cracks", "version",
              # crack analysis (paper Section 4), computed by the same core function in both
-             "n1", "first_crack_mode", "early_cracks_at_tips", "early_tensile", "early_shear",
+             "n1", "first_crack_mode", "early_cracks_at_tips", "early_tensile", "early_shear", "early_crack_tips",
              "first_tip_crack_stress_mpa", "first_tip_crack_mode", "tips_first_tensile", "tips", "bridge_cracks",
              "bridge_cracks_pre_peak", "coalescence", "coalescence_stress_mpa", "coalescence_ratio",
              "coalescence_pre_peak", "coalescence_stage", "flaws_linked", "flaws_linked_stress_mpa",
