@@ -74,5 +74,5 @@ corrosion:
   custom_c: 0                      # [-] Eq. 9 c for solution: custom (default 0)
 
 output:
-  progress: false                  # [-] print a progress line on stderr during long runs (default true)
+  progress: true                   # [-] print a progress line on stderr during long runs (default true)
   progress_seconds: 2              # [s] wall-clock interval between progress lines (default 2)
