@@ -346,7 +346,7 @@ int run(int argc, char** argv) {
         << r.iterations.size() << " iterations, converged: " << (r.converged ? "yes" : "no") << ")\n"
         << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
       pcc::Config out = r.calibrated;
-      out.output = load_config(a).output;  // the search runs quietly; the written file keeps the user's output section
+      out.output = c.output;  // the search runs quietly; the written file keeps the user's output section
       f << out.to_commented_yaml();
       j["config_file"] = a.out;
     }
