@@ -345,9 +345,7 @@ int run(int argc, char** argv) {
       f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << a.seeds << " seeds, "
         << r.iterations.size() << " iterations, converged: " << (r.converged ? "yes" : "no") << ")\n"
         << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
-      pcc::Config out = r.calibrated;
-      out.output = c.output;  // the search runs quietly; the written file keeps the user's output section
-      f << out.to_commented_yaml();
+      f << r.calibrated.to_commented_yaml();  // the base config's output section (runs are quietened inside)
       j["config_file"] = a.out;
     }
     std::cout << j.dump() << std::endl;

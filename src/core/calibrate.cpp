@@ -80,7 +80,6 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
   // peak ~ strength), measured on this engine; Broyden updates it from each iteration's response.
   CalibrationResult res;
   Config c = base;
-  c.output.progress = false;
   double J[3][3] = {{0.0, 0.0, 1.0}, {1.0, -0.38, 0.0}, {0.0, 0.86, 0.0}};
   double prev_p[3] = {0, 0, 0}, prev_y[3] = {0, 0, 0};
   const double yt[3] = {std::log(tg.peak), std::log(tg.E), std::log(tg.nu)};
