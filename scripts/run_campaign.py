@@ -23,8 +23,8 @@ when there is more than one.
 
 Examples:
   scripts/run_campaign.py --dry-run
-  scripts/run_campaign.py --matrix table7 --seeds 5 --output-dir ~/pcc_lab_results/table7 \\
-      --config "$(rospack find pcc_lab)/config/limestone_calibrated_slow.yaml"
+  scripts/run_campaign.py --matrix table7 --seeds 5 --output-dir ~/pcc_lab_results/table7
+      (the default config is the calibrated limestone; --config FILE for another material)
   scripts/run_campaign.py --output-dir /tmp/campaign --only air,pH3 --seeds 1 \\
       --overrides "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004" --threads 1
 Needs the catkin environment (source <build>/devel/setup.bash) and /usr/bin/python3.

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <yaml-cpp/yaml.h>
+
 #include "pcc_lab/app.hpp"
 #include "small_sample.hpp"
 
@@ -42,6 +44,27 @@ TEST(Biaxial, ServoHoldsConfinementWithinOnePercent) {
   EXPECT_NEAR(mean, 10e6, 0.01 * 10e6);
 }
 
+// Confinement held from the first loading cycle to the last recorded row, after the peak too: the lateral
+// servo's speed limit follows the loading (test.servo_max_velocity = 0) and its feed-forward follows the
+// dilating sample. With the old fixed 0.5 m/s limit this sample reached 15.9 MPa after the peak.
+TEST(Biaxial, ConfinementHeldToTheLastRowAfterThePeak) {
+  Config c = pcc_test::small_config();
+  c.test.stop_at_fraction_of_peak = 0.5;
+  auto j = run_small(c);
+  EXPECT_EQ(j["stop_reason"], "post_peak");
+  EXPECT_LT(j["confinement_error_max_mpa"].get<double>(), 0.02 * 10.0);
+  EXPECT_GT(j["axial_strain_at_stop"].get<double>(), j["axial_strain_at_peak"].get<double>() + 1e-3);
+  // residual strength: measured on the post-peak branch, down near the stop fraction
+  const double peak = j["peak_axial_stress_mpa"], res = j["residual_stress_mpa"];
+  EXPECT_LT(res, 0.65 * peak);
+  EXPECT_GT(res, 0.3 * peak);
+  // the same with the old fixed cap loses the confinement: the check above can fail
+  c.test.servo_max_velocity = 0.5;
+  c.test.servo_feed_forward = 0;
+  auto old = run_small(c);
+  EXPECT_GT(old["confinement_error_max_mpa"].get<double>(), 0.02 * 10.0);
+}
+
 TEST(Biaxial, CurveHasPeakSofteningAndTensileCracking) {
   Config c = pcc_test::small_config();
   auto j = run_small(c);
@@ -58,17 +81,21 @@ TEST(Biaxial, CurveHasPeakSofteningAndTensileCracking) {
   EXPECT_LT(j["crack_initiation_stress_mpa"].get<double>(), peak);
 }
 
-// Stored figures for seed 1 on the small sample (this engine, default config), recorded 2026-12-12 with
-// PCC_PRINT_REGRESSION=1 and kept in CMakeLists.txt (REG_*). Tolerances allow for compiler/CPU rounding
-// differences; a physics change moves them by more.
+// Stored figures for seed 1 on the small sample (default config): test/golden/biaxial_small_seed1.yaml holds
+// the values, their tolerances and how they were produced (PCC_PRINT_REGRESSION=1 prints the run's JSON).
+// The tolerances allow for compiler/CPU rounding only: a wrong law (e.g. a bond stiffness off by 5 %)
+// moves the figures by more.
 TEST(Biaxial, RegressionFiguresSeed1) {
+  const YAML::Node g = YAML::LoadFile(std::string(PCC_SOURCE_DIR) + "/test/golden/biaxial_small_seed1.yaml");
   auto j = run_small(pcc_test::small_config(1));
   const char* update = std::getenv("PCC_PRINT_REGRESSION");
   if (update) std::printf("REGRESSION %s\n", j.dump().c_str());
-  EXPECT_NEAR(j["peak_axial_stress_mpa"].get<double>(), REG_PEAK, 0.05 * REG_PEAK);
-  EXPECT_NEAR(j["youngs_modulus_gpa"].get<double>(), REG_E, 0.05 * REG_E);
-  EXPECT_NEAR(j["poisson_ratio"].get<double>(), REG_NU, 0.03);
-  EXPECT_NEAR(j["particles"].get<double>(), REG_N, 0.02 * REG_N);
+  for (const auto& kv : g["figures"]) {
+    const std::string key = kv.first.as<std::string>();
+    const double value = kv.second["value"].as<double>(), rel = kv.second["rel_tol"].as<double>();
+    ASSERT_TRUE(j.contains(key)) << key;
+    EXPECT_NEAR(j[key].get<double>(), value, rel * std::fabs(value)) << key;
+  }
 }
 
 TEST(Biaxial, SameSeedSameJsonDifferentSeedDifferentResult) {

@@ -278,6 +278,23 @@ bad_input cracks_sample    stress_strain   cracks --result "$tmp/s.h5"
 bad_input cracks_negative  distances       cracks --result "$tmp/fl.h5" --touch-distance -1
 bad_input cracks_nan       --tip-distance  cracks --result "$tmp/fl.h5" --tip-distance abc
 
+# ================================================================ 9b. issue-9 keys: genesis record, confinement, residual, damage warnings
+check "biaxial: genesis object with its quality keys, converged" jq "$tmp/a.out" \
+    "all(k in d['genesis'] for k in ['particles','radius_min_m','radius_max_m','radius_ratio','porosity','coordination','bonds_per_particle','locked_in_bond_stress_ratio','isotropic_stress_error','converged','steps']) and d['genesis']['converged']"
+check "biaxial: genesis radius_ratio <= sample.radius_ratio (1.66)" jq "$tmp/a.out" "d['genesis']['radius_ratio'] <= 1.66 * (1 + 1e-12)"
+check "biaxial: confinement_error_max_mpa < 2 % of 10 MPa, residual_stress_mpa and axial_strain_at_stop after the peak" jq "$tmp/a.out" \
+    "d['confinement_error_max_mpa'] < 0.2 and d['residual_stress_mpa'] < d['peak_axial_stress_mpa'] and d['axial_strain_at_stop'] > d['axial_strain_at_peak']"
+check "genesis: JSON genesis object = the sample's record" jq "$tmp/gen.out" "d['genesis']['particles'] == d['particles'] and d['genesis']['converged']"
+run dmg_vertex damage --solution pH5 --days 60
+check "damage pH5 60 d: D_p 0.2791 held at the vertex, with a warning naming it" jq "$tmp/dmg_vertex.out" \
+    "abs(d['damage_at_days'] - 0.2791) < 1e-4 and len(d['warnings']) == 1 and 'vertex' in d['warnings'][0]"
+run dmg_ok damage --solution pH3 --days 40
+check "damage pH3 40 d: no warning" jq "$tmp/dmg_ok.out" "d['warnings'] == []"
+run dmg_far damage --solution pH7 --days 62
+check "damage pH7 62 d: a warning (beyond the 60-day data, before the 64.1 d vertex)" jq "$tmp/dmg_far.out" "len(d['warnings']) == 1 and '60-day' in d['warnings'][0]"
+run oldkey config --set test.stop_peak_fraction=0.7
+check "config: the old key test.stop_peak_fraction sets test.stop_at_fraction_of_peak" grep -q "stop_at_fraction_of_peak: 0.7" "$tmp/oldkey.out"
+
 # ================================================================ 10. bench
 case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
 if [ -d "$case_dir" ]; then

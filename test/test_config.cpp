@@ -48,20 +48,35 @@ TEST(Config, ShippedDefaultYamlHasEveryKeyWithItsDefault) {
   EXPECT_EQ(documented, static_cast<int>(registered.size()));
 }
 
-TEST(Config, DefaultsAreTable3) {
-  Config c;
-  EXPECT_EQ(c.sample.density, 2650);
+// Table 3 as printed lives in config/table3_pfc2d.yaml; the built-in defaults are the calibrated limestone
+// (Table 4 targets at the default resolution and rate), with Table 3's density, friction, lambda and ratio.
+TEST(Config, Table3FileIsTable3AndDefaultsAreTheCalibratedLimestone) {
+  Config c = Config::from_file(std::string(PCC_SOURCE_DIR) + "/config/table3_pfc2d.yaml");
   EXPECT_EQ(c.material.contact_modulus, 35e9);
   EXPECT_EQ(c.material.stiffness_ratio, 1.0);
   EXPECT_EQ(c.material.friction, 0.5);
   EXPECT_EQ(c.material.bond_radius_multiplier, 1.0);
   EXPECT_EQ(c.material.bond_modulus, 35e9);
+  EXPECT_EQ(c.material.bond_stiffness_ratio, 1.0);
   EXPECT_EQ(c.material.bond_normal_strength_mean, 185e6);
   EXPECT_EQ(c.material.bond_normal_strength_std, 45e6);
   EXPECT_EQ(c.material.bond_shear_strength_mean, 185e6);
   EXPECT_EQ(c.material.bond_shear_strength_std, 45e6);
-  EXPECT_EQ(c.sample.radius_ratio, 1.66);
-  EXPECT_EQ(c.test.confining_stress, 10e6);
+  Config d;  // everything but the calibrated micro parameters is shared
+  Config t = c;
+  t.material = d.material;
+  EXPECT_EQ(t.to_yaml(), d.to_yaml());
+  EXPECT_EQ(d.sample.density, 2650);
+  EXPECT_EQ(d.material.friction, 0.5);
+  EXPECT_EQ(d.material.bond_radius_multiplier, 1.0);
+  EXPECT_EQ(d.sample.radius_ratio, 1.66);
+  EXPECT_EQ(d.test.confining_stress, 10e6);
+  EXPECT_NE(d.material.contact_modulus, 35e9);  // calibrated, not Table 3
+}
+
+TEST(Config, RenamedKeyStillLoads) {
+  Config c = Config::from_yaml_string("test:\n  stop_peak_fraction: 0.7\n");
+  EXPECT_EQ(c.test.stop_at_fraction_of_peak, 0.7);
 }
 
 TEST(Config, OverridesAndRoundTrip) {

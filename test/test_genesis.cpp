@@ -2,7 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <set>
+#include <thread>
+
+#include "pcc_lab/app.hpp"
+#include "pcc_lab/hdf5_io.hpp"
 
 #include "pcc_lab/genesis.hpp"
 #include "small_sample.hpp"
@@ -88,6 +93,111 @@ TEST(Genesis, StrengthsFollowTheTruncatedNormal) {
     s2 += v * v;
   }
   const double n = sc.size(), mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
-  EXPECT_NEAR(mean, 185e6, 4 * 45e6 / std::sqrt(n));
-  EXPECT_NEAR(sd, 45e6, 0.1 * 45e6);
+  const double m0 = cfg.material.bond_normal_strength_mean, s0 = cfg.material.bond_normal_strength_std;
+  EXPECT_NEAR(mean, m0, 4 * s0 / std::sqrt(n));
+  EXPECT_NEAR(sd, s0, 0.1 * s0);
+}
+
+// Every radius stays in scale*[Rmin, ratio*Rmin]: the floater growth is capped at the largest drawn radius
+// and the isotropic-stress servo scales all radii together. The sample records its quality.
+TEST(Genesis, RadiiKeepTheConfiguredRatioAndTheSampleRecordsItsQuality) {
+  for (int seed : {1, 2, 3}) {
+    Built b(pcc_test::small_config(seed));
+    const auto& c = b.sim.config;
+    const auto& r = b.sim.particles.r;
+    const double lo = *std::min_element(r.begin(), r.end()), hi = *std::max_element(r.begin(), r.end());
+    EXPECT_LE(hi / lo, c.sample.radius_ratio * (1 + 1e-12)) << "seed " << seed;
+    EXPECT_NEAR(lo, b.rep.radius_scale * c.sample.rmin, 0.02 * c.sample.rmin) << "seed " << seed;
+    const auto& q = b.sim.genesis;
+    EXPECT_TRUE(q.known);
+    EXPECT_TRUE(q.converged);
+    EXPECT_EQ(q.particles, static_cast<std::int64_t>(r.size()));
+    EXPECT_DOUBLE_EQ(q.radius_min, lo);
+    EXPECT_DOUBLE_EQ(q.radius_max, hi);
+    EXPECT_LT(q.isotropic_stress_error, c.genesis.stress_tolerance);
+    EXPECT_GT(q.locked_in_bond_stress_ratio, 0.0);
+    EXPECT_LT(q.locked_in_bond_stress_ratio, 1.0);  // no bond is loaded to its strength by genesis
+    EXPECT_NO_THROW(check_genesis_quality(b.rep, c));
+  }
+}
+
+TEST(Genesis, QualityRecordSurvivesSaveAndLoad) {
+  Built b(pcc_test::small_config(2));
+  const std::string path = ::testing::TempDir() + "genesis_quality.h5";
+  save_sample(path, b.sim);
+  Simulation s2(b.sim.config);
+  load_sample(path, s2);
+  EXPECT_TRUE(s2.genesis.known);
+  EXPECT_EQ(s2.genesis.particles, b.sim.genesis.particles);
+  EXPECT_DOUBLE_EQ(s2.genesis.porosity, b.sim.genesis.porosity);
+  EXPECT_DOUBLE_EQ(s2.genesis.locked_in_bond_stress_ratio, b.sim.genesis.locked_in_bond_stress_ratio);
+  EXPECT_EQ(s2.genesis.converged, b.sim.genesis.converged);
+  std::remove(path.c_str());
+}
+
+TEST(Genesis, IsotropicStressNotReachedIsAnError) {
+  Config c = pcc_test::small_config(1);
+  c.genesis.max_steps = 20;  // far too few cycles to install the isotropic stress
+  Simulation sim(c);
+  try {
+    run_genesis(sim);
+    FAIL() << "genesis accepted an unconverged isotropic stress";
+  } catch (const GenesisError& e) {
+    EXPECT_NE(std::string(e.what()).find("genesis.max_steps"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Genesis, QualityCheckNamesTheMissedTolerance) {
+  Built b(pcc_test::small_config(1));
+  GenesisReport r = b.rep;
+  r.radius_max = r.radius_min * 2.3;  // the old floater growth: ratio 2.3 instead of 1.66
+  try {
+    check_genesis_quality(r, b.sim.config);
+    FAIL() << "ratio 2.3 accepted";
+  } catch (const GenesisError& e) {
+    EXPECT_NE(std::string(e.what()).find("radius ratio"), std::string::npos) << e.what();
+  }
+}
+
+// Seeds 1-20 at the default resolution (~10 000 disks each; CTest genesis_seeds, about 4 min on 2 cores):
+// every sample meets the documented tolerances (docs/model.md, "Genesis quality"), and the seed-to-seed
+// spread of porosity and bonds per particle stays small.
+TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
+  const int n = 20;
+  std::vector<GenesisReport> reps(n);
+  std::vector<std::string> errors(n);
+  auto work = [&](int first) {
+    for (int s = first; s < n; s += 2) {
+      Config c = pcc::default_config();
+      c.seed = s + 1;
+      c.simulation.threads = 1;
+      c.output.progress = false;
+      Simulation sim(c);
+      try {
+        reps[s] = run_genesis(sim);
+        check_genesis_quality(reps[s], c);
+      } catch (const std::exception& e) {
+        errors[s] = e.what();
+      }
+    }
+  };
+  std::thread t0(work, 0), t1(work, 1);
+  t0.join();
+  t1.join();
+  double pmin = 1, pmax = 0, bmin = 10, bmax = 0;
+  for (int s = 0; s < n; ++s) {
+    const auto& r = reps[s];
+    const double bpp = r.particles ? 2.0 * r.bonds / r.particles : 0;
+    std::printf("seed %2d: %zu particles, ratio %.4f, scale %.4f, porosity %.4f, bonds/particle %.3f, floaters %zu, "
+                "iso error %.3f, locked-in %.3f, steps %lld %s\n",
+                s + 1, r.particles, r.radius_min > 0 ? r.radius_max / r.radius_min : 0, r.radius_scale, r.porosity, bpp,
+                r.floaters_removed, r.isotropic_stress_error, r.locked_in_bond_stress_ratio,
+                static_cast<long long>(r.steps), errors[s].c_str());
+    EXPECT_TRUE(errors[s].empty()) << "seed " << s + 1 << ": " << errors[s];
+    pmin = std::min(pmin, r.porosity); pmax = std::max(pmax, r.porosity);
+    bmin = std::min(bmin, bpp); bmax = std::max(bmax, bpp);
+  }
+  std::printf("porosity %.4f-%.4f, bonds per particle %.3f-%.3f\n", pmin, pmax, bmin, bmax);
+  EXPECT_LT(pmax - pmin, GenesisTolerances{}.porosity_spread);
+  EXPECT_LT(bmax - bmin, GenesisTolerances{}.bonds_per_particle_spread);
 }

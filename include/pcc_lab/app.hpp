@@ -45,6 +45,8 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
 nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
                                        const AppProgress& progress = {});
 
+/// The sample's genesis quality as the JSON object `genesis` (null for samples saved without it).
+nlohmann::ordered_json genesis_json(const GenesisQuality& q);
 /// Summary JSON of a finished test (shared by CLI and ROS).
 nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds);
 /// The crack analysis of a finished test (paper Section 4: sigma_i, n1 of Eq. 11, wing cracks per flaw tip,

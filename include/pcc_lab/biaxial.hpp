@@ -36,6 +36,10 @@ struct BiaxialSummary {
   std::int64_t tensile_cracks = 0, shear_cracks = 0;
   std::int64_t loading_steps = 0, confining_steps = 0;
   std::string stop_reason;
+  double residual_stress = 0;         ///< mean axial stress over the last 2e-4 strain before the stop, post-peak [Pa] (NaN: none)
+  double strain_at_stop = 0;          ///< axial strain of the last recorded row [-]
+  double confinement_error_max = 0;   ///< max |lateral stress - confining stress| over the recorded loading rows [Pa]
+  double confinement_error_step_max = 0;  ///< the same over every loading cycle (single-cycle spikes included) [Pa]
 };
 
 /// Steppable test (used by the CLI loop and by the ROS node's worker thread).
@@ -75,6 +79,7 @@ class BiaxialTest {
  private:
   void start_loading();
   void servo_lateral();
+  double lateral_vmax() const;
   void take_sample();
 
   Simulation& sim_;
@@ -83,7 +88,8 @@ class BiaxialTest {
   std::vector<StressStrainSample> record_;
   std::int64_t start_step_ = 0, loading_start_step_ = 0;
   double H0_ = 0, W0_ = 0, next_record_ = 0;
-  double peak_axial_ = 0;
+  double peak_axial_ = 0, confinement_error_max_ = 0, confinement_error_step_max_ = 0;
+  double servo_integral_[2] = {0, 0};  ///< integral terms of the left / right wall servo [m/s]
   int held_ = 0;
   bool hold_ = false, confined_ = false;
   std::size_t first_crack_ = 0;

@@ -65,11 +65,14 @@ struct InputError : std::runtime_error {
 #define PCC_TEST_KEYS(X)                                                                        \
   X(double, confining_stress, 10e6, "Pa", "confining (lateral) stress of the biaxial test")      \
   X(double, servo_gain, 0.5, "-", "servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt)")   \
-  X(double, servo_max_velocity, 0.5, "m/s", "speed limit of servo-controlled walls")            \
+  X(double, servo_max_velocity, 0.0, "m/s", "speed limit of the servo-controlled lateral walls (0: automatic, servo_speed_factor x the platen speed rate*H, at least 0.05 m/s)") \
+  X(double, servo_feed_forward, 1.0, "-", "lateral servo during loading: weight of the feed-forward term (the mean velocity of the particles touching the wall)") \
+  X(double, servo_integral, 0.0, "-", "integral gain of the lateral servo during loading, per cycle, relative to the proportional gain (0: proportional only)") \
+  X(double, servo_speed_factor, 20.0, "-", "automatic lateral-wall speed limit as a multiple of the platen closing speed rate*H (servo_max_velocity = 0)") \
   X(double, confine_tolerance, 0.005, "-", "relative stress tolerance to end confinement")       \
   X(int, confine_max_steps, 100000, "steps", "step limit of the confinement phase")              \
   X(double, axial_strain_rate, 5.0, "1/s", "platen strain rate (numerical, quasi-static; platens move at rate*H/2 each)") \
-  X(double, stop_peak_fraction, 0.8, "-", "stop when axial stress falls below this fraction of its peak") \
+  X(double, stop_at_fraction_of_peak, 0.5, "-", "stop when the axial stress falls below this fraction of its peak (residual branch; old name test.stop_peak_fraction)") \
   X(double, max_axial_strain, 0.02, "-", "stop at this axial strain")                            \
   X(double, record_strain_interval, 2e-5, "-", "axial strain between two stress-strain samples") \
   X(double, modulus_fraction, 0.5, "-", "E and nu are read around this fraction of peak deviatoric stress") \
@@ -85,6 +88,10 @@ struct InputError : std::runtime_error {
   X(double, custom_b2, 0.0, "1/d", "Eq. 9 b2 for solution: custom")                           \
   X(double, custom_c, 0.0, "-", "Eq. 9 c for solution: custom")
 
+#define PCC_PROBE_KEYS(X)                                                                       \
+  X(double, nmr_offset, 0.0, "-", "virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (docs/nmr.md)") \
+  X(double, nmr_gain, 1.0, "-", "virtual NMR probe calibration gain (see nmr_offset)")
+
 #define PCC_OUTPUT_KEYS(X)                                                                      \
   X(bool, progress, true, "-", "print a progress line on stderr during long runs")               \
   X(double, progress_seconds, 2.0, "s", "wall-clock interval between progress lines")
@@ -97,6 +104,7 @@ struct GenesisConfig { PCC_GENESIS_KEYS(PCC_DECLARE_FIELD) };
 struct SimulationConfig { PCC_SIMULATION_KEYS(PCC_DECLARE_FIELD) };
 struct TestConfig { PCC_TEST_KEYS(PCC_DECLARE_FIELD) };
 struct CorrosionConfig { PCC_CORROSION_KEYS(PCC_DECLARE_FIELD) };
+struct ProbeCalibrationConfig { PCC_PROBE_KEYS(PCC_DECLARE_FIELD) };
 struct OutputConfig { PCC_OUTPUT_KEYS(PCC_DECLARE_FIELD) };
 
 struct Config {
@@ -107,6 +115,7 @@ struct Config {
   SimulationConfig simulation;
   TestConfig test;
   CorrosionConfig corrosion;
+  ProbeCalibrationConfig probe;
   OutputConfig output;
 
   /// Load a YAML file over the defaults. Unknown keys, bad types and malformed YAML throw

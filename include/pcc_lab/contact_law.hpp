@@ -72,15 +72,22 @@ inline bool linear_contact(double overlap, double vs, double dt, double kn, doub
 /// Breakage (P&C 2004 Eq. 6): sigma_max = -Fn/A + |M|*Rbar/I >= sigma_c -> tensile crack;
 /// otherwise tau_max = |Fs|/A >= tau_c -> shear crack. Units: Pa/m, m^2, m^4, m, Pa.
 /// Returns the crack mode (none while the bond holds). The caller zeroes a broken bond's forces.
+/// Bond stresses of P&C 2004 Eq. 6: sigma_max = -Fn/A + |M|*Rbar/I (tension +), tau_max = |Fs|/A [Pa].
+inline void bond_stresses(double fn, double fs, double mom, double area, double inertia, double rbar,
+                          double& sigma_max, double& tau_max) {
+  sigma_max = -fn / area + std::fabs(mom) * rbar / inertia;
+  tau_max = std::fabs(fs) / area;
+}
+
 inline CrackMode parallel_bond(double vn, double vs, double dw, double dt, double kn, double ks, double area,
                                double inertia, double rbar, double sigma_c, double tau_c, double& fn,
                                double& fs, double& mom) {
   fn -= kn * area * vn * dt;
   fs -= ks * area * vs * dt;
   mom -= kn * inertia * dw * dt;
-  const double sigma_max = -fn / area + std::fabs(mom) * rbar / inertia;
+  double sigma_max, tau_max;
+  bond_stresses(fn, fs, mom, area, inertia, rbar, sigma_max, tau_max);
   if (sigma_max >= sigma_c) return CrackMode::tensile;
-  const double tau_max = std::fabs(fs) / area;
   if (tau_max >= tau_c) return CrackMode::shear;
   return CrackMode::none;
 }

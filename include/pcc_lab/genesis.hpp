@@ -20,17 +20,61 @@ struct GenesisReport {
   std::size_t placed = 0, floaters_removed = 0, particles = 0, bonds = 0;
   double porosity = 0;             ///< area porosity inside the walls after genesis [-]
   double coordination = 0;         ///< mean overlapping ball-ball contacts per particle after relaxation
-  double isotropic_stress = 0;     ///< stress reached before bonding [Pa]
+  double isotropic_stress = 0;     ///< mean wall stress reached before bonding [Pa]
+  double isotropic_stress_error = 0;  ///< max(|axial - target|, |lateral - target|)/target before bonding [-]
+  bool converged = false;          ///< the isotropic-stress stage met its tolerance within its step limit
+  double radius_scale = 1;         ///< common radius factor set by the isotropic-stress servo [-]
+  double radius_min = 0, radius_max = 0;  ///< smallest / largest radius of the final sample [m]
+  double locked_in_bond_stress_ratio = 0;  ///< max over intact bonds of max(sigma/sigma_c, tau/tau_c) [-]
+  std::size_t genesis_cracks = 0;  ///< bonds broken during relaxation (a sound sample has none)
   std::int64_t steps = 0;
+  GenesisQuality quality() const {
+    GenesisQuality q;
+    q.known = true;
+    q.particles = static_cast<std::int64_t>(particles);
+    q.bonds = static_cast<std::int64_t>(bonds);
+    q.radius_min = radius_min;
+    q.radius_max = radius_max;
+    q.porosity = porosity;
+    q.coordination = coordination;
+    q.locked_in_bond_stress_ratio = locked_in_bond_stress_ratio;
+    q.isotropic_stress_error = isotropic_stress_error;
+    q.converged = converged;
+    q.steps = steps;
+    q.floaters_removed = static_cast<std::int64_t>(floaters_removed);
+    q.radius_scale = radius_scale;
+    q.genesis_cracks = static_cast<std::int64_t>(genesis_cracks);
+    return q;
+  }
 };
 
+/// Genesis tolerances a sample must meet (docs/model.md "Genesis quality"); checked by
+/// check_genesis_quality, which throws GenesisError naming the first one missed.
+struct GenesisTolerances {
+  double radius_ratio_slack = 1e-9;  ///< radius_ratio <= sample.radius_ratio*(1 + slack)
+  double radius_scale_min = 0.95, radius_scale_max = 1.05;  ///< Rmin actual within 5 % of sample.rmin
+  double porosity_min = 0.13, porosity_max = 0.20;  ///< dense 2D polydisperse packing
+  double bonds_per_particle_min = 3.6, bonds_per_particle_max = 4.6;
+  double max_floater_fraction = 0.05;  ///< removed floaters / placed
+  // seed-to-seed spread over seeds 1-20 at the default resolution (test GenesisSeeds)
+  double porosity_spread = 0.01;            ///< max - min porosity
+  double bonds_per_particle_spread = 0.15;  ///< max - min bonds per particle
+};
 using ProgressFn = std::function<void(const std::string& phase, double fraction, const std::string& detail)>;
 
 /// Seeded 64-bit mixing so that independent streams (geometry, strengths) follow from one seed.
 std::uint64_t mix_seed(std::int64_t seed, std::uint64_t stream);
 
-/// Build a bonded sample in `sim` (replaces its particles and bonds).
+/// Build a bonded sample in `sim` (replaces its particles and bonds) and record its quality in
+/// sim.genesis. Throws GenesisError (CLI exit 3) if the isotropic stress did not converge or the sample
+/// misses the tolerances (check_genesis_quality).
 GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress = {});
+
+/// Throws GenesisError naming the first tolerance the sample misses.
+void check_genesis_quality(const GenesisReport& rep, const Config& cfg, const GenesisTolerances& tol = {});
+
+/// Largest bond stress over strength among intact bonds (P&C 2004 Eq. 6 stresses): the locked-in stress.
+double max_bond_stress_ratio(const Simulation& sim);
 
 /// Install parallel bonds on all pairs with gap <= max_gap (contacts), drawing strengths from the
 /// config's distributions with the given RNG stream. Returns the number of bonds added.

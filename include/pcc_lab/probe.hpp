@@ -101,4 +101,13 @@ struct PorosityMeasurement {
 PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& cfg = {},
                                      double reference_porosity = std::numeric_limits<double>::quiet_NaN());
 
+/// The probe as an instrument (docs/nmr.md, "Probe calibration"): the DEM void fraction n mapped to the
+/// NMR porosity of the rock, n_NMR = nmr_offset + nmr_gain * n (config keys probe.nmr_offset, probe.nmr_gain,
+/// fitted on the intact sample and pH3 60 d of Table 2). The DEM's pores (1e-4 m) are far larger than
+/// the rock's (1e-6 m) and the cement model fills only part of the rock's void space: the map stands for
+/// the sub-resolution porosity the DEM does not resolve.
+inline double nmr_porosity(double dem_void_fraction, double nmr_offset, double nmr_gain) {
+  return nmr_offset + nmr_gain * dem_void_fraction;
+}
+
 }  // namespace pcc

@@ -29,6 +29,24 @@ struct NumericalError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A sample that failed genesis (isotropic stress not reached, tolerances missed): CLI exit 3.
+struct GenesisError : NumericalError {
+  using NumericalError::NumericalError;
+};
+
+/// Quality record of a generated sample (genesis.hpp fills it; sample files carry it as /genesis).
+struct GenesisQuality {
+  bool known = false;             ///< false for samples saved before the record existed
+  std::int64_t particles = 0, bonds = 0, steps = 0, floaters_removed = 0, genesis_cracks = 0;
+  double radius_min = 0, radius_max = 0;  ///< [m]
+  double porosity = 0;            ///< [-]
+  double coordination = 0;        ///< overlapping ball-ball contacts per particle after relaxation [-]
+  double locked_in_bond_stress_ratio = 0;  ///< max over bonds of bond stress / strength [-]
+  double isotropic_stress_error = 0;       ///< relative, before bonding [-]
+  double radius_scale = 1;        ///< common radius factor of the isotropic-stress servo [-]
+  bool converged = false;
+};
+
 /// Contact-model parameters in force during a cycle (SI).
 struct ContactParams {
   double thickness = 1.0;        ///< t [m]
@@ -89,6 +107,9 @@ class Simulation {
   void update_lists();
   /// Set masses and inertias from radius and density (m = rho*pi*R^2*t, I = m*R^2/2).
   void set_masses_from_radii();
+
+  /// Quality record of the sample (set by genesis, kept through save/load).
+  GenesisQuality genesis;
 
   // ---- one cycle ----
   void step();

@@ -267,6 +267,18 @@ int run(int argc, char** argv) {
     j["porosity"] = m.porosity;
     j["reference_porosity"] = ref;
     j["damage_eq1"] = m.damage_vs_reference;
+    {  // calibrated instrument reading (probe.nmr_offset, probe.nmr_gain of the effective config)
+      const double nn = pcc::nmr_porosity(m.porosity, c.probe.nmr_offset, c.probe.nmr_gain);
+      j["nmr_porosity"] = nn;
+      if (!std::isnan(ref)) {
+        const double n0 = pcc::nmr_porosity(ref, c.probe.nmr_offset, c.probe.nmr_gain);
+        j["nmr_reference_porosity"] = n0;
+        j["nmr_damage_eq1"] = (nn - n0) / (1 - n0);
+      } else {
+        j["nmr_reference_porosity"] = nullptr;
+        j["nmr_damage_eq1"] = nullptr;
+      }
+    }
     j["pores"] = m.pores;
     j["pore_size_edges_m"] = m.pore_size_edges;
     j["pore_size_counts"] = m.pore_size_counts;
@@ -293,6 +305,9 @@ int run(int argc, char** argv) {
       j["days"].push_back(t);
       j["bond_damage"].push_back(kin.damage(t));
     }
+    std::vector<std::string> warnings;  // as in the biaxial JSON: vertex hold, beyond the 60-day data
+    j["damage_at_days"] = kin.damage(tmax, &warnings);
+    j["warnings"] = warnings;
     std::cout << j.dump() << std::endl;
     return 0;
   }

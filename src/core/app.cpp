@@ -31,6 +31,26 @@ namespace {
 double mpa(double pa) { return pa / 1e6; }
 }  // namespace
 
+nlohmann::ordered_json genesis_json(const GenesisQuality& q) {
+  if (!q.known) return nullptr;  // a sample saved before the record existed
+  nlohmann::ordered_json g;
+  g["particles"] = q.particles;
+  g["radius_min_m"] = q.radius_min;
+  g["radius_max_m"] = q.radius_max;
+  g["radius_ratio"] = q.radius_min > 0 ? q.radius_max / q.radius_min : 0.0;
+  g["porosity"] = q.porosity;
+  g["coordination"] = q.coordination;
+  g["bonds_per_particle"] = q.particles ? 2.0 * q.bonds / q.particles : 0.0;
+  g["locked_in_bond_stress_ratio"] = q.locked_in_bond_stress_ratio;
+  g["isotropic_stress_error"] = q.isotropic_stress_error;
+  g["converged"] = q.converged;
+  g["steps"] = q.steps;
+  g["floaters_removed"] = q.floaters_removed;
+  g["radius_scale"] = q.radius_scale;
+  g["genesis_cracks"] = q.genesis_cracks;
+  return g;
+}
+
 nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds) {
   nlohmann::ordered_json j;
   j["particles"] = sim.particles.size();
@@ -54,6 +74,11 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
   j["threads"] = sim.threads();
   j["version"] = version();
   j["wall_seconds"] = wall_seconds;
+  j["residual_stress_mpa"] = mpa(s.residual_stress);
+  j["axial_strain_at_stop"] = s.strain_at_stop;
+  j["confinement_error_max_mpa"] = mpa(s.confinement_error_max);
+  j["confinement_error_step_max_mpa"] = mpa(s.confinement_error_step_max);
+  j["genesis"] = genesis_json(sim.genesis);
   return j;
 }
 
@@ -131,6 +156,7 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
   j["isotropic_stress_mpa"] = mpa(rep.isotropic_stress);
   j["steps"] = rep.steps;
   j["seed"] = cfg.seed;
+  j["genesis"] = genesis_json(sim.genesis);
   j["sample_file"] = out;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return j;
@@ -320,6 +346,13 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   j["probe_porosity_before"] = n0;
   j["probe_porosity_after"] = n1p;
   j["probe_damage_eq1"] = dnmr;
+  {  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain) and its Eq. 1 damage
+    const auto& pc = job.config.probe;
+    const double a = nmr_porosity(n0, pc.nmr_offset, pc.nmr_gain), b = nmr_porosity(n1p, pc.nmr_offset, pc.nmr_gain);
+    j["probe_nmr_porosity_before"] = a;
+    j["probe_nmr_porosity_after"] = b;
+    j["probe_nmr_damage_eq1"] = (b - a) / (1 - a);
+  }
   add_crack_analysis(j, sim, test, flaws);
   if (!job.result_file.empty()) {
     write_result(job.result_file, sim, test, j, flaws);

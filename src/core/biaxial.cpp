@@ -14,10 +14,34 @@ BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_
   first_crack_ = sim_.cracks.size();
 }
 
+double BiaxialTest::lateral_vmax() const {
+  // The lateral walls must follow the sample's dilation, which after the peak (a macro-crack opening,
+  // blocks sliding) is several times the platen speed: their speed limit follows the loading rate and the
+  // sample size (servo_speed_factor x rate x H), unless servo_max_velocity fixes it.
+  if (tc_.servo_max_velocity > 0) return tc_.servo_max_velocity;
+  return std::max(0.05, tc_.servo_speed_factor * tc_.axial_strain_rate * std::max(H0_, sim_.height()));
+}
+
 void BiaxialTest::servo_lateral() {
-  const double t = sim_.params.thickness, s = tc_.confining_stress;
-  sim_.walls[kLeft].vel = sim_.servo_velocity(kLeft, s * sim_.height() * t);
-  sim_.walls[kRight].vel = sim_.servo_velocity(kRight, s * sim_.height() * t);
+  // PI servo (velocity form): v = G*(F_target - F) + I, I += servo_integral*G*(F_target - F), both limited to
+  // lateral_vmax. A proportional servo alone lags a dilating sample by v/G (the lateral stress creeps above
+  // the target after the peak); the integral term carries the dilation speed so the error returns to zero.
+  const double t = sim_.params.thickness, s = tc_.confining_stress, vmax = lateral_vmax();
+  const auto& P = sim_.particles;
+  for (int w : {kLeft, kRight}) {
+    const double p = sim_.servo_velocity(w, s * sim_.height() * t, 1e300);  // proportional term, unlimited
+    double& I = servo_integral_[w == kLeft ? 0 : 1];
+    I = std::max(-vmax, std::min(vmax, I + tc_.servo_integral * p));
+    // feed-forward: the overlap-weighted mean x-velocity of the particles touching the wall
+    const Wall& wl = sim_.walls[w];
+    double so = 0, sv = 0;
+    for (auto k : wl.cand) {
+      const double ov = P.r[k] - wl.normal * (P.x[k] - wl.pos);
+      if (ov > 0) { so += ov; sv += ov * P.vx[k]; }
+    }
+    const double ff = so > 0 ? tc_.servo_feed_forward * sv / so : 0.0;
+    sim_.walls[w].vel = std::max(-vmax, std::min(vmax, ff + p + I));
+  }
 }
 
 StressStrainSample BiaxialTest::current() const {
@@ -66,7 +90,7 @@ void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, dou
       max_axial_strain >= 0.5)
     throw InputError("loading: strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
   if (strain_rate > 0) tc_.axial_strain_rate = strain_rate;
-  if (stop_peak_fraction > 0) tc_.stop_peak_fraction = stop_peak_fraction;
+  if (stop_peak_fraction > 0) tc_.stop_at_fraction_of_peak = stop_peak_fraction;
   if (max_axial_strain > 0) tc_.max_axial_strain = max_axial_strain;
 }
 
@@ -98,13 +122,15 @@ bool BiaxialTest::advance() {
   servo_lateral();
   sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
   sim_.step();
+  confinement_error_step_max_ = std::max(confinement_error_step_max_, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
   const double ea = (H0_ - sim_.height()) / H0_;
   if (ea >= next_record_) {
     take_sample();
+    confinement_error_max_ = std::max(confinement_error_max_, std::fabs(record_.back().lateral_stress - tc_.confining_stress));
     while (next_record_ <= ea) next_record_ += tc_.record_strain_interval;
     const auto& last = record_.back();
     peak_axial_ = std::max(peak_axial_, last.axial_stress);
-    if (last.axial_stress < tc_.stop_peak_fraction * peak_axial_ && peak_axial_ > tc_.confining_stress) {
+    if (last.axial_stress < tc_.stop_at_fraction_of_peak * peak_axial_ && peak_axial_ > tc_.confining_stress) {
       stop_reason_ = "post_peak";
       phase_ = Phase::done;
     }
@@ -181,6 +207,24 @@ BiaxialSummary BiaxialTest::summarize() const {
     if (c.mode == CrackMode::tensile) ++s.tensile_cracks;
     else if (c.mode == CrackMode::shear) ++s.shear_cracks;
   }
+  // residual strength: the mean axial stress of the rows in the last 2e-4 of axial strain before the stop
+  // (at least the last row), after the peak
+  if (record_.size() > 1 && phase_ != Phase::confining) {
+    const double e_end = record_.back().axial_strain;
+    s.strain_at_stop = e_end;
+    double sum = 0;
+    int n = 0;
+    for (auto it = record_.rbegin(); it != record_.rend(); ++it) {
+      if (it->axial_strain <= s.strain_at_peak || (n > 0 && it->axial_strain < e_end - 2e-4)) break;
+      sum += it->axial_stress;
+      ++n;
+    }
+    s.residual_stress = n ? sum / n : std::numeric_limits<double>::quiet_NaN();
+  } else {
+    s.residual_stress = std::numeric_limits<double>::quiet_NaN();
+  }
+  s.confinement_error_max = confinement_error_max_;
+  s.confinement_error_step_max = confinement_error_step_max_;
   s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
   s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
   s.stop_reason = stop_reason_;

@@ -1,6 +1,7 @@
 // pcc_lab core: calibration and inverse analysis.
 #include "pcc_lab/calibrate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -40,6 +41,8 @@ MacroProps measure_macro(const Config& cfg, int seeds) {
     Config c = cfg;
     c.seed = cfg.seed + s;
     c.output.progress = false;
+    // peak, E and nu are all read before the peak: the post-peak branch past 80 % of it is not needed
+    c.test.stop_at_fraction_of_peak = std::max(c.test.stop_at_fraction_of_peak, 0.8);
     BiaxialJob job;
     job.config = c;
     auto j = run_biaxial_job(job);

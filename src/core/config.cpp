@@ -107,6 +107,7 @@ const std::vector<Entry>& registry() {
 #define PCC_REG_SIMULATION(type, name, def, unit, doc) PCC_REG(simulation, type, name, def, unit, doc)
 #define PCC_REG_TEST(type, name, def, unit, doc) PCC_REG(test, type, name, def, unit, doc)
 #define PCC_REG_CORROSION(type, name, def, unit, doc) PCC_REG(corrosion, type, name, def, unit, doc)
+#define PCC_REG_PROBE(type, name, def, unit, doc) PCC_REG(probe, type, name, def, unit, doc)
 #define PCC_REG_OUTPUT(type, name, def, unit, doc) PCC_REG(output, type, name, def, unit, doc)
     PCC_SAMPLE_KEYS(PCC_REG_SAMPLE)
     PCC_MATERIAL_KEYS(PCC_REG_MATERIAL)
@@ -114,13 +115,22 @@ const std::vector<Entry>& registry() {
     PCC_SIMULATION_KEYS(PCC_REG_SIMULATION)
     PCC_TEST_KEYS(PCC_REG_TEST)
     PCC_CORROSION_KEYS(PCC_REG_CORROSION)
+    PCC_PROBE_KEYS(PCC_REG_PROBE)
     PCC_OUTPUT_KEYS(PCC_REG_OUTPUT)
     return v;
   }();
   return entries;
 }
 
-const Entry& find(const std::string& key) {
+// Keys renamed since earlier releases: old configs still load (same meaning, new name).
+const std::map<std::string, std::string>& renamed_keys() {
+  static const std::map<std::string, std::string> m{{"test.stop_peak_fraction", "test.stop_at_fraction_of_peak"}};
+  return m;
+}
+
+const Entry& find(const std::string& key_in) {
+  auto r = renamed_keys().find(key_in);
+  const std::string& key = r == renamed_keys().end() ? key_in : r->second;
   for (const auto& e : registry())
     if (e.info.key == key) return e;
   throw InputError("unknown config key '" + key + "'");
@@ -296,12 +306,15 @@ void Config::validate() const {
   nonneg("test.confining_stress", test.confining_stress);
   if (!(test.servo_gain > 0 && test.servo_gain <= 1))
     throw InputError("config key 'test.servo_gain' must be in (0, 1]");
-  positive("test.servo_max_velocity", test.servo_max_velocity);
+  nonneg("test.servo_max_velocity", test.servo_max_velocity);
+  positive("test.servo_speed_factor", test.servo_speed_factor);
+  if (!(test.servo_integral >= 0 && test.servo_integral <= 0.5))
+    throw InputError("config key 'test.servo_integral' must be in [0, 0.5]");
   positive("test.confine_tolerance", test.confine_tolerance);
   if (test.confine_max_steps < 1) throw InputError("config key 'test.confine_max_steps' must be >= 1");
   positive("test.axial_strain_rate", test.axial_strain_rate);
-  if (!(test.stop_peak_fraction > 0 && test.stop_peak_fraction < 1))
-    throw InputError("config key 'test.stop_peak_fraction' must be in (0, 1)");
+  if (!(test.stop_at_fraction_of_peak > 0 && test.stop_at_fraction_of_peak < 1))
+    throw InputError("config key 'test.stop_at_fraction_of_peak' must be in (0, 1)");
   if (!(test.max_axial_strain > 0 && test.max_axial_strain < 0.5))
     throw InputError("config key 'test.max_axial_strain' must be in (0, 0.5)");
   positive("test.record_strain_interval", test.record_strain_interval);
@@ -310,6 +323,8 @@ void Config::validate() const {
   if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))
     throw InputError("config key 'test.modulus_window' must be in (0, test.modulus_fraction)");
   positive("output.progress_seconds", output.progress_seconds);
+  if (!(probe.nmr_offset > -1 && probe.nmr_offset < 1)) throw InputError("config key 'probe.nmr_offset' must be in (-1, 1)");
+  positive("probe.nmr_gain", probe.nmr_gain);
   {
     const auto& s = corrosion.solution;
     if (s != "air" && s != "pH3" && s != "pH5" && s != "pH7" && s != "distilled_water" && s != "custom")

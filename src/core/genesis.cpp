@@ -136,66 +136,95 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
     ++steps;
     if (progress && k % 500 == 0) progress("genesis", 0.3 * k / g.expansion_steps, "expanding radii");
   }
-  // 3b. isotropic stress installation (P&C 2004): all radii are scaled together until the wall stress
-  // is the target. A uniform radius change moves every overlap at once, so the stress answers within a
-  // cycle (sigma ~ E* x radius strain in a dense 2D packing): the servo closes 30 % of the error a cycle.
+  // 3b. isotropic stress installation (P&C 2004): all radii are scaled together (one factor `scale`, so
+  // the radius ratio never changes) until the wall stress is the target. A uniform radius change moves
+  // every overlap at once, so the stress answers within a cycle (sigma ~ E* x radius strain in a dense 2D
+  // packing): the servo closes 30 % of the error a cycle, at most 1e-4 of the radius.
+  // Converged: both wall stresses (axial, lateral) within stress_tolerance of the target for 200
+  // consecutive cycles. Returns whether it converged within max_steps.
   const double target = g.isotropic_stress, Estar = cfg.material.contact_modulus;
-  double sigma = 0, scale = 1.0;
-  auto install_stress = [&](int max_steps) {
+  const double tol = g.stress_tolerance * target;
+  double scale = 1.0;
+  auto apply_radii = [&] {
+    for (std::size_t q = 0; q < rfull.size(); ++q) sim.particles.r[q] = scale * rfull[q];
+  };
+  auto install_stress = [&](int max_steps, double stage0, double stage1) {
     int held = 0;
     for (int k = 0; k < max_steps; ++k) {
       const double sa = sim.axial_stress(), sl = sim.lateral_stress();
-      sigma = 0.5 * (sa + sl);
-      const double tol = g.stress_tolerance * target;
+      const double sigma = 0.5 * (sa + sl);
       held = (std::fabs(sa - target) < tol && std::fabs(sl - target) < tol) ? held + 1 : 0;
-      if (held >= 200 && max_steps > 1000) break;
+      if (held >= 200) {
+        for (auto& w : sim.walls) w.vel = 0;
+        return true;
+      }
       const double rel = std::max(-1e-4, std::min(1e-4, 0.3 * (target - sigma) / Estar));
       scale *= 1.0 + rel;
-      for (std::size_t q = 0; q < rfull.size(); ++q) sim.particles.r[q] = scale * rfull[q];
+      apply_radii();
+      // the walls servo each direction to the target too (limited to genesis.wall_velocity): a fixed box
+      // leaves a random packing anisotropic (axial and lateral stress differ by a factor up to 4 after
+      // the expansion) and only slow rearrangement evens it out; the box changes by ~1e-4.
+      sim.servo_walls(target, target, g.wall_velocity);
       sim.step();
       ++steps;
       if (progress && k % 500 == 0) {
         std::ostringstream os;
-        os << "isotropic stress " << sigma / 1e6 << " MPa -> " << target / 1e6 << " MPa";
-        progress("genesis", 0.3 + 0.4 * std::min(1.0, double(k) / max_steps), os.str());
+        os << "isotropic stress " << sa / 1e6 << " / " << sl / 1e6 << " MPa -> " << target / 1e6 << " MPa";
+        progress("genesis", stage0 + (stage1 - stage0) * std::min(1.0, double(k) / max_steps), os.str());
       }
     }
+    for (auto& w : sim.walls) w.vel = 0;
+    return false;
   };
-  install_stress(g.max_steps);
-  // 4. floaters: particles with fewer than min_contacts neighbours (walls included) within the bond
-  // gap. As in PFC's BPM genesis they are grown, a little at a time while the assembly cycles, until
-  // they are seated (capped at 1.5x their drawn radius); any that still float are then removed, and the
-  // removal repeats until none is left. The radius servo holds the isotropic stress meanwhile.
+  install_stress(g.max_steps, 0.3, 0.5);
+  // 4. floaters: particles with fewer than min_contacts neighbours (walls included) within the bond gap.
+  // As in PFC's BPM genesis (P&C 2004 Sec. 3.1 step 4) they are grown, 2 % at a time, with the assembly
+  // cycled between rounds so that they seat; a floater never grows past the largest drawn radius
+  // ratio*Rmin (so every radius stays in scale*[Rmin, ratio*Rmin]). The global radius servo is paused
+  // while floaters grow (growing them with a servo running shrinks the rest of the assembly to make room:
+  // the two feed each other); it re-installs the stress afterwards. Floaters that still float are removed.
   const double gap = g.bond_gap * cfg.sample.rmin;
-  std::vector<double> rdrawn = rfull;
-  for (int round = 0; round < 150; ++round) {
+  for (int round = 0; round < 100; ++round) {
     sim.update_lists();
     auto cnt = sim.contact_counts(true, gap);
     std::size_t grown = 0;
     for (std::size_t q = 0; q < cnt.size(); ++q)
-      if (cnt[q] < g.min_contacts && rfull[q] < 1.5 * rdrawn[q]) {
-        rfull[q] *= 1.02;
+      if (cnt[q] < g.min_contacts && rfull[q] < b) {
+        rfull[q] = std::min(b, rfull[q] * 1.02);
         ++grown;
       }
     if (!grown) break;
-    install_stress(50);
+    apply_radii();
+    for (int k = 0; k < 50; ++k, ++steps) sim.step();
+    if (progress && round % 10 == 0)
+      progress("genesis", 0.5 + 0.1 * round / 100.0, "growing " + std::to_string(grown) + " floaters");
   }
-  for (int round = 0; round < 50; ++round) {
+  for (int pass = 0; pass < 10; ++pass) {
+    for (int round = 0; round < 50; ++round) {
+      sim.update_lists();
+      auto cnt = sim.contact_counts(true, gap);
+      std::vector<char> keep(cnt.size(), 1);
+      std::size_t removed = 0;
+      for (std::size_t q = 0; q < cnt.size(); ++q)
+        if (cnt[q] < g.min_contacts) { keep[q] = 0; ++removed; }
+      if (!removed) break;
+      rep.floaters_removed += removed;
+      sim.remove_particles(keep);
+      std::vector<double> rf;
+      for (std::size_t q = 0; q < keep.size(); ++q)
+        if (keep[q]) rf.push_back(rfull[q]);
+      rfull.swap(rf);
+    }
+    // re-install the isotropic stress on what is left; stop once no floater appears
+    rep.converged = install_stress(g.max_steps, 0.6, 0.7);
     sim.update_lists();
     auto cnt = sim.contact_counts(true, gap);
-    std::vector<char> keep(cnt.size(), 1);
-    std::size_t removed = 0;
-    for (std::size_t q = 0; q < cnt.size(); ++q)
-      if (cnt[q] < g.min_contacts) { keep[q] = 0; ++removed; }
-    if (!removed) break;
-    rep.floaters_removed += removed;
-    sim.remove_particles(keep);
-    std::vector<double> rf;
-    for (std::size_t q = 0; q < keep.size(); ++q)
-      if (keep[q]) rf.push_back(rfull[q]);
-    rfull.swap(rf);
+    if (std::none_of(cnt.begin(), cnt.end(), [&](int c) { return c < g.min_contacts; })) break;
   }
-  rep.isotropic_stress = sigma;
+  rep.isotropic_stress = 0.5 * (sim.axial_stress() + sim.lateral_stress());
+  rep.isotropic_stress_error =
+      std::max(std::fabs(sim.axial_stress() - target), std::fabs(sim.lateral_stress() - target)) / target;
+  rep.radius_scale = scale;
   sim.set_masses_from_radii();
   // 5. bonds on every contact
   rep.bonds = install_bonds(sim, gap, mix_seed(cfg.seed, 1));
@@ -209,7 +238,8 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
     ++steps;
   }
   for (auto& w : sim.walls) w.vel = 0;
-  // genesis breaks (if any) are not test cracks
+  // genesis breaks (if any) are not test cracks; count them (a sound sample has none)
+  rep.genesis_cracks = sim.cracks.size();
   sim.cracks.clear();
   rep.particles = sim.particles.size();
   rep.porosity = sim.porosity();
@@ -220,9 +250,60 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
     for (int c : cnt) s += c;
     rep.coordination = rep.particles ? s / rep.particles : 0;
   }
+  if (!sim.particles.r.empty()) {
+    rep.radius_min = *std::min_element(sim.particles.r.begin(), sim.particles.r.end());
+    rep.radius_max = *std::max_element(sim.particles.r.begin(), sim.particles.r.end());
+  }
+  rep.locked_in_bond_stress_ratio = max_bond_stress_ratio(sim);
   rep.steps = steps;
+  sim.genesis = rep.quality();
+  // the promises every sample keeps (the full tolerances: check_genesis_quality, docs/model.md)
+  if (!rep.converged) {
+    std::ostringstream os;
+    os << "genesis: the isotropic stress did not converge within genesis.max_steps = " << g.max_steps
+       << " (" << rep.isotropic_stress_error << " relative error; genesis.stress_tolerance = "
+       << g.stress_tolerance << ")";
+    throw GenesisError(os.str());
+  }
+  if (rep.particles < 50 || rep.floaters_removed > 0.05 * rep.placed) {
+    std::ostringstream os;
+    os << "genesis: " << rep.floaters_removed << " of " << rep.placed << " particles were floaters ("
+       << rep.particles << " left); the packing is not a bonded sample (check sample.radius_ratio, "
+       << "genesis.min_contacts, genesis.bond_gap)";
+    throw GenesisError(os.str());
+  }
   if (progress) progress("genesis", 1.0, "sample ready");
   return rep;
+}
+
+void check_genesis_quality(const GenesisReport& rep, const Config& cfg, const GenesisTolerances& tol) {
+  std::ostringstream os;
+  const double ratio = rep.radius_min > 0 ? rep.radius_max / rep.radius_min : 0;
+  const double bpp = rep.particles ? 2.0 * rep.bonds / rep.particles : 0;
+  if (!rep.converged) os << "isotropic stress not converged";
+  else if (ratio > cfg.sample.radius_ratio * (1 + tol.radius_ratio_slack))
+    os << "radius ratio " << ratio << " > sample.radius_ratio " << cfg.sample.radius_ratio;
+  else if (rep.radius_scale < tol.radius_scale_min || rep.radius_scale > tol.radius_scale_max)
+    os << "radius scale " << rep.radius_scale << " outside [" << tol.radius_scale_min << ", " << tol.radius_scale_max << "]";
+  else if (rep.porosity < tol.porosity_min || rep.porosity > tol.porosity_max)
+    os << "porosity " << rep.porosity << " outside [" << tol.porosity_min << ", " << tol.porosity_max << "]";
+  else if (bpp < tol.bonds_per_particle_min || bpp > tol.bonds_per_particle_max)
+    os << "bonds per particle " << bpp << " outside [" << tol.bonds_per_particle_min << ", " << tol.bonds_per_particle_max << "]";
+  else if (rep.floaters_removed > tol.max_floater_fraction * rep.placed)
+    os << rep.floaters_removed << " floaters removed of " << rep.placed;
+  if (!os.str().empty()) throw GenesisError("genesis quality: " + os.str());
+}
+
+double max_bond_stress_ratio(const Simulation& sim) {
+  const auto& B = sim.bonds;
+  double m = 0;
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    if (!B.intact[k]) continue;
+    double sigma, tau;
+    bond_stresses(B.fn[k], B.fs[k], B.mom[k], B.area[k], B.inertia[k], B.rbar[k], sigma, tau);
+    m = std::max(m, std::max(sigma / B.sigma_c[k], tau / B.tau_c[k]));
+  }
+  return m;
 }
 
 }  // namespace pcc

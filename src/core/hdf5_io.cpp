@@ -224,6 +224,23 @@ void write_state(H5Writer& w, const Simulation& sim) {
   w.dataset("/contacts/j", sim.pairs.j, "-", "neighbour pair second index");
   w.dataset("/contacts/fs", sim.pairs.fs, "N", "contact shear force history");
   w.dataset("/contacts/fn", sim.pairs.fn, "N", "contact normal force");
+  if (sim.genesis.known) {  // the sample's genesis quality record (JSON key `genesis`)
+    const auto& q = sim.genesis;
+    w.group("/genesis");
+    w.attr("/genesis", "particles", q.particles);
+    w.attr("/genesis", "bonds", q.bonds);
+    w.attr("/genesis", "radius_min_m", q.radius_min);
+    w.attr("/genesis", "radius_max_m", q.radius_max);
+    w.attr("/genesis", "porosity", q.porosity);
+    w.attr("/genesis", "coordination", q.coordination);
+    w.attr("/genesis", "locked_in_bond_stress_ratio", q.locked_in_bond_stress_ratio);
+    w.attr("/genesis", "isotropic_stress_error", q.isotropic_stress_error);
+    w.attr("/genesis", "converged", static_cast<std::int64_t>(q.converged));
+    w.attr("/genesis", "steps", q.steps);
+    w.attr("/genesis", "floaters_removed", q.floaters_removed);
+    w.attr("/genesis", "radius_scale", q.radius_scale);
+    w.attr("/genesis", "genesis_cracks", q.genesis_cracks);
+  }
   w.attr("/", "step", static_cast<std::int64_t>(sim.step_count));
   w.attr("/", "time", sim.time);
   w.attr("/", "timestep", sim.dt);
@@ -452,6 +469,24 @@ Config load_sample(const std::string& path, Simulation& sim) {
         e.cause = static_cast<CrackCause>(cause[k]);
         sim.cracks.push_back(e);
       }
+    }
+    sim.genesis = GenesisQuality{};
+    if (exists(f, "/genesis")) {
+      auto& q = sim.genesis;
+      q.known = true;
+      q.particles = read_num_attr<std::int64_t>(f, "/genesis", "particles", H5T_NATIVE_INT64, 0);
+      q.bonds = read_num_attr<std::int64_t>(f, "/genesis", "bonds", H5T_NATIVE_INT64, 0);
+      q.radius_min = read_num_attr<double>(f, "/genesis", "radius_min_m", H5T_NATIVE_DOUBLE, 0.0);
+      q.radius_max = read_num_attr<double>(f, "/genesis", "radius_max_m", H5T_NATIVE_DOUBLE, 0.0);
+      q.porosity = read_num_attr<double>(f, "/genesis", "porosity", H5T_NATIVE_DOUBLE, 0.0);
+      q.coordination = read_num_attr<double>(f, "/genesis", "coordination", H5T_NATIVE_DOUBLE, 0.0);
+      q.locked_in_bond_stress_ratio = read_num_attr<double>(f, "/genesis", "locked_in_bond_stress_ratio", H5T_NATIVE_DOUBLE, 0.0);
+      q.isotropic_stress_error = read_num_attr<double>(f, "/genesis", "isotropic_stress_error", H5T_NATIVE_DOUBLE, 0.0);
+      q.converged = read_num_attr<std::int64_t>(f, "/genesis", "converged", H5T_NATIVE_INT64, 0) != 0;
+      q.steps = read_num_attr<std::int64_t>(f, "/genesis", "steps", H5T_NATIVE_INT64, 0);
+      q.floaters_removed = read_num_attr<std::int64_t>(f, "/genesis", "floaters_removed", H5T_NATIVE_INT64, 0);
+      q.radius_scale = read_num_attr<double>(f, "/genesis", "radius_scale", H5T_NATIVE_DOUBLE, 1.0);
+      q.genesis_cracks = read_num_attr<std::int64_t>(f, "/genesis", "genesis_cracks", H5T_NATIVE_INT64, 0);
     }
     sim.step_count = read_num_attr<std::int64_t>(f, "/", "step", H5T_NATIVE_INT64, 0);
     sim.time = read_num_attr<double>(f, "/", "time", H5T_NATIVE_DOUBLE, 0.0);

@@ -1186,7 +1186,9 @@ double Simulation::servo_velocity(int w, double target_force, double vmax_in) co
   const double G = config.test.servo_gain / (K * dt);
   // positive error (too little force) moves the wall into the sample, along its normal
   double v = wl.normal * G * (target_force - wl.force);
-  const double vmax = vmax_in > 0 ? vmax_in : config.test.servo_max_velocity;
+  // default limit (confinement, corrosion, relaxation): test.servo_max_velocity, 0.5 m/s when automatic
+  // (the loading's lateral servo passes its own, rate-proportional limit: BiaxialTest::lateral_vmax)
+  const double vmax = vmax_in > 0 ? vmax_in : (config.test.servo_max_velocity > 0 ? config.test.servo_max_velocity : 0.5);
   return std::max(-vmax, std::min(vmax, v));
 }
 
