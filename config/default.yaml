@@ -1,6 +1,12 @@
 # pcc_lab configuration: every key, its unit and its default (SI units throughout).
-# Defaults are the paper's Table 3 calibration for limestone in air, except the resolution
-# (sample.rmin: Table 3's 0.015 mm would be ~3.3 million disks; 0.27 mm gives ~10 000).
+# The defaults are THE limestone of this project: the paper's Table 3 micro parameters calibrated in this
+# engine to the lab's Table 4 (peak 230.32 MPa, E 55.45 GPa, nu 0.23 at 10 MPa) at the default resolution
+# (sample.rmin 0.27 mm, ~10 000 disks; Table 3's "1.5e-2 mm" is read as 0.15 mm, docs/model.md section 4)
+# and loading rate (1.25 /s: halving it changes peak and E < 1 %, intact and flawed), by
+#   pcc_lab calibrate --seeds 5 --max-iter 6 --threads 2   (2 iterations; log docs/calibration_run.json)
+# Seeds 1-5 with this genesis (pcc_lab calibrate --seeds 5 --tolerance 0.015, its iteration 1): peak 230.69 MPa
+# (+0.2 %), E 54.49 GPa (-1.7 %), nu 0.229 (-0.001): within 3 % / 3 % / 0.03 of Table 4.
+# Table 3 as printed: config/table3_pfc2d.yaml. Other resolutions need their own calibration.
 # Regenerate with: pcc_lab config > config/default.yaml   (test_config checks they agree)
 # Override any key on the command line: pcc_lab biaxial --set test.confining_stress=5e6
 seed: 1                            # [-] random seed (sample, bond strengths) (default 1)
@@ -9,23 +15,23 @@ sample:
   width: 0.05                      # [m] sample width (lateral, x) (default 0.05)
   height: 0.1                      # [m] sample height (axial, y) (default 0.1)
   thickness: 1                     # [m] disk thickness t (PFC2D convention t = 1 m) (default 1)
-  rmin: 0.00027                    # [m] minimum particle radius Rmin (Table 3: 1.5e-5 m is ~3.3 M disks; 0.27 mm gives ~10 000) (default 0.00027)
+  rmin: 0.00027                    # [m] minimum particle radius Rmin (~10 000 disks; Table 3's 1.5e-2 mm is read as 0.15 mm, ~33 000, docs/model.md section 4) (default 0.00027)
   radius_ratio: 1.66               # [-] Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3) (default 1.66)
   density: 2650                    # [kg/m^3] particle density (Table 3) (default 2650)
 
 material:
-  contact_modulus: 3.5e+10         # [Pa] ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (Table 3) (default 3.5e+10)
-  stiffness_ratio: 1               # [-] contact stiffness ratio kn/ks (Table 3) (default 1)
+  contact_modulus: 43882390816.757805 # [Pa] ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa) (default 43882390816.757805)
+  stiffness_ratio: 1.6906290201941137 # [-] contact stiffness ratio kn/ks (calibrated; Table 3: 1) (default 1.6906290201941137)
   friction: 0.5                    # [-] ball-ball friction coefficient mu (Table 3) (default 0.5)
   wall_modulus: 3.5e+10            # [Pa] ball-wall contact modulus, kn = 2*t*E_w (L = R) (default 3.5e+10)
   wall_friction: 0                 # [-] ball-wall friction coefficient (frictionless platens) (default 0)
   bond_radius_multiplier: 1        # [-] parallel-bond radius multiplier lambda, Rbar = lambda*min(R1,R2) (Table 3) (default 1)
-  bond_modulus: 3.5e+10            # [Pa] parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (Table 3) (default 3.5e+10)
-  bond_stiffness_ratio: 1          # [-] parallel-bond stiffness ratio kbar_n/kbar_s (Table 3 '1') (default 1)
-  bond_normal_strength_mean: 1.85e+08 # [Pa] parallel-bond tensile strength mean (Table 3) (default 1.85e+08)
-  bond_normal_strength_std: 4.5e+07 # [Pa] parallel-bond tensile strength std (Table 3) (default 4.5e+07)
-  bond_shear_strength_mean: 1.85e+08 # [Pa] parallel-bond shear strength mean (Table 3) (default 1.85e+08)
-  bond_shear_strength_std: 4.5e+07 # [Pa] parallel-bond shear strength std (Table 3) (default 4.5e+07)
+  bond_modulus: 43882390816.757805 # [Pa] parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (calibrated; Table 3: 35 GPa) (default 43882390816.757805)
+  bond_stiffness_ratio: 1.6906290201941137 # [-] parallel-bond stiffness ratio kbar_n/kbar_s (calibrated; Table 3: 1) (default 1.6906290201941137)
+  bond_normal_strength_mean: 188962487.20252365 # [Pa] parallel-bond tensile strength mean (calibrated; Table 3: 185 MPa) (default 188962487.20252365)
+  bond_normal_strength_std: 45963848.238451704 # [Pa] parallel-bond tensile strength std (calibrated; Table 3: 45 MPa) (default 45963848.238451704)
+  bond_shear_strength_mean: 188962487.20252365 # [Pa] parallel-bond shear strength mean (calibrated; Table 3: 185 MPa) (default 188962487.20252365)
+  bond_shear_strength_std: 45963848.238451704 # [Pa] parallel-bond shear strength std (calibrated; Table 3: 45 MPa) (default 45963848.238451704)
 
 genesis:
   target_porosity: 0.15            # [-] 2D porosity that sets the particle count; the walls then servo the packing to isotropic_stress (default 0.15)
@@ -53,11 +59,14 @@ simulation:
 test:
   confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (default 1.0e+07)
   servo_gain: 0.5                  # [-] servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt) (default 0.5)
-  servo_max_velocity: 0.5          # [m/s] speed limit of servo-controlled walls (default 0.5)
+  servo_max_velocity: 0            # [m/s] speed limit of the servo-controlled lateral walls (0: automatic, servo_speed_factor x the platen speed rate*H, at least 0.05 m/s) (default 0)
+  servo_feed_forward: 1            # [-] lateral servo during loading: weight of the feed-forward term (the mean velocity of the particles touching the wall) (default 1)
+  servo_integral: 0                # [-] integral gain of the lateral servo during loading, per cycle, relative to the proportional gain (0: proportional only) (default 0)
+  servo_speed_factor: 20           # [-] automatic lateral-wall speed limit as a multiple of the platen closing speed rate*H (servo_max_velocity = 0) (default 20)
   confine_tolerance: 0.005         # [-] relative stress tolerance to end confinement (default 0.005)
   confine_max_steps: 100000        # [steps] step limit of the confinement phase (default 100000)
-  axial_strain_rate: 5             # [1/s] platen strain rate (numerical, quasi-static; platens move at rate*H/2 each) (default 5)
-  stop_peak_fraction: 0.8          # [-] stop when axial stress falls below this fraction of its peak (default 0.8)
+  axial_strain_rate: 1.25          # [1/s] platen strain rate (numerical, quasi-static: halving it changes peak and E < 1 %, intact and flawed; platens move at rate*H/2 each) (default 1.25)
+  stop_at_fraction_of_peak: 0.5    # [-] stop when the axial stress falls below this fraction of its peak (residual branch; old name test.stop_peak_fraction) (default 0.5)
   max_axial_strain: 0.02           # [-] stop at this axial strain (default 0.02)
   record_strain_interval: 2.0e-05  # [-] axial strain between two stress-strain samples (default 2.0e-05)
   modulus_fraction: 0.5            # [-] E and nu are read around this fraction of peak deviatoric stress (default 0.5)
@@ -72,6 +81,10 @@ corrosion:
   custom_b1: 0                     # [1/d^2] Eq. 9 b1 for solution: custom (default 0)
   custom_b2: 0                     # [1/d] Eq. 9 b2 for solution: custom (default 0)
   custom_c: 0                      # [-] Eq. 9 c for solution: custom (default 0)
+
+probe:
+  nmr_offset: 0                    # [-] virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (docs/nmr.md) (default 0)
+  nmr_gain: 1                      # [-] virtual NMR probe calibration gain (see nmr_offset) (default 1)
 
 output:
   progress: true                   # [-] print a progress line on stderr during long runs (default true)

@@ -10,8 +10,15 @@ namespace pcc_test {
 constexpr double kPi = 3.14159265358979323846;
 
 /// Config with no damping and walls far away; one thread unless asked.
+/// Analytic unit tests use Table 3's round micro parameters (E* = Ebar = 35 GPa, kn/ks = 1, strengths
+/// 185 +- 45 MPa, as config/table3_pfc2d.yaml), not the calibrated defaults: their expected values are
+/// written from these numbers.
 inline pcc::Config quiet_config(int threads = 1) {
   pcc::Config c;
+  c.material.contact_modulus = c.material.bond_modulus = 35e9;
+  c.material.stiffness_ratio = c.material.bond_stiffness_ratio = 1.0;
+  c.material.bond_normal_strength_mean = c.material.bond_shear_strength_mean = 185e6;
+  c.material.bond_normal_strength_std = c.material.bond_shear_strength_std = 45e6;
   c.simulation.damping = 0.0;
   c.simulation.threads = threads;
   c.output.progress = false;

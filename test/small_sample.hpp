@@ -1,4 +1,7 @@
 // A small sample (~750 disks, 20 x 40 mm) for regression and protocol tests: seconds, not minutes.
+// Loaded at 5 /s (the default 1.25 /s is set for the 100 mm sample; waves cross this one 2.5x faster, and
+// halving 5 /s changes its peak by ~1 %: ctest -L slow). The CLI, ROS and figure tests use the same
+// overrides (test/test_cli.sh SMALL, test/ros/rostest_helpers.py SMALL_OVERRIDES).
 #pragma once
 #include "pcc_lab/config.hpp"
 
@@ -11,6 +14,7 @@ inline pcc::Config small_config(std::int64_t seed = 1) {
   c.sample.rmin = 0.4e-3;
   c.output.progress = false;
   c.simulation.threads = 1;
+  c.test.axial_strain_rate = 5.0;
   return c;
 }
 }  // namespace pcc_test

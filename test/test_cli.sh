@@ -20,7 +20,7 @@ bad()  { echo "FAIL - $*"; fail=$((fail + 1)); }
 check() { local d=$1; shift; if "$@" >/dev/null 2>&1; then ok "$d"; else bad "$d"; fi; }
 
 # Small sample: seconds per run. --threads 1 keeps runs cheap when CTest runs tests in parallel.
-SMALL=(--set sample.width=0.02 --set sample.height=0.04 --set sample.rmin=0.4e-3 --threads 1)
+SMALL=(--set sample.width=0.02 --set sample.height=0.04 --set sample.rmin=0.4e-3 --set test.axial_strain_rate=5 --threads 1)
 QUIET=(--quiet)
 
 # run NAME args... : stdout -> $tmp/NAME.out, stderr -> $tmp/NAME.err, exit code -> $tmp/NAME.rc

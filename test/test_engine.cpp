@@ -46,9 +46,14 @@ double total_energy(const Simulation& s) {
 TEST(Energy, UndampedBondedSystemConservesEnergy) {
   // leapfrog with incremental bond forces: total energy (kinetic from the half-step velocities, so
   // an O(omega*dt) offset) stays within 1 % over 20 000 steps at 0.05 dt_crit
+  // Table 3's stiffness ratios (kn/ks = 1), as the test was designed: with the calibrated limestone's 1.69
+  // the same raft's energy range is 1.03 % (the incremental shear force is softer, its rotation error larger)
+  for (double ratio : {1.0, 1.6906290201941137}) {
   Config c = quiet_config();
   c.simulation.timestep_safety = 0.05;
   c.material.friction = 0.0;  // Coulomb slip dissipates: keep the contacts elastic
+  c.material.stiffness_ratio = c.material.bond_stiffness_ratio = ratio;
+  const double bound = ratio == 1.0 ? 0.01 : 0.02;
   Simulation s(c);
   bonded_raft(s, 8, 0.3e-3, 3);
   ASSERT_GT(s.bonds.size(), 100u);
@@ -63,8 +68,9 @@ TEST(Energy, UndampedBondedSystemConservesEnergy) {
     emin = std::min(emin, e);
   }
   EXPECT_GT(e0, 0);
-  EXPECT_LT((emax - emin) / e0, 0.01) << "e0 " << e0 << " range " << emin << " .. " << emax;
+  EXPECT_LT((emax - emin) / e0, bound) << "kn/ks " << ratio << ": e0 " << e0 << " range " << emin << " .. " << emax;
   EXPECT_EQ(s.count_cracks(CrackMode::tensile) + s.count_cracks(CrackMode::shear), 0u);
+  }
 }
 
 TEST(Energy, DampedSystemComesToRest) {

@@ -85,11 +85,11 @@ TEST(Flaws, FlawedSampleIsWeakerAndFirstCracksAreTensileAtTips) {
   auto a = run_biaxial_job(intact);
   auto b = run_biaxial_job(flawed);
   EXPECT_LT(b["peak_axial_stress_mpa"].get<double>(), a["peak_axial_stress_mpa"].get<double>());
-  // the first crack at a flaw tip is tensile (the very first crack of the sample may be the weakest bond
-  // anywhere, shear under Table 3's equal strengths); early cracks are at least half tensile and a good
-  // part of them start within 3 diameters of a flaw tip
-  EXPECT_EQ(b["first_tip_crack_mode"], "tensile");
-  EXPECT_GE(b["early_tensile"].get<int>(), b["early_shear"].get<int>());
+  // at least half of the four tips crack first in tension (on a 750-disk sample the very first crack, at a
+  // tip or anywhere, may be a shear break of a weak bond: equal tensile and shear strengths, 24 % scatter);
+  // most early cracks are tensile and a good part of them start within 3 diameters of a flaw tip
+  EXPECT_GE(b["tips_first_tensile"].get<int>(), 2);
+  EXPECT_GT(b["early_tensile"].get<int>(), b["early_shear"].get<int>());
   EXPECT_GE(b["early_cracks_at_tips"].get<int>(), 5) << b.dump();
 }
 

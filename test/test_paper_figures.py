@@ -22,7 +22,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "scripts", "paper_figures.py")
 PY = "/usr/bin/python3"
-TINY = "sample.width=0.016 sample.height=0.032 sample.rmin=0.0004"
+TINY = "sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5"
 SOLUTIONS = ["pH3", "pH5", "pH7", "distilled_water"]
 EXPECTED_CONDS = [("air", 0)] + [(s, d) for s in SOLUTIONS for d in (20, 40, 60)]
 results = {"passed": 0, "failed": 0}

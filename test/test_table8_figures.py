@@ -19,7 +19,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "scripts", "table8_figures.py")
-TINY = ["sample.width=0.016", "sample.height=0.032", "sample.rmin=0.0004"]
+TINY = ["sample.width=0.016", "sample.height=0.032", "sample.rmin=0.0004", "test.axial_strain_rate=5"]
 results = {"passed": 0, "failed": 0}
 
 

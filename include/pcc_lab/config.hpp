@@ -1,5 +1,6 @@
 // pcc_lab core: configuration (ROS-free).
-// Every key, its unit and default is declared once in the X-macro tables below; the shipped
+// Every key, its unit and default is declared once in the X-macro tables below (the defaults are the
+// calibrated limestone: Table 4 targets at Rmin 0.27 mm and 1.25 /s, docs/calibration_run.json); the shipped
 // config/default.yaml documents the same keys (test_config checks that the two agree).
 // All values are SI (m, kg, s, Pa, rad) inside the program.
 #pragma once
@@ -21,23 +22,23 @@ struct InputError : std::runtime_error {
   X(double, width, 0.05, "m", "sample width (lateral, x)")                                       \
   X(double, height, 0.10, "m", "sample height (axial, y)")                                       \
   X(double, thickness, 1.0, "m", "disk thickness t (PFC2D convention t = 1 m)")                  \
-  X(double, rmin, 0.27e-3, "m", "minimum particle radius Rmin (Table 3: 1.5e-5 m is ~3.3 M disks; 0.27 mm gives ~10 000)") \
+  X(double, rmin, 0.27e-3, "m", "minimum particle radius Rmin (~10 000 disks; Table 3's 1.5e-2 mm is read as 0.15 mm, ~33 000, docs/model.md section 4)") \
   X(double, radius_ratio, 1.66, "-", "Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3)")  \
   X(double, density, 2650.0, "kg/m^3", "particle density (Table 3)")
 
 #define PCC_MATERIAL_KEYS(X)                                                                    \
-  X(double, contact_modulus, 35e9, "Pa", "ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (Table 3)") \
-  X(double, stiffness_ratio, 1.0, "-", "contact stiffness ratio kn/ks (Table 3)")                \
+  X(double, contact_modulus, 43882390816.757805, "Pa", "ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa)") \
+  X(double, stiffness_ratio, 1.6906290201941137, "-", "contact stiffness ratio kn/ks (calibrated; Table 3: 1)")                \
   X(double, friction, 0.5, "-", "ball-ball friction coefficient mu (Table 3)")                   \
   X(double, wall_modulus, 35e9, "Pa", "ball-wall contact modulus, kn = 2*t*E_w (L = R)")         \
   X(double, wall_friction, 0.0, "-", "ball-wall friction coefficient (frictionless platens)")   \
   X(double, bond_radius_multiplier, 1.0, "-", "parallel-bond radius multiplier lambda, Rbar = lambda*min(R1,R2) (Table 3)") \
-  X(double, bond_modulus, 35e9, "Pa", "parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (Table 3)") \
-  X(double, bond_stiffness_ratio, 1.0, "-", "parallel-bond stiffness ratio kbar_n/kbar_s (Table 3 '1')") \
-  X(double, bond_normal_strength_mean, 185e6, "Pa", "parallel-bond tensile strength mean (Table 3)") \
-  X(double, bond_normal_strength_std, 45e6, "Pa", "parallel-bond tensile strength std (Table 3)") \
-  X(double, bond_shear_strength_mean, 185e6, "Pa", "parallel-bond shear strength mean (Table 3)") \
-  X(double, bond_shear_strength_std, 45e6, "Pa", "parallel-bond shear strength std (Table 3)")
+  X(double, bond_modulus, 43882390816.757805, "Pa", "parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (calibrated; Table 3: 35 GPa)") \
+  X(double, bond_stiffness_ratio, 1.6906290201941137, "-", "parallel-bond stiffness ratio kbar_n/kbar_s (calibrated; Table 3: 1)") \
+  X(double, bond_normal_strength_mean, 188962487.20252365, "Pa", "parallel-bond tensile strength mean (calibrated; Table 3: 185 MPa)") \
+  X(double, bond_normal_strength_std, 45963848.238451704, "Pa", "parallel-bond tensile strength std (calibrated; Table 3: 45 MPa)") \
+  X(double, bond_shear_strength_mean, 188962487.20252365, "Pa", "parallel-bond shear strength mean (calibrated; Table 3: 185 MPa)") \
+  X(double, bond_shear_strength_std, 45963848.238451704, "Pa", "parallel-bond shear strength std (calibrated; Table 3: 45 MPa)")
 
 #define PCC_GENESIS_KEYS(X)                                                                     \
   X(double, target_porosity, 0.15, "-", "2D porosity that sets the particle count; the walls then servo the packing to isotropic_stress")         \
@@ -71,7 +72,7 @@ struct InputError : std::runtime_error {
   X(double, servo_speed_factor, 20.0, "-", "automatic lateral-wall speed limit as a multiple of the platen closing speed rate*H (servo_max_velocity = 0)") \
   X(double, confine_tolerance, 0.005, "-", "relative stress tolerance to end confinement")       \
   X(int, confine_max_steps, 100000, "steps", "step limit of the confinement phase")              \
-  X(double, axial_strain_rate, 5.0, "1/s", "platen strain rate (numerical, quasi-static; platens move at rate*H/2 each)") \
+  X(double, axial_strain_rate, 1.25, "1/s", "platen strain rate (numerical, quasi-static: halving it changes peak and E < 1 %, intact and flawed; platens move at rate*H/2 each)") \
   X(double, stop_at_fraction_of_peak, 0.5, "-", "stop when the axial stress falls below this fraction of its peak (residual branch; old name test.stop_peak_fraction)") \
   X(double, max_axial_strain, 0.02, "-", "stop at this axial strain")                            \
   X(double, record_strain_interval, 2e-5, "-", "axial strain between two stress-strain samples") \

@@ -45,7 +45,7 @@ const char* kUsage =
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
     "      chemical corrosion of the bonds (Eq. 7-10, Table 6 kinetics), saved as a sample\n"
-    "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--out CALIBRATED.yaml]\n"
+    "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--tolerance 0.03] [--out CALIBRATED.yaml]\n"
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
@@ -68,6 +68,7 @@ struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
   int seeds = 3, max_iter = 8;
+  double tolerance = 0.03;  // calibrate: relative tolerance on peak and E, absolute on nu
   bool has_seeds = false;
   bool forward_check = false;
   std::vector<std::string> sets;
@@ -123,6 +124,16 @@ Args parse(int argc, char** argv) {
     else if (f == "--solution") a.solution = value();
     else if (f == "--seeds") { a.seeds = static_cast<int>(to_int(f, value())); a.has_seeds = true; }
     else if (f == "--max-iter") a.max_iter = static_cast<int>(to_int(f, value()));
+    else if (f == "--tolerance") {
+      const std::string v = value();
+      try {
+        std::size_t pos = 0;
+        a.tolerance = std::stod(v, &pos);
+        if (pos != v.size() || !(a.tolerance > 0 && a.tolerance < 0.5)) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + v + "'");
+      }
+    }
     else if (f == "--targets") a.targets = value();
     else if (f == "--forward-check") a.forward_check = true;
     else if (f == "--flaws") a.flaws = value();
@@ -335,6 +346,7 @@ int run(int argc, char** argv) {
     pcc::Config c = load_config(a);
     if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
     pcc::CalibrationTargets tg;
+    tg.tol_peak = tg.tol_E = tg.tol_nu = a.tolerance;
     auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
       std::fprintf(stderr,
                    "[pcc_lab] calibrate iteration %d: E*=%.4g Pa Ebar=%.4g Pa kn/ks=%.4g strength=%.4g+-%.4g Pa -> "

@@ -40,7 +40,9 @@ void BiaxialTest::servo_lateral() {
       if (ov > 0) { so += ov; sv += ov * P.vx[k]; }
     }
     const double ff = so > 0 ? tc_.servo_feed_forward * sv / so : 0.0;
-    sim_.walls[w].vel = std::max(-vmax, std::min(vmax, ff + p + I));
+    // the limit applies to the correction, not to the feed-forward: a sample that fails dynamically after
+    // the peak bulges at a speed set by its released elastic energy, not by the platens
+    sim_.walls[w].vel = ff + std::max(-vmax, std::min(vmax, p + I));
   }
 }
 

@@ -140,23 +140,34 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   // the radius ratio never changes) until the wall stress is the target. A uniform radius change moves
   // every overlap at once, so the stress answers within a cycle (sigma ~ E* x radius strain in a dense 2D
   // packing): the servo closes 30 % of the error a cycle, at most 1e-4 of the radius.
-  // Converged: both wall stresses (axial, lateral) within stress_tolerance of the target for 200
-  // consecutive cycles. Returns whether it converged within max_steps.
+  // Converged: the 200-cycle means of both wall stresses (axial, lateral) within stress_tolerance of the
+  // target. Returns whether it converged within max_steps.
   const double target = g.isotropic_stress, Estar = cfg.material.contact_modulus;
   const double tol = g.stress_tolerance * target;
   double scale = 1.0;
   auto apply_radii = [&] {
     for (std::size_t q = 0; q < rfull.size(); ++q) sim.particles.r[q] = scale * rfull[q];
   };
+  double block_error = 1.0;  // error of the last 200-cycle block mean (reported as isotropic_stress_error)
   auto install_stress = [&](int max_steps, double stage0, double stage1) {
-    int held = 0;
+    double suma = 0, suml = 0;
+    int inblock = 0;
     for (int k = 0; k < max_steps; ++k) {
       const double sa = sim.axial_stress(), sl = sim.lateral_stress();
       const double sigma = 0.5 * (sa + sl);
-      held = (std::fabs(sa - target) < tol && std::fabs(sl - target) < tol) ? held + 1 : 0;
-      if (held >= 200) {
-        for (auto& w : sim.walls) w.vel = 0;
-        return true;
+      // converged: the 200-cycle means of both wall stresses within the tolerance (a block mean, not every
+      // cycle: a small sample's wall stress fluctuates by ~10 % from cycle to cycle)
+      suma += sa;
+      suml += sl;
+      if (++inblock == 200) {
+        const double ea = std::fabs(suma / inblock - target), el = std::fabs(suml / inblock - target);
+        block_error = std::max(ea, el) / target;
+        suma = suml = 0;
+        inblock = 0;
+        if (ea < tol && el < tol) {
+          for (auto& w : sim.walls) w.vel = 0;
+          return true;
+        }
       }
       const double rel = std::max(-1e-4, std::min(1e-4, 0.3 * (target - sigma) / Estar));
       scale *= 1.0 + rel;
@@ -184,46 +195,61 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   // while floaters grow (growing them with a servo running shrinks the rest of the assembly to make room:
   // the two feed each other); it re-installs the stress afterwards. Floaters that still float are removed.
   const double gap = g.bond_gap * cfg.sample.rmin;
-  for (int round = 0; round < 100; ++round) {
+  auto floaters = [&] {
     sim.update_lists();
     auto cnt = sim.contact_counts(true, gap);
-    std::size_t grown = 0;
+    std::vector<std::size_t> f;
     for (std::size_t q = 0; q < cnt.size(); ++q)
-      if (cnt[q] < g.min_contacts && rfull[q] < b) {
-        rfull[q] = std::min(b, rfull[q] * 1.02);
-        ++grown;
-      }
-    if (!grown) break;
-    apply_radii();
-    for (int k = 0; k < 50; ++k, ++steps) sim.step();
-    if (progress && round % 10 == 0)
-      progress("genesis", 0.5 + 0.1 * round / 100.0, "growing " + std::to_string(grown) + " floaters");
-  }
-  for (int pass = 0; pass < 10; ++pass) {
-    for (int round = 0; round < 50; ++round) {
-      sim.update_lists();
-      auto cnt = sim.contact_counts(true, gap);
-      std::vector<char> keep(cnt.size(), 1);
-      std::size_t removed = 0;
-      for (std::size_t q = 0; q < cnt.size(); ++q)
-        if (cnt[q] < g.min_contacts) { keep[q] = 0; ++removed; }
-      if (!removed) break;
-      rep.floaters_removed += removed;
-      sim.remove_particles(keep);
-      std::vector<double> rf;
-      for (std::size_t q = 0; q < keep.size(); ++q)
-        if (keep[q]) rf.push_back(rfull[q]);
-      rfull.swap(rf);
+      if (cnt[q] < g.min_contacts) f.push_back(q);
+    return f;
+  };
+  auto grow_floaters = [&](int pass) {
+    for (int round = 0; round < 100; ++round) {
+      std::size_t grown = 0;
+      for (std::size_t q : floaters())
+        if (rfull[q] < b) {
+          rfull[q] = std::min(b, rfull[q] * 1.02);
+          ++grown;
+        }
+      if (!grown) break;
+      apply_radii();
+      for (int k = 0; k < 50; ++k, ++steps) sim.step();
+      if (progress && round % 10 == 0)
+        progress("genesis", 0.5 + 0.02 * pass, "pass " + std::to_string(pass + 1) + ": growing " + std::to_string(grown) + " floaters");
     }
-    // re-install the isotropic stress on what is left; stop once no floater appears
+  };
+  // Each pass: grow the floaters (capped), remove those still floating (one round only: removing a disk can
+  // unseat its neighbours, and removing those at once cascades through a frictionless packing), then
+  // re-install the isotropic stress, which re-seats the neighbours; repeat until no floater is left.
+  auto remove = [&](const std::vector<std::size_t>& f) {
+    std::vector<char> keep(rfull.size(), 1);
+    for (std::size_t q : f) keep[q] = 0;
+    rep.floaters_removed += f.size();
+    sim.remove_particles(keep);
+    std::vector<double> rf;
+    for (std::size_t q = 0; q < keep.size(); ++q)
+      if (keep[q]) rf.push_back(rfull[q]);
+    rfull.swap(rf);
+  };
+  rep.converged = false;
+  for (int pass = 0; pass < 5; ++pass) {
+    grow_floaters(pass);
+    auto f = floaters();
+    if (f.empty() && pass > 0) break;
+    if (!f.empty()) remove(f);
     rep.converged = install_stress(g.max_steps, 0.6, 0.7);
-    sim.update_lists();
-    auto cnt = sim.contact_counts(true, gap);
-    if (std::none_of(cnt.begin(), cnt.end(), [&](int c) { return c < g.min_contacts; })) break;
+    if (!rep.converged) break;
+    if (floaters().empty()) break;
+  }
+  // A jammed frictionless packing re-forms a few rattlers whenever its stress is re-installed: the last ones
+  // (load-free by definition) are removed without re-installing, until none is left.
+  for (int round = 0; round < 50 && rep.converged; ++round) {
+    auto f = floaters();
+    if (f.empty()) break;
+    remove(f);
   }
   rep.isotropic_stress = 0.5 * (sim.axial_stress() + sim.lateral_stress());
-  rep.isotropic_stress_error =
-      std::max(std::fabs(sim.axial_stress() - target), std::fabs(sim.lateral_stress() - target)) / target;
+  rep.isotropic_stress_error = block_error;
   rep.radius_scale = scale;
   sim.set_masses_from_radii();
   // 5. bonds on every contact

@@ -17,7 +17,7 @@ import rospy
 
 from pcc_lab.msg import LabStatus
 
-SMALL_OVERRIDES = "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004"
+SMALL_OVERRIDES = "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004 test.axial_strain_rate=5"
 SEED = 1
 
 try:
