@@ -15,7 +15,7 @@ set -u
 export ROS_HOSTNAME=localhost
 unset ROS_MASTER_URI
 seed=${PCC_SEED:-1}
-echo "[main] air reference (Table 3 material, 10 MPa confinement), seed $seed -> $out" >&2
+echo "[main] air reference (the calibrated limestone, 10 MPa confinement), seed $seed -> $out" >&2
 roslaunch pcc_lab triaxial_test.launch solution:=air days:=0 seed:="$seed" output_dir:="$out" test_name:=air_seed"$seed" "$@"
 echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
 roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
@@ -29,8 +29,10 @@ for j, p in ((a, sys.argv[1]), (c, sys.argv[2])):
         sys.exit("[main] test failed: %s: %s" % (p, j.get("message")))
 print("%-28s %12s %12s" % ("", "air", "pH3 60 d"))
 for k in ["bond_damage", "peak_axial_stress_mpa", "peak_deviatoric_stress_mpa", "youngs_modulus_gpa",
-          "poisson_ratio", "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks", "wall_seconds"]:
+          "poisson_ratio", "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks", "residual_stress_mpa",
+          "confinement_error_max_mpa", "wall_seconds"]:
     f = lambda v: "%12.3f" % v if isinstance(v, float) else "%12s" % v
     print("%-28s %s %s" % (k, f(a.get(k)), f(c.get(k))))
+print("Table 4 (lab, air): peak 230.32 MPa, E 55.45 GPa, nu 0.23")
 PY
 echo "[main] results in $out: air_seed$seed.{h5,json,png}, pH3_60d_seed$seed.{h5,json,png,bag}, pH3_vs_air.{png,txt}" >&2

@@ -8,6 +8,7 @@
 
 #include "pcc_lab/app.hpp"
 #include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/probe.hpp"
 
 #include "pcc_lab/genesis.hpp"
 #include "small_sample.hpp"
@@ -166,6 +167,7 @@ TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
   const int n = 20;
   std::vector<GenesisReport> reps(n);
   std::vector<std::string> errors(n);
+  std::vector<double> nmr(n, 0.0);  // the calibrated virtual NMR probe on each virgin sample
   auto work = [&](int first) {
     for (int s = first; s < n; s += 2) {
       Config c = pcc::default_config();
@@ -176,6 +178,7 @@ TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
       try {
         reps[s] = run_genesis(sim);
         check_genesis_quality(reps[s], c);
+        nmr[s] = nmr_porosity(measure_porosity(sim).porosity, c.probe.nmr_offset, c.probe.nmr_gain);
       } catch (const std::exception& e) {
         errors[s] = e.what();
       }
@@ -189,11 +192,13 @@ TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
     const auto& r = reps[s];
     const double bpp = r.particles ? 2.0 * r.bonds / r.particles : 0;
     std::printf("seed %2d: %zu particles, ratio %.4f, scale %.4f, porosity %.4f, bonds/particle %.3f, floaters %zu, "
-                "iso error %.3f, locked-in %.3f, steps %lld %s\n",
+                "iso error %.3f, locked-in %.3f, steps %lld, NMR probe %.3f %% %s\n",
                 s + 1, r.particles, r.radius_min > 0 ? r.radius_max / r.radius_min : 0, r.radius_scale, r.porosity, bpp,
                 r.floaters_removed, r.isotropic_stress_error, r.locked_in_bond_stress_ratio,
-                static_cast<long long>(r.steps), errors[s].c_str());
+                static_cast<long long>(r.steps), 100 * nmr[s], errors[s].c_str());
     EXPECT_TRUE(errors[s].empty()) << "seed " << s + 1 << ": " << errors[s];
+    // the probe reads the rock's intact NMR porosity (Table 2: 5.31-5.46 %) on every virgin sample
+    EXPECT_NEAR(nmr[s], 0.0537, 0.002) << "seed " << s + 1;
     pmin = std::min(pmin, r.porosity); pmax = std::max(pmax, r.porosity);
     bmin = std::min(bmin, bpp); bmax = std::max(bmax, bpp);
   }
