@@ -10,7 +10,7 @@ calibrated limestone), caches each run's JSON in DIR/runs/rmin_<R>mm_seed<S>.jso
 run made with another command or config file is rerun), then writes
   DIR/resolution_convergence.csv  columns rmin_mm,particles_mean,seeds,peak_mean_mpa,peak_std_mpa,
                                   e_mean_gpa,e_std_gpa,nu_mean,nu_std (+ confinement_error_max_mpa,
-                                  wall_seconds_mean)
+                                  wall_seconds_mean, threads: the result depends on it, issue 10)
   DIR/resolution_convergence.png  peak, E, nu (mean +- sd) against the sample width over the mean
                                   particle diameter, Table 4's lab values as lines
 A benchmark, not a test: ~1.5 / 4 / 8 min per run at 0.27 / 0.19 / 0.15 mm on one core.
@@ -128,13 +128,14 @@ def main():
                      "confinement_error_max_mpa": float(max(x.get("confinement_error_max_mpa", float("nan"))
                                                             for x in runs)),
                      "wall_seconds_mean": float(col("wall_seconds").mean()),
+                     "threads": int(runs[0]["threads"]),
                      "mean_diameter_mm": float(np.mean([2 * x["genesis"]["radius_min_m"] * 1e3 *
                                                         (1 + x["genesis"]["radius_ratio"]) / 2 for x in runs]))})
     os.makedirs(a.out, exist_ok=True)
     csv_path = os.path.join(a.out, "resolution_convergence.csv")
     with open(csv_path, "w", newline="") as f:
         w = csv.writer(f)
-        extra = ["confinement_error_max_mpa", "wall_seconds_mean"]
+        extra = ["confinement_error_max_mpa", "wall_seconds_mean", "threads"]
         w.writerow(COLUMNS + extra)
         for row in rows:
             w.writerow([("%.6g" % row[c]) if isinstance(row[c], float) else row[c] for c in COLUMNS + extra])
