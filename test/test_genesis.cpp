@@ -26,8 +26,8 @@ struct Built {
 TEST(Genesis, PorosityContactsAndBonds) {
   Built b(pcc_test::small_config());
   const auto& c = b.sim.config;
-  EXPECT_GT(b.rep.particles, 600u);
-  EXPECT_LT(b.rep.particles, 900u);
+  EXPECT_GT(b.rep.particles, 600);
+  EXPECT_LT(b.rep.particles, 900);
   EXPECT_GT(b.rep.porosity, 0.10);  // dense 2D polydisperse disks: ~0.15-0.18
   EXPECT_LT(b.rep.porosity, 0.22);
   const double bonds_per_particle = 2.0 * b.rep.bonds / b.rep.particles;
@@ -191,10 +191,10 @@ TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
   for (int s = 0; s < n; ++s) {
     const auto& r = reps[s];
     const double bpp = r.particles ? 2.0 * r.bonds / r.particles : 0;
-    std::printf("seed %2d: %zu particles, ratio %.4f, scale %.4f, porosity %.4f, bonds/particle %.3f, floaters %zu, "
+    std::printf("seed %2d: %lld particles, ratio %.4f, scale %.4f, porosity %.4f, bonds/particle %.3f, floaters %lld, "
                 "iso error %.3f, locked-in %.3f, steps %lld, NMR probe %.3f %% %s\n",
-                s + 1, r.particles, r.radius_min > 0 ? r.radius_max / r.radius_min : 0, r.radius_scale, r.porosity, bpp,
-                r.floaters_removed, r.isotropic_stress_error, r.locked_in_bond_stress_ratio,
+                s + 1, static_cast<long long>(r.particles), r.radius_min > 0 ? r.radius_max / r.radius_min : 0,
+                r.radius_scale, r.porosity, bpp, static_cast<long long>(r.floaters_removed), r.isotropic_stress_error, r.locked_in_bond_stress_ratio,
                 static_cast<long long>(r.steps), 100 * nmr[s], errors[s].c_str());
     EXPECT_TRUE(errors[s].empty()) << "seed " << s + 1 << ": " << errors[s];
     // the probe reads the rock's intact NMR porosity (Table 2: 5.31-5.46 %) on every virgin sample

@@ -16,36 +16,12 @@
 
 namespace pcc {
 
-struct GenesisReport {
-  std::size_t placed = 0, floaters_removed = 0, particles = 0, bonds = 0;
-  double porosity = 0;             ///< area porosity inside the walls after genesis [-]
-  double coordination = 0;         ///< mean overlapping ball-ball contacts per particle after relaxation
-  double isotropic_stress = 0;     ///< mean wall stress reached before bonding [Pa]
-  double isotropic_stress_error = 0;  ///< max(|axial - target|, |lateral - target|)/target before bonding [-]
-  bool converged = false;          ///< the isotropic-stress stage met its tolerance within its step limit
-  double radius_scale = 1;         ///< common radius factor set by the isotropic-stress servo [-]
-  double radius_min = 0, radius_max = 0;  ///< smallest / largest radius of the final sample [m]
-  double locked_in_bond_stress_ratio = 0;  ///< max over intact bonds of max(sigma/sigma_c, tau/tau_c) [-]
-  std::size_t genesis_cracks = 0;  ///< bonds broken during relaxation (a sound sample has none)
-  std::int64_t steps = 0;
-  GenesisQuality quality() const {
-    GenesisQuality q;
-    q.known = true;
-    q.particles = static_cast<std::int64_t>(particles);
-    q.bonds = static_cast<std::int64_t>(bonds);
-    q.radius_min = radius_min;
-    q.radius_max = radius_max;
-    q.porosity = porosity;
-    q.coordination = coordination;
-    q.locked_in_bond_stress_ratio = locked_in_bond_stress_ratio;
-    q.isotropic_stress_error = isotropic_stress_error;
-    q.converged = converged;
-    q.steps = steps;
-    q.floaters_removed = static_cast<std::int64_t>(floaters_removed);
-    q.radius_scale = radius_scale;
-    q.genesis_cracks = static_cast<std::int64_t>(genesis_cracks);
-    return q;
-  }
+/// What genesis reports: the sample's quality record (GenesisQuality, kept by the sample as sim.genesis)
+/// plus what only the procedure knows.
+struct GenesisReport : GenesisQuality {
+  std::int64_t placed = 0;       ///< disks placed before floaters were removed
+  double isotropic_stress = 0;   ///< mean wall stress reached before bonding [Pa]
+  GenesisQuality quality() const { return *this; }
 };
 
 /// Genesis tolerances a sample must meet (docs/model.md "Genesis quality"); checked by

@@ -109,7 +109,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   sim.walls[kBottom].pos = 0; sim.walls[kTop].pos = H; sim.walls[kLeft].pos = 0; sim.walls[kRight].pos = W;
   for (auto& w : sim.walls) { w.vel = 0; w.active = true; w.cand.clear(); w.cand_fs.clear(); }
   place_random(sim, radii, g.initial_radius_factor, geo);
-  rep.placed = n;
+  rep.placed = static_cast<std::int64_t>(n);
   sim.sort_spatially();
   std::vector<double> rfull(sim.particles.size());
   // radii after sorting: recover full radii from the mass (m = rho*pi*R^2*t)
@@ -224,7 +224,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   auto remove = [&](const std::vector<std::size_t>& f) {
     std::vector<char> keep(rfull.size(), 1);
     for (std::size_t q : f) keep[q] = 0;
-    rep.floaters_removed += f.size();
+    rep.floaters_removed += static_cast<std::int64_t>(f.size());
     sim.remove_particles(keep);
     std::vector<double> rf;
     for (std::size_t q = 0; q < keep.size(); ++q)
@@ -253,7 +253,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   rep.radius_scale = scale;
   sim.set_masses_from_radii();
   // 5. bonds on every contact
-  rep.bonds = install_bonds(sim, gap, mix_seed(cfg.seed, 1));
+  rep.bonds = static_cast<std::int64_t>(install_bonds(sim, gap, mix_seed(cfg.seed, 1)));
   if (progress) progress("genesis", 0.75, "bonds installed");
   // 6. relax with the material friction under a small wall stress
   sim.params.friction = saved_mu;
@@ -265,9 +265,9 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   }
   for (auto& w : sim.walls) w.vel = 0;
   // genesis breaks (if any) are not test cracks; count them (a sound sample has none)
-  rep.genesis_cracks = sim.cracks.size();
+  rep.genesis_cracks = static_cast<std::int64_t>(sim.cracks.size());
   sim.cracks.clear();
-  rep.particles = sim.particles.size();
+  rep.particles = static_cast<std::int64_t>(sim.particles.size());
   rep.porosity = sim.porosity();
   {
     sim.update_lists();
@@ -282,6 +282,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   }
   rep.locked_in_bond_stress_ratio = max_bond_stress_ratio(sim);
   rep.steps = steps;
+  rep.known = true;
   sim.genesis = rep.quality();
   // the promises every sample keeps (the full tolerances: check_genesis_quality, docs/model.md)
   if (!rep.converged) {
