@@ -33,6 +33,18 @@ TEST(Calibrate, IterationsMoveTowardTheTargets) {
   EXPECT_EQ(r.calibrated.sample.rmin, c.sample.rmin);
 }
 
+TEST(Calibrate, SeedsInParallelGiveTheSameMeans) {
+  // measure_macro runs `workers` seeds at a time; each seed's run does not depend on its neighbours
+  Config c = pcc_test::small_config(1);
+  c.simulation.threads = 1;
+  const MacroProps a = measure_macro(c, 2, 1), b = measure_macro(c, 2, 2);
+  EXPECT_EQ(a.peak, b.peak);
+  EXPECT_EQ(a.E, b.E);
+  EXPECT_EQ(a.nu, b.nu);
+  EXPECT_EQ(a.peak_std, b.peak_std);
+  EXPECT_GT(a.peak_std, 0.0);  // two different seeds
+}
+
 TEST(Inverse, RoundTripRecoversTable6Damage) {
   Config c = pcc_test::small_config(1);
   const std::vector<double> days{20, 40, 60};

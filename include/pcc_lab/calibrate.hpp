@@ -18,8 +18,9 @@ struct MacroProps {
   int runs = 0;
 };
 
-/// Mean macro properties of the biaxial test over `seeds` seeds (seed, seed+1, ...).
-MacroProps measure_macro(const Config& cfg, int seeds);
+/// Mean macro properties of the biaxial test over `seeds` seeds (seed, seed+1, ...), `workers` seeds at a
+/// time (each on cfg.simulation.threads threads; the result does not depend on `workers`).
+MacroProps measure_macro(const Config& cfg, int seeds, int workers = 1);
 
 struct CalibrationTargets {
   double peak = 230.32e6, E = 55.45e9, nu = 0.23;  ///< Table 4 (lab)
@@ -30,6 +31,7 @@ struct CalibrationIteration {
   int iteration = 0;
   double contact_modulus = 0, bond_modulus = 0, stiffness_ratio = 0, strength_mean = 0, strength_std = 0;
   MacroProps result;
+  Config config;  ///< the full configuration this iteration measured
 };
 
 struct CalibrationResult {
@@ -43,7 +45,8 @@ struct CalibrationResult {
 /// and stds together); other parameters stay fixed. Each iteration averages `seeds` runs. Stops when
 /// peak, E (relative) and nu (absolute) are within tolerance or after max_iter iterations.
 CalibrationResult calibrate(const Config& base, const CalibrationTargets& targets, int seeds, int max_iter,
-                            const std::function<void(const CalibrationIteration&)>& on_iteration = {});
+                            const std::function<void(const CalibrationIteration&)>& on_iteration = {},
+                            int workers = 1);
 
 struct InverseTarget {
   std::string solution;

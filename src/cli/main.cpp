@@ -45,7 +45,8 @@ const char* kUsage =
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
     "      chemical corrosion of the bonds (Eq. 7-10, Table 6 kinetics), saved as a sample\n"
-    "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--tolerance 0.03] [--out CALIBRATED.yaml]\n"
+    "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--tolerance 0.03]\n"
+    "                  [--workers N] [--out CALIBRATED.yaml]   (N seeds at a time; --out rewritten every iteration)\n"
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
@@ -61,12 +62,13 @@ const char* kUsage =
     "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
-    "Without --config the shipped config/default.yaml (Table 3 values) is used.\n"
+    "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
     "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
 
 struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
+  bool has_workers = false;
   int seeds = 3, max_iter = 8;
   double tolerance = 0.03;  // calibrate: relative tolerance on peak and E, absolute on nu
   bool has_seeds = false;
@@ -138,7 +140,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--forward-check") a.forward_check = true;
     else if (f == "--flaws") a.flaws = value();
     else if (f == "--matrix") a.matrix = value();
-    else if (f == "--workers") a.workers = static_cast<int>(to_int(f, value()));
+    else if (f == "--workers") { a.workers = static_cast<int>(to_int(f, value())); a.has_workers = true; }
     else if (f == "--days") a.days = value();
     else if (f == "--result") a.result = value();
     else if (f == "--tip-distance") a.crack.tip_distance = to_double(f, value());
@@ -347,13 +349,28 @@ int run(int argc, char** argv) {
     if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
     pcc::CalibrationTargets tg;
     tg.tol_peak = tg.tol_E = tg.tol_nu = a.tolerance;
+    if (a.has_workers && a.workers < 1) throw pcc::InputError("--workers must be >= 1");
+    const int workers = a.has_workers ? a.workers : 1;
+    // --out is rewritten after every iteration (marked "in progress"), so an interrupted calibration
+    // restarts from its last parameters: pcc_lab calibrate --config CALIBRATED.yaml ...
+    auto write_out = [&](const pcc::Config& cfg, int iterations, const char* state) {
+      if (a.out.empty()) return;
+      std::ofstream f(a.out);
+      if (!f) throw pcc::InputError("cannot write --out '" + a.out + "'");
+      f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << a.seeds << " seeds, " << iterations
+        << " iterations, " << state << ")\n"
+        << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
+      f << cfg.to_commented_yaml();  // the base config's output section (runs are quietened inside)
+    };
     auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
       std::fprintf(stderr,
-                   "[pcc_lab] calibrate iteration %d: E*=%.4g Pa Ebar=%.4g Pa kn/ks=%.4g strength=%.4g+-%.4g Pa -> "
-                   "peak %.2f MPa E %.2f GPa nu %.3f\n",
+                   "[pcc_lab] calibrate iteration %d: E*=%.17g Pa Ebar=%.17g Pa kn/ks=%.17g strength=%.17g+-%.17g Pa -> "
+                   "peak %.2f+-%.2f MPa E %.2f+-%.2f GPa nu %.3f+-%.3f\n",
                    it.iteration, it.contact_modulus, it.bond_modulus, it.stiffness_ratio, it.strength_mean,
-                   it.strength_std, it.result.peak / 1e6, it.result.E / 1e9, it.result.nu);
-    });
+                   it.strength_std, it.result.peak / 1e6, it.result.peak_std / 1e6, it.result.E / 1e9,
+                   it.result.E_std / 1e9, it.result.nu, it.result.nu_std);
+      write_out(it.config, it.iteration, "in progress: this iteration's parameters, measured as logged");
+    }, workers);
     ordered_json j;
     j["converged"] = r.converged;
     j["iterations"] = ordered_json::array();
@@ -363,16 +380,13 @@ int run(int argc, char** argv) {
                                  {"bond_strength_mean_mpa", it.strength_mean / 1e6},
                                  {"bond_strength_std_mpa", it.strength_std / 1e6},
                                  {"peak_axial_stress_mpa", it.result.peak / 1e6}, {"peak_std_mpa", it.result.peak_std / 1e6},
-                                 {"youngs_modulus_gpa", it.result.E / 1e9}, {"poisson_ratio", it.result.nu}});
+                                 {"youngs_modulus_gpa", it.result.E / 1e9}, {"e_std_gpa", it.result.E_std / 1e9},
+                                 {"poisson_ratio", it.result.nu}, {"nu_std", it.result.nu_std}});
     j["seeds"] = a.seeds;
+    j["workers"] = workers;
     j["targets"] = {{"peak_axial_stress_mpa", tg.peak / 1e6}, {"youngs_modulus_gpa", tg.E / 1e9}, {"poisson_ratio", tg.nu}};
     if (!a.out.empty()) {
-      std::ofstream f(a.out);
-      if (!f) throw pcc::InputError("cannot write --out '" + a.out + "'");
-      f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << a.seeds << " seeds, "
-        << r.iterations.size() << " iterations, converged: " << (r.converged ? "yes" : "no") << ")\n"
-        << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
-      f << r.calibrated.to_commented_yaml();  // the base config's output section (runs are quietened inside)
+      write_out(r.calibrated, static_cast<int>(r.iterations.size()), r.converged ? "converged: yes" : "converged: no");
       j["config_file"] = a.out;
     }
     std::cout << j.dump() << std::endl;

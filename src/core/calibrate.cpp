@@ -2,6 +2,9 @@
 #include "pcc_lab/calibrate.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <thread>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -35,21 +38,38 @@ BiaxialSummary test_sample(Simulation sim, const Config& cfg) {
 }
 }  // namespace
 
-MacroProps measure_macro(const Config& cfg, int seeds) {
-  std::vector<double> p, e, n;
-  for (int s = 0; s < seeds; ++s) {
-    Config c = cfg;
-    c.seed = cfg.seed + s;
-    c.output.progress = false;
-    // peak, E and nu are all read before the peak: the post-peak branch past 80 % of it is not needed
-    c.test.stop_at_fraction_of_peak = std::max(c.test.stop_at_fraction_of_peak, 0.8);
-    BiaxialJob job;
-    job.config = c;
-    auto j = run_biaxial_job(job);
-    p.push_back(j["peak_axial_stress_mpa"].get<double>() * 1e6);
-    e.push_back(j["youngs_modulus_gpa"].get<double>() * 1e9);
-    n.push_back(j["poisson_ratio"].get<double>());
-  }
+MacroProps measure_macro(const Config& cfg, int seeds, int workers) {
+  std::vector<double> p(seeds), e(seeds), n(seeds);
+  std::vector<std::exception_ptr> err(seeds);
+  auto one = [&](int s) {
+    try {
+      Config c = cfg;
+      c.seed = cfg.seed + s;
+      c.output.progress = false;
+      // peak, E and nu are all read before the peak: the post-peak branch past 80 % of it is not needed
+      c.test.stop_at_fraction_of_peak = std::max(c.test.stop_at_fraction_of_peak, 0.8);
+      BiaxialJob job;
+      job.config = c;
+      auto j = run_biaxial_job(job);
+      p[s] = j["peak_axial_stress_mpa"].get<double>() * 1e6;
+      e[s] = j["youngs_modulus_gpa"].get<double>() * 1e9;
+      n[s] = j["poisson_ratio"].get<double>();
+    } catch (...) {
+      err[s] = std::current_exception();
+    }
+  };
+  // Seeds are independent runs: `workers` of them at a time, each on simulation.threads threads. The
+  // result of a seed does not depend on how many run beside it.
+  const int w = std::max(1, std::min(workers, seeds));
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int k = 0; k < w; ++k)
+    pool.emplace_back([&] {
+      for (int s; (s = next++) < seeds;) one(s);
+    });
+  for (auto& t : pool) t.join();
+  for (auto& x : err)
+    if (x) std::rethrow_exception(x);
   MacroProps m;
   mean_std(p, m.peak, m.peak_std);
   mean_std(e, m.E, m.E_std);
@@ -75,7 +95,7 @@ bool solve3(const double A[3][3], const double r[3], double x[3]) {
 }  // namespace
 
 CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, int seeds, int max_iter,
-                            const std::function<void(const CalibrationIteration&)>& on_iteration) {
+                            const std::function<void(const CalibrationIteration&)>& on_iteration, int workers) {
   // Quasi-Newton (Broyden) search in log space. Parameters: p0 = log of the moduli E* and Ebar (scaled
   // together), p1 = log of the stiffness ratios kn/ks (contacts and bonds together), p2 = log of the bond
   // strengths (means and stds, normal and shear, together). Outputs: log peak, log E, log nu. The initial
@@ -106,7 +126,8 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
     rec.stiffness_ratio = c.material.stiffness_ratio;
     rec.strength_mean = c.material.bond_normal_strength_mean;
     rec.strength_std = c.material.bond_normal_strength_std;
-    rec.result = measure_macro(c, seeds);
+    rec.config = c;
+    rec.result = measure_macro(c, seeds, workers);
     res.iterations.push_back(rec);
     if (on_iteration) on_iteration(rec);
     const auto& m = rec.result;
