@@ -142,6 +142,8 @@ bad_input unknown_command  frobnicate            frobnicate
 bad_input unknown_option   --frobnicate          biaxial "${SMALL[@]}" "${QUIET[@]}" --frobnicate
 bad_input missing_config   "$missing_cfg"        biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$missing_cfg"
 bad_input set_without_eq   sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin
+bad_input base_measured    --base-measured       calibrate "${SMALL[@]}" --base-measured 230,55
+bad_input calib_workers    --workers             calibrate "${SMALL[@]}" --workers 0
 
 # ================================================================ 4. numerical blow-up -> exit 3
 run blowup biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.timestep=1e-5

@@ -43,10 +43,12 @@ struct CalibrationResult {
 /// Quasi-Newton (Broyden) search in log space over three groups of micro parameters: the moduli E* and
 /// Ebar (together), the stiffness ratios kn/ks (contacts and bonds together) and the bond strengths (means
 /// and stds together); other parameters stay fixed. Each iteration averages `seeds` runs. Stops when
-/// peak, E (relative) and nu (absolute) are within tolerance or after max_iter iterations.
+/// peak, E (relative) and nu (absolute) are within tolerance or after max_iter iterations. `workers` seeds
+/// run at a time. `base_measured`, if given, is taken as iteration 1's measurement of `base` (e.g. from a
+/// study that already ran those seeds), so the search starts with its first step.
 CalibrationResult calibrate(const Config& base, const CalibrationTargets& targets, int seeds, int max_iter,
                             const std::function<void(const CalibrationIteration&)>& on_iteration = {},
-                            int workers = 1);
+                            int workers = 1, const MacroProps* base_measured = nullptr);
 
 struct InverseTarget {
   std::string solution;

@@ -25,6 +25,7 @@
 #include "pcc_lab/hdf5_io.hpp"
 #include "pcc_lab/probe.hpp"
 #include <fstream>
+#include <sstream>
 #include "pcc_lab/config.hpp"
 #include "pcc_lab/simulation.hpp"
 #include "pcc_lab/version.hpp"
@@ -47,6 +48,7 @@ const char* kUsage =
     "      chemical corrosion of the bonds (Eq. 7-10, Table 6 kinetics), saved as a sample\n"
     "  pcc_lab calibrate [--config FILE] [--set ...] [--seeds N] [--max-iter N] [--tolerance 0.03]\n"
     "                  [--workers N] [--out CALIBRATED.yaml]   (N seeds at a time; --out rewritten every iteration)\n"
+    "                  [--base-measured PEAK_MPA,E_GPA,NU]   the base config's 5-seed means, already measured\n"
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
@@ -69,6 +71,7 @@ struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
   bool has_workers = false;
+  std::string base_measured;  // calibrate: "PEAK_MPA,E_GPA,NU" of the base config, already measured
   int seeds = 3, max_iter = 8;
   double tolerance = 0.03;  // calibrate: relative tolerance on peak and E, absolute on nu
   bool has_seeds = false;
@@ -136,6 +139,7 @@ Args parse(int argc, char** argv) {
         throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + v + "'");
       }
     }
+    else if (f == "--base-measured") a.base_measured = value();
     else if (f == "--targets") a.targets = value();
     else if (f == "--forward-check") a.forward_check = true;
     else if (f == "--flaws") a.flaws = value();
@@ -362,6 +366,19 @@ int run(int argc, char** argv) {
         << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
       f << cfg.to_commented_yaml();  // the base config's output section (runs are quietened inside)
     };
+    pcc::MacroProps measured;
+    if (!a.base_measured.empty()) {
+      std::vector<double> v;
+      std::stringstream ss(a.base_measured);
+      for (std::string item; std::getline(ss, item, ',');) v.push_back(to_double("--base-measured", item));
+      if (v.size() != 3 || !(v[0] > 0) || !(v[1] > 0) || !(v[2] > 0 && v[2] < 0.5))
+        throw pcc::InputError("--base-measured expects PEAK_MPA,E_GPA,NU (three positive numbers, nu < 0.5), got '" +
+                              a.base_measured + "'");
+      measured.peak = v[0] * 1e6;
+      measured.E = v[1] * 1e9;
+      measured.nu = v[2];
+      measured.runs = a.seeds;
+    }
     auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
       std::fprintf(stderr,
                    "[pcc_lab] calibrate iteration %d: E*=%.17g Pa Ebar=%.17g Pa kn/ks=%.17g strength=%.17g+-%.17g Pa -> "
@@ -370,7 +387,7 @@ int run(int argc, char** argv) {
                    it.strength_std, it.result.peak / 1e6, it.result.peak_std / 1e6, it.result.E / 1e9,
                    it.result.E_std / 1e9, it.result.nu, it.result.nu_std);
       write_out(it.config, it.iteration, "in progress: this iteration's parameters, measured as logged");
-    }, workers);
+    }, workers, a.base_measured.empty() ? nullptr : &measured);
     ordered_json j;
     j["converged"] = r.converged;
     j["iterations"] = ordered_json::array();

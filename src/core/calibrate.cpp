@@ -95,7 +95,8 @@ bool solve3(const double A[3][3], const double r[3], double x[3]) {
 }  // namespace
 
 CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, int seeds, int max_iter,
-                            const std::function<void(const CalibrationIteration&)>& on_iteration, int workers) {
+                            const std::function<void(const CalibrationIteration&)>& on_iteration, int workers,
+                            const MacroProps* base_measured) {
   // Quasi-Newton (Broyden) search in log space. Parameters: p0 = log of the moduli E* and Ebar (scaled
   // together), p1 = log of the stiffness ratios kn/ks (contacts and bonds together), p2 = log of the bond
   // strengths (means and stds, normal and shear, together). Outputs: log peak, log E, log nu. The initial
@@ -127,7 +128,8 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
     rec.strength_mean = c.material.bond_normal_strength_mean;
     rec.strength_std = c.material.bond_normal_strength_std;
     rec.config = c;
-    rec.result = measure_macro(c, seeds, workers);
+    // iteration 1 may reuse a measurement of the base parameters made elsewhere (same seeds, same config)
+    rec.result = it == 1 && base_measured ? *base_measured : measure_macro(c, seeds, workers);
     res.iterations.push_back(rec);
     if (on_iteration) on_iteration(rec);
     const auto& m = rec.result;
