@@ -3,7 +3,8 @@
 # engine to the lab's Table 4 (peak 230.32 MPa, E 55.45 GPa, nu 0.23 at 10 MPa) at the default resolution
 # (sample.rmin 0.27 mm, ~10 000 disks; Table 3's "1.5e-2 mm" is read as 0.15 mm, docs/model.md section 4)
 # and loading rate (1.25 /s: halving it changes peak and E < 1 %, intact and flawed), by
-#   pcc_lab calibrate --seeds 5 --max-iter 6 --threads 2   (2 iterations; log docs/calibration_run.json)
+#   pcc_lab calibrate --seeds 5 --max-iter 6 --threads 2   (2 iterations; log docs/calibration_run.json;
+#   2 threads then = 2 blocks, the block count this engine now uses for ~10 000 disks on any thread count)
 # Seeds 1-5 with this genesis (pcc_lab calibrate --seeds 5 --tolerance 0.015, its iteration 1): peak 230.69 MPa
 # (+0.2 %), E 54.49 GPa (-1.7 %), nu 0.229 (-0.001): within 3 % / 3 % / 0.03 of Table 4.
 # Table 3 as printed: config/table3_pfc2d.yaml. Other resolutions need their own calibration.
@@ -53,7 +54,8 @@ simulation:
   timestep: 0                      # [s] forced time step (0: automatic from masses and stiffnesses) (default 0)
   density_scaling: false           # [-] scale masses so every particle has the same critical step (default false)
   skin: 0.3                        # [-] Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2 (default 0.3)
-  threads: 0                       # [-] OpenMP threads (0: all cores); a seed gives bit-identical results for a given count (default 0)
+  threads: 0                       # [-] OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads) (default 0)
+  blocks: 0                        # [-] particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once (default 0)
   check_interval: 50               # [steps] interval of the numerical blow-up check (NaN, runaway motion) (default 50)
 
 test:

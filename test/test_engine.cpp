@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "helpers.hpp"
+#include "pcc_lab/app.hpp"
 #include "pcc_lab/genesis.hpp"
+#include "small_sample.hpp"
 #include "pcc_lab/neighbor.hpp"
 #include "pcc_lab/rng.hpp"
 
@@ -86,21 +88,60 @@ TEST(Energy, DampedSystemComesToRest) {
 }
 
 TEST(Determinism, SameResultForAnyThreadCountAndRun) {
+  // the blocks are fixed (4 here); threads only share them out: bit for bit on 1, 2 and 3 threads
   auto run = [](int threads) {
     Config c = quiet_config(threads);
     c.simulation.damping = 0.7;
+    c.simulation.blocks = 4;
+    Simulation s(c);
+    bonded_raft(s, 12, 0.3e-3, 11);
+    s.update_timestep();
+    s.run(3000);
+    std::vector<double> v = s.particles.x;
+    v.insert(v.end(), s.particles.y.begin(), s.particles.y.end());
+    v.insert(v.end(), s.particles.w.begin(), s.particles.w.end());
+    v.insert(v.end(), s.bonds.fn.begin(), s.bonds.fn.end());
+    v.insert(v.end(), s.bonds.mom.begin(), s.bonds.mom.end());
+    return v;
+  };
+  const auto a = run(1);
+  EXPECT_EQ(a, run(1));  // bit for bit, same thread count
+  EXPECT_EQ(a, run(2));  // and on any other
+  EXPECT_EQ(a, run(3));
+  // the block count is part of the summation order: another count is equal to rounding only
+  auto other = [](int blocks) {
+    Config c = quiet_config(2);
+    c.simulation.blocks = blocks;
     Simulation s(c);
     bonded_raft(s, 12, 0.3e-3, 11);
     s.update_timestep();
     s.run(3000);
     return s.particles.x;
   };
-  const auto a = run(1), b = run(1), c2 = run(2);
-  EXPECT_EQ(a, b);  // bit for bit, same thread count
-  // different thread counts sum boundary items in another order: equal to rounding
-  ASSERT_EQ(a.size(), c2.size());
-  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], c2[k], 1e-12);
-  EXPECT_EQ(run(2), c2);
+  const auto b1 = other(1), b4 = other(4);
+  ASSERT_EQ(b1.size(), b4.size());
+  for (std::size_t k = 0; k < b1.size(); ++k) EXPECT_NEAR(b1[k], b4[k], 1e-12);
+}
+
+TEST(ThreadCount, WholeTestBitIdenticalOnOneAndTwoThreads) {
+  // genesis, corrosion (pH3, 40 d) and loading to the residual stop, several blocks: the JSON (minus the
+  // wall time and the thread count) and the crack log are identical on 1 and 2 threads
+  auto run = [](int threads) {
+    Config c = small_config(3);
+    c.simulation.threads = threads;
+    c.simulation.blocks = 4;
+    c.set("corrosion.solution", "pH3");
+    c.set("corrosion.days", "40");
+    c.test.stop_at_fraction_of_peak = 0.9;  // the post-peak branch adds time, not coverage
+    BiaxialJob job;
+    job.config = c;
+    auto j = run_biaxial_job(job);
+    for (const char* k : {"wall_seconds", "threads"}) j.erase(k);
+    return j.dump();
+  };
+  const std::string one = run(1), two = run(2);
+  EXPECT_EQ(one, two);
+  EXPECT_NE(one.find("peak_axial_stress_mpa"), std::string::npos);
 }
 
 TEST(Neighbor, VerletListHoldsEveryCloseAndNoFarPair) {

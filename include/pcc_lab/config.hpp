@@ -60,7 +60,8 @@ struct InputError : std::runtime_error {
   X(double, timestep, 0.0, "s", "forced time step (0: automatic from masses and stiffnesses)")   \
   X(bool, density_scaling, false, "-", "scale masses so every particle has the same critical step") \
   X(double, skin, 0.3, "-", "Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2") \
-  X(int, threads, 0, "-", "OpenMP threads (0: all cores); a seed gives bit-identical results for a given count") \
+  X(int, threads, 0, "-", "OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads)") \
+  X(int, blocks, 0, "-", "particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once") \
   X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)")
 
 #define PCC_TEST_KEYS(X)                                                                        \

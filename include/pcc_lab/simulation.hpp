@@ -5,10 +5,12 @@
 //   4. walls              (ball-wall contacts, wall forces)
 //   5. integration        (leapfrog / central difference + Cundall local damping)
 //   6. wall motion / servo
-// Parallel: particles are split into one contiguous block per thread; a thread owns the contacts and
-// bonds whose both ends lie in its block and scatters their forces directly; the few items that cross
-// blocks are done serially after. Every particle thus sums its forces in a fixed order: a seed gives
-// bit-identical results for a given thread count.
+// Parallel: particles are split into contiguous blocks (spatial strips); their number is a function of
+// the particle count (block_count, or simulation.blocks), never of the thread count. A block owns the
+// contacts and bonds whose both ends lie in it and scatters their forces directly; threads share out the
+// blocks; the few items that cross blocks are done serially after, in a fixed order. Every particle thus
+// sums its forces in the same order on 1 or N threads: a seed gives bit-identical results for any
+// thread count (test: ThreadCount.* in test_engine.cpp).
 // Corrosion (corrosion.cpp) and measurement (measure) act between cycles.
 #pragma once
 #include <array>
@@ -65,6 +67,10 @@ struct Measurement {
   double lateral_stress = 0;             ///< mean lateral wall stress [Pa]
   double kinetic_energy = 0;             ///< [J]
 };
+
+/// Number of particle blocks of the force loops for `particles` particles: `configured` if > 0, else the
+/// largest power of two <= particles/4096, at most 16. Results depend on it, not on the thread count.
+int block_count(std::size_t particles, int configured = 0);
 
 class Simulation {
  public:
@@ -178,6 +184,7 @@ class Simulation {
   bool bond_adj_dirty_ = true;
   bool need_rebuild_ = true;
   int threads_ = 1;
+  int nblk_ = 1;  // particle blocks (block_count), set when the lists are rebuilt
   // particle blocks (one per thread) and the items whose both ends lie in one block; the rest are
   // boundary items, processed serially after the blocks
   std::vector<std::int64_t> block_start_;

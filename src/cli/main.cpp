@@ -60,8 +60,9 @@ const char* kUsage =
     "  pcc_lab nmr [--targets TABLE2.csv]          Eq. 1/Eq. 2 fits of the NMR porosity data (JSON)\n"
     "  pcc_lab probe --sample S.h5 [--targets REF.h5]  virtual NMR probe: porosity, Eq. 1 damage, pore/T2 histograms\n"
     "  pcc_lab damage --solution NAME [--days D]    D_p(t) of Eq. 9, 0..D days (default 90) (JSON)\n"
-    "  pcc_lab bench --case DIR [--threads N] [--steps N]\n"
-    "      time the shared peer case (packing.txt, bonds.txt, walls.in)\n"
+    "  pcc_lab bench --case DIR [--threads N] [--steps N] [--tile K]\n"
+    "      time the shared peer case (packing.txt, bonds.txt, walls.in), or K x K copies of it (JSON: ns per\n"
+    "      particle-step, peak_rss_mb)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
@@ -70,6 +71,7 @@ const char* kUsage =
 struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
+  int tile = 1;  // bench: K x K copies of the case
   bool has_workers = false;
   std::string base_measured;  // calibrate: "PEAK_MPA,E_GPA,NU" of the base config, already measured
   int seeds = 3, max_iter = 8;
@@ -125,6 +127,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--case") a.case_dir = value();
     else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
     else if (f == "--steps") a.steps = to_int(f, value());
+    else if (f == "--tile") a.tile = static_cast<int>(to_int(f, value()));
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--solution") a.solution = value();
     else if (f == "--seeds") { a.seeds = static_cast<int>(to_int(f, value())); a.has_seeds = true; }
@@ -207,7 +210,7 @@ int run(int argc, char** argv) {
   if (a.cmd == "bench") {
     if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
     if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
-    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps);
+    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile);
     ordered_json j;
     j["threads"] = r.threads;
     j["particles"] = r.particles;
@@ -219,6 +222,9 @@ int run(int argc, char** argv) {
     j["neighbor_builds"] = r.neighbor_builds;
     j["final_axial_strain"] = r.final_axial_strain;
     j["intact_bonds"] = r.intact_bonds;
+    j["tile"] = r.tile;
+    j["peak_rss_mb"] = r.peak_rss_mb;
+    j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
     std::cout << j.dump() << std::endl;
     return 0;
   }

@@ -1,6 +1,9 @@
 // pcc_lab core: the peer benchmark case.
 #include "pcc_lab/bench.hpp"
 
+#include <sys/resource.h>
+
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -20,7 +23,8 @@ double wall_var(const std::string& text, const std::string& name) {
 }
 }  // namespace
 
-BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps) {
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile) {
+  if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
   const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
   std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
   if (!fp || !fb || !fw) throw InputError("bench --case '" + dir + "': needs packing.txt, bonds.txt and walls.in");
@@ -35,24 +39,43 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   cfg.simulation.timestep = dt;
   cfg.simulation.check_interval = 1000;
   Simulation sim(cfg);
-  double x, y, r, rmin = 1e30;
-  std::int64_t id = 0;
-  const double pi = 3.14159265358979323846;
+  // the case's disks and bonds, tiled K x K (copy (a, b) shifted by a*Lx, b*H; no bonds across copies)
+  std::vector<double> px, py, pr;
+  double x, y, r, rmin = 1e30, xlo = 1e300, xhi = -1e300;
   while (fp >> x >> y >> r) {
-    const double m = pi * r * r;
-    sim.particles.add(x, y, r, m, 0.5 * m * r * r, id++);
+    px.push_back(x); py.push_back(y); pr.push_back(r);
     rmin = std::min(rmin, r);
+    xlo = std::min(xlo, x - r);
+    xhi = std::max(xhi, x + r);
   }
-  // Contact stiffness kn = 1e5 for every pair: E* such that 2*min(R)*t*E*/(R1+R2) = kn differs per pair,
-  // so the case sets it after the list is built (ContactParams is per pair in the list).
+  std::vector<std::array<double, 3>> bl;
   int a, b;
   double r0;
   while (fb >> a >> b >> r0) {
-    // parallel bond with kbar_n*A = kn (the peers' bond spring), kappa = 1, bending kbar_n*I
-    const double rbar = std::min(sim.particles.r[a], sim.particles.r[b]);
-    const double area = 2.0 * rbar;
-    sim.bonds.add(a, b, rbar, kn / area, kn / area, 1e300, 1e300, 1.0);
+    if (a < 0 || b < 0 || a >= static_cast<int>(px.size()) || b >= static_cast<int>(px.size()))
+      throw InputError("bench case: bonds.txt names a particle outside packing.txt");
+    bl.push_back({double(a), double(b), r0});
   }
+  const double Lx = xhi - xlo, H = ytop - ybot;
+  const std::size_t n1 = px.size();
+  const double pi = 3.14159265358979323846;
+  std::int64_t id = 0;
+  for (int ta = 0; ta < tile; ++ta)
+    for (int tb = 0; tb < tile; ++tb)
+      for (std::size_t k = 0; k < n1; ++k) {
+        const double m = pi * pr[k] * pr[k];
+        sim.particles.add(px[k] + ta * Lx, py[k] + tb * H, pr[k], m, 0.5 * m * pr[k] * pr[k], id++);
+      }
+  // Contact stiffness kn = 1e5 for every pair: E* such that 2*min(R)*t*E*/(R1+R2) = kn differs per pair,
+  // so the case sets it after the list is built (ContactParams is per pair in the list).
+  for (int c = 0; c < tile * tile; ++c)
+    for (const auto& e : bl) {
+      const int i = static_cast<int>(e[0]) + c * static_cast<int>(n1), j = static_cast<int>(e[1]) + c * static_cast<int>(n1);
+      // parallel bond with kbar_n*A = kn (the peers' bond spring), kappa = 1, bending kbar_n*I
+      const double rbar = std::min(sim.particles.r[i], sim.particles.r[j]);
+      const double area = 2.0 * rbar;
+      sim.bonds.add(i, j, rbar, kn / area, kn / area, 1e300, 1e300, 1.0);
+    }
   sim.config.sample.rmin = rmin;
   sim.params.friction = mu;
   sim.params.wall_friction = mu;
@@ -61,12 +84,12 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   sim.params.contact_modulus = kn;
   sim.params.wall_modulus = 0.5 * kn;
   sim.walls[kBottom].pos = ybot;
-  sim.walls[kTop].pos = ytop;
+  sim.walls[kTop].pos = ybot + tile * H;
   sim.walls[kLeft].active = false;
   sim.walls[kRight].active = false;
   sim.sort_spatially();
   sim.dt = dt;
-  sim.walls[kTop].vel = -erate * H0;
+  sim.walls[kTop].vel = -erate * H0 * tile;
   sim.set_threads(threads);
   sim.step();  // first step builds the lists (not timed)
   const auto t0 = std::chrono::steady_clock::now();
@@ -81,7 +104,11 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   res.ns_per_particle_step = res.loop_seconds * 1e9 / (double(res.particles) * steps);
   res.ns_per_bond_step = res.loop_seconds * 1e9 / (double(res.bonds) * steps);
   res.neighbor_builds = sim.neighbor_builds();
-  res.final_axial_strain = (ytop - sim.walls[kTop].pos) / H0;
+  res.final_axial_strain = (ybot + tile * H - sim.walls[kTop].pos) / (H0 * tile);
+  res.tile = tile;
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  res.peak_rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kB
   res.top_wall_force = sim.walls[kTop].force;
   res.intact_bonds = sim.bonds.count_intact();
   return res;

@@ -302,6 +302,8 @@ void Config::validate() const {
   nonneg("simulation.timestep", simulation.timestep);
   positive("simulation.skin", simulation.skin);
   if (simulation.threads < 0) throw InputError("config key 'simulation.threads' must be >= 0");
+  if (simulation.blocks < 0 || simulation.blocks > 1024)
+    throw InputError("config key 'simulation.blocks' must be in [0, 1024] (0: automatic)");
   if (simulation.check_interval < 1) throw InputError("config key 'simulation.check_interval' must be >= 1");
   nonneg("test.confining_stress", test.confining_stress);
   if (!(test.servo_gain > 0 && test.servo_gain <= 1))

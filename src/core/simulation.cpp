@@ -49,10 +49,7 @@ void Simulation::set_threads(int n) {
   threads_ = 1;
   (void)n;
 #endif
-  block_events_.assign(threads_ + 1, {});
-  red_.assign(threads_, Red{});
-  wall_part_.assign(threads_, {});
-  need_rebuild_ = true;
+  // the blocks, and hence every result, do not depend on the thread count (see rebuild_lists)
 }
 
 void Simulation::set_masses_from_radii() {
@@ -215,6 +212,15 @@ void Simulation::update_timestep() {
 }
 
 // ---------------------------------------------------------------- lists
+int block_count(std::size_t particles, int configured) {
+  if (configured > 0) return configured;
+  // the largest power of two <= N/4096, at most 16: about 4 k particles (a few cache-sized tiles) per
+  // block; powers of two share out evenly over 2, 4, 8 or 16 threads
+  int b = 1;
+  while (b < 16 && static_cast<std::size_t>(2 * b) * 4096 <= particles) b *= 2;
+  return b;
+}
+
 namespace {
 /// Split items (i < j) over particle blocks [bstart[b], bstart[b+1]): an item whose both ends lie in
 /// block b goes to that block's list, any other item to the boundary list (handled serially).
@@ -246,10 +252,16 @@ void Simulation::rebuild_lists() {
     pairs.kn[k] = contact_kn(particles.r[pairs.i[k]], particles.r[pairs.j[k]], params.thickness, params.contact_modulus);
     pairs.ks[k] = pairs.kn[k] / params.stiffness_ratio;
   }
-  // particle blocks: contiguous index ranges (spatial strips after sort_spatially), one per thread
+  // particle blocks: contiguous index ranges (spatial strips after sort_spatially). Their number is a
+  // function of the particle count (or simulation.blocks), never of the thread count: the threads share
+  // the blocks, and every particle sums its forces in the same order on 1 or N threads.
   const std::int64_t n = static_cast<std::int64_t>(particles.size());
-  block_start_.assign(threads_ + 1, 0);
-  for (int b = 0; b <= threads_; ++b) block_start_[b] = n * b / threads_;
+  nblk_ = block_count(n, config.simulation.blocks);
+  block_start_.assign(nblk_ + 1, 0);
+  for (int b = 0; b <= nblk_; ++b) block_start_[b] = n * b / nblk_;
+  block_events_.assign(nblk_ + 1, {});
+  red_.assign(nblk_, Red{});
+  wall_part_.assign(nblk_, {});
   partition_items(pairs.i, pairs.j, block_start_, pair_blocks_, pair_boundary_);
   // wall candidates: particles within R + skin of the wall line; carry shear history
   for (int wi = 0; wi < 4; ++wi) {
@@ -306,7 +318,7 @@ void Simulation::rebuild_lists() {
 // ---------------------------------------------------------------- the cycle
 void Simulation::step() {
   if (bond_adj_dirty_ || !search_.valid(particles.size()) ||
-      block_start_.size() != static_cast<std::size_t>(threads_ + 1) ||
+      block_start_.size() != static_cast<std::size_t>(block_count(particles.size(), config.simulation.blocks) + 1) ||
       block_start_.back() != static_cast<std::int64_t>(particles.size()))
     need_rebuild_ = true;
   stage_neighbors();       // 1. neighbour search (Verlet list rebuild when a particle moved skin/2)
@@ -334,8 +346,8 @@ void Simulation::stage_neighbors() {
 // AVX-512 builds walk each block tile by tile (see Tile): the packed state, the resultants and the
 // particle arrays of a tile stay in cache from the packing to the integration.
 void Simulation::stage_block_forces() {
-  const int nblk = threads_;
-#pragma omp for schedule(static, 1)
+  const int nblk = nblk_;
+#pragma omp for schedule(static)
   for (int blk = 0; blk < nblk; ++blk) {
     block_events_[blk].clear();
     red_[blk] = Red{};
@@ -494,10 +506,10 @@ void Simulation::bonds_kernel(const std::vector<std::int32_t>& items, std::vecto
 // particle still sums its forces in a fixed order.
 void Simulation::build_chunks() {
 #ifdef PCC_SIMD_AVX512
-  const int nblk = threads_ + 1;  // blocks, then the boundary
+  const int nblk = nblk_ + 1;  // blocks, then the boundary
   link_chunks_.assign(nblk, {});
   link_cold_.assign(nblk, {});
-  tiles_.assign(threads_, {});
+  tiles_.assign(nblk_, {});
   // the listed pair of each intact bond (i < j): the pairs grouped by first particle (the list is in
   // (i, j) order; any other order is sorted here first)
   const std::size_t np = pairs.size(), nbd = bonds.size(), npart = particles.size();
@@ -529,8 +541,8 @@ void Simulation::build_chunks() {
   struct Link { std::int32_t i, j, kp, kb; };
   std::vector<Link> links;
   for (int blk = 0; blk < nblk; ++blk) {
-    const auto& pit = blk < threads_ ? pair_blocks_[blk] : pair_boundary_;
-    const auto& bit = blk < threads_ ? bond_blocks_[blk] : bond_boundary_;
+    const auto& pit = blk < nblk_ ? pair_blocks_[blk] : pair_boundary_;
+    const auto& bit = blk < nblk_ ? bond_blocks_[blk] : bond_boundary_;
     links.clear();
     for (const std::int32_t p : pit) links.push_back({pairs.i[p], pairs.j[p], p, pair_bond[p]});
     for (const std::int32_t k : bit)
@@ -541,7 +553,7 @@ void Simulation::build_chunks() {
     if (!std::is_sorted(links.begin(), links.end(), lless)) std::stable_sort(links.begin(), links.end(), lless);
     auto& H = link_chunks_[blk];
     auto& Cc = link_cold_[blk];
-    const std::size_t ntile = blk < threads_ ? static_cast<std::size_t>((block_start_[blk + 1] - block_start_[blk]) / kTile + 1) : 1;
+    const std::size_t ntile = blk < nblk_ ? static_cast<std::size_t>((block_start_[blk + 1] - block_start_[blk]) / kTile + 1) : 1;
     H.reserve(links.size() / 8 + ntile + 1);
     Cc.reserve(links.size() / 8 + ntile + 1);
     // one chunk of the links [l0, l0 + n), n <= 8
@@ -612,7 +624,7 @@ void Simulation::build_chunks() {
     auto emit_range = [&](std::size_t l0, std::size_t l1) {
       for (std::size_t l = l0; l < l1; l += 8) emit(l, static_cast<int>(std::min<std::size_t>(8, l1 - l)));
     };
-    if (blk == threads_) {  // boundary: one run
+    if (blk == nblk_) {  // boundary: one run
       emit_range(0, links.size());
       continue;
     }
@@ -647,13 +659,13 @@ void Simulation::build_chunks() {
   // particles that boundary links touch wait for them; the longest run of the others is integrated
   // during the block pass
   std::vector<char> late(particles.size(), 0);
-  for (const LinkChunk& ch : link_chunks_[threads_])
+  for (const LinkChunk& ch : link_chunks_[nblk_])
     for (std::uint32_t q = 0; q < ch.n; ++q) {
       late[ch.a8[q] / 8] = 1;
       late[ch.b8[q] / 8] = 1;
     }
-  early_.assign(2 * threads_, 0);
-  for (int blk = 0; blk < threads_; ++blk) {
+  early_.assign(2 * nblk_, 0);
+  for (int blk = 0; blk < nblk_; ++blk) {
     const std::int64_t P0 = block_start_[blk], P1 = block_start_[blk + 1];
     std::int64_t best0 = P0, best1 = P0;
     for (std::int64_t p = P0; p < P1;) {
@@ -675,9 +687,9 @@ void Simulation::build_chunks() {
   while (ring_ < win) ring_ *= 2;
   const std::size_t n = particles.size();
   slot_.resize(n);
-  const std::int64_t nring = threads_ * ring_;  // one ring per block
+  const std::int64_t nring = nblk_ * ring_;  // one ring per block
   std::uint32_t nlate = 0;
-  for (int blk = 0; blk < threads_; ++blk)
+  for (int blk = 0; blk < nblk_; ++blk)
     for (std::int64_t p = block_start_[blk]; p < block_start_[blk + 1]; ++p) {
       const bool early = p >= early_[2 * blk] && p < early_[2 * blk + 1];
       slot_[p] = early ? static_cast<std::uint32_t>(blk * ring_ + (p & (ring_ - 1)))
@@ -870,7 +882,7 @@ void Simulation::stage_boundary() {
     auto& ev = block_events_.back();
     ev.clear();
 #ifdef PCC_SIMD_AVX512
-    links_simd(threads_, 0, link_chunks_[threads_].size(), ev);
+    links_simd(nblk_, 0, link_chunks_[nblk_].size(), ev);
 #else
     contacts_kernel(pair_boundary_);
     bonds_kernel(bond_boundary_, ev);
@@ -900,7 +912,7 @@ void Simulation::stage_boundary() {
       wl.shear_force = wall_part_[0][w].shear;
       wl.stiffness = wall_part_[0][w].stiffness;
       wl.contacts = wall_part_[0][w].contacts;
-      for (int b = 1; b < threads_; ++b) {
+      for (int b = 1; b < nblk_; ++b) {
         wl.force += wall_part_[b][w].force;
         wl.shear_force += wall_part_[b][w].shear;
         wl.stiffness += wall_part_[b][w].stiffness;
@@ -975,7 +987,7 @@ void Simulation::integrate_range(std::int64_t p0, std::int64_t p1, Red& red) {
   // runs of consecutive record slots (a range lies in the ring or among the waiting particles)
   while (p0 < p1) {
     const std::int64_t s = slot_[p0];
-    const std::int64_t len = s < threads_ * ring_ ? std::min(p1 - p0, ring_ - (s & (ring_ - 1))) : p1 - p0;
+    const std::int64_t len = s < nblk_ * ring_ ? std::min(p1 - p0, ring_ - (s & (ring_ - 1))) : p1 - p0;
     integrate_run(p0, p0 + len, acc_.data() + s, red);
     p0 += len;
   }
@@ -1024,8 +1036,8 @@ void Simulation::integrate_run(std::int64_t p0, std::int64_t p1, Acc* __restrict
 
 // The particles not integrated during the block pass (all of them in scalar builds), then the checks.
 void Simulation::stage_integrate() {
-  const int nblk = threads_;
-#pragma omp for schedule(static, 1)
+  const int nblk = nblk_;
+#pragma omp for schedule(static)
   for (int b = 0; b < nblk; ++b) {
     const std::int64_t p0 = block_start_[b], p1 = block_start_[b + 1];
 #ifdef PCC_SIMD_AVX512
