@@ -297,6 +297,45 @@ check "damage pH7 62 d: a warning (beyond the 60-day data, before the 64.1 d ver
 run oldkey config --set test.stop_peak_fraction=0.7
 check "config: the old key test.stop_peak_fraction sets test.stop_at_fraction_of_peak" grep -q "stop_at_fraction_of_peak: 0.7" "$tmp/oldkey.out"
 
+# ================================================================ 9c. checkpoint: killed and resumed = never interrupted
+CK=("${SMALL[@]}" --seed 2 --solution pH3 --days 40)
+run ck_ref biaxial "${CK[@]}" "${QUIET[@]}" --out "$tmp/ck_ref.h5"
+"$BIN" biaxial "${CK[@]}" "${QUIET[@]}" --checkpoint "$tmp/ck.h5" --checkpoint-every 3000 --out "$tmp/ck_killed.h5" \
+    >"$tmp/ck_killed.out" 2>"$tmp/ck_killed.err" &
+ck_pid=$!
+for _ in $(seq 1 600); do [ -f "$tmp/ck.h5" ] && break; sleep 0.1; done
+sleep 1.5   # a few more checkpoints, then SIGKILL mid-test
+kill -9 "$ck_pid" 2>/dev/null
+wait "$ck_pid" 2>/dev/null
+check "checkpoint: written before the kill" test -s "$tmp/ck.h5"
+check "checkpoint: the killed run wrote no result" test ! -e "$tmp/ck_killed.h5"
+run ck_resume biaxial --resume "$tmp/ck.h5" --threads 2 "${QUIET[@]}" --out "$tmp/ck_resumed.h5"
+check "resume: exit 0" rc_is ck_resume 0
+cat >"$tmp/same_run.py" <<'EOF'
+# same_run.py A.json B.json A.h5 B.h5: the JSON (minus wall time, threads, file name) and every dataset equal
+import json, sys, h5py, numpy as np
+def last(p): return json.loads([l for l in open(p).read().splitlines() if l.strip()][-1])
+a, b = last(sys.argv[1]), last(sys.argv[2])
+for k in ("wall_seconds", "threads", "result_file"): a.pop(k, None); b.pop(k, None)
+if a != b:
+    print("JSON differs:", [k for k in a if a.get(k) != b.get(k)], file=sys.stderr); sys.exit(1)
+fa, fb = h5py.File(sys.argv[3], "r"), h5py.File(sys.argv[4], "r")
+bad = []
+def cmp(name, obj):
+    if isinstance(obj, h5py.Dataset) and (name not in fb or not np.array_equal(obj[()], fb[name][()])): bad.append(name)
+fa.visititems(cmp)
+if bad: print("datasets differ:", bad, file=sys.stderr); sys.exit(1)
+EOF
+check "resume (on 2 threads) = uninterrupted run (1 thread): JSON and every HDF5 dataset bit for bit" \
+    "$PY" "$tmp/same_run.py" "$tmp/ck_ref.out" "$tmp/ck_resume.out" "$tmp/ck_ref.h5" "$tmp/ck_resumed.h5"
+check "checkpoint step is mid-test (after confinement, before the stop)" "$PY" -c "
+import h5py, sys; f = h5py.File('$tmp/ck.h5', 'r'); g = f['checkpoint'].attrs
+sys.exit(0 if int(g['test_phase']) == 1 and len(f['stress_strain/step']) > 10 else 1)"
+bad_input resume_missing  no_such_checkpoint.h5  biaxial --resume "$tmp/no_such_checkpoint.h5"
+bad_input resume_notck    "not a pcc_lab checkpoint" biaxial --resume "$tmp/ck_ref.h5"
+bad_input resume_with_set --resume            biaxial --resume "$tmp/ck.h5" --set sample.rmin=1e-3
+bad_input ck_no_every     --checkpoint-every  biaxial "${SMALL[@]}" --checkpoint "$tmp/x.h5"
+
 # ================================================================ 10. bench
 case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
 if [ -d "$case_dir" ]; then
@@ -308,6 +347,12 @@ if [ -d "$case_dir" ]; then
         jq "$tmp/bench.out" "d['ns_per_particle_step'] > 0 and d['ns_per_bond_step'] > 0"
 else
     ok "skipped bench run: $case_dir not found"
+fi
+if [ -d "$case_dir" ]; then
+    run bench_tile bench --case "$case_dir" --threads 1 --steps 20 --tile 2
+    check "bench --tile 2: 4 copies (40000 disks, 83144 bonds), peak_rss_mb > 0" \
+        jq "$tmp/bench_tile.out" "d['particles'] == 40000 and d['bonds'] == 83144 and d['tile'] == 2 and d['peak_rss_mb'] > 0"
+    bad_input bench_tile0 --tile bench --case "$case_dir" --tile 0
 fi
 run bench_nocase bench --threads 1 --steps 10
 check "bench without --case: exit 2" rc_is bench_nocase 2

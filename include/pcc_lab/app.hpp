@@ -34,6 +34,9 @@ struct BiaxialJob {
   std::vector<Flaw> flaws;  ///< explicit flaws, applied after genesis (optional)
   std::string sample_file;  ///< reuse a saved sample instead of genesis (optional)
   std::string result_file;  ///< HDF5 result (optional)
+  std::string checkpoint_file;        ///< checkpoint written during the test (optional)
+  std::int64_t checkpoint_every = 0;  ///< ... at every cycle that is a multiple of this (0: never)
+  std::string resume_file;  ///< continue the test of this checkpoint (config, sample and stages from it)
 };
 
 /// Genesis -> confinement -> loading -> analysis; returns the result JSON (keys documented in README).

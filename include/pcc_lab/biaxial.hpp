@@ -42,6 +42,21 @@ struct BiaxialSummary {
   double confinement_error_step_max = 0;  ///< the same over every loading cycle (single-cycle spikes included) [Pa]
 };
 
+/// Everything a BiaxialTest carries between cycles (checkpoint/resume).
+struct BiaxialTestState {
+  int phase = 0;  ///< BiaxialTest::Phase
+  std::vector<StressStrainSample> record;
+  std::int64_t start_step = 0, loading_start_step = 0;
+  double H0 = 0, W0 = 0, next_record = 0;
+  double peak_axial = 0, confinement_error_max = 0, confinement_error_step_max = 0;
+  double servo_integral[2] = {0, 0};
+  int held = 0;
+  bool hold = false, confined = false;
+  std::int64_t first_crack = 0;
+  std::string stop_reason;
+  double axial_strain_rate = 0, stop_at_fraction_of_peak = 0, max_axial_strain = 0;  ///< set_loading()
+};
+
 /// Steppable test (used by the CLI loop and by the ROS node's worker thread).
 class BiaxialTest {
  public:
@@ -72,6 +87,10 @@ class BiaxialTest {
   BiaxialSummary summarize() const;
   /// Index of the first crack event that belongs to the loading phase.
   std::size_t first_loading_crack() const { return first_crack_; }
+
+  /// The test's state, and a test continued from one (the simulation restored to the same cycle).
+  BiaxialTestState state() const;
+  void restore(const BiaxialTestState& st);
 
   std::function<void(const StressStrainSample&)> on_sample;  ///< every recorded sample
   std::function<void(Phase)> on_phase;                       ///< phase changes

@@ -57,6 +57,22 @@ struct StoredTest {
 };
 /// Read a biaxial result file (`pcc_lab biaxial --out`). Throws InputError naming what is missing.
 StoredTest read_stored_test(const std::string& path);
+/// Checkpoint of a biaxial test in progress (`pcc_lab biaxial --checkpoint FILE --checkpoint-every N`):
+/// a sample file (particles, bonds with their history, walls, contacts, cracks, genesis record) plus
+/// /stress_strain (the rows so far) and /checkpoint: the contact stiffnesses, the wall candidates with
+/// their shear history, the engine's Verlet reference state (EngineState), the contact parameters, the
+/// cycle context, the test's state (BiaxialTestState) and the job's pre-test results (`job_json`).
+/// Written to PATH.tmp, then renamed: a kill never leaves a half-written checkpoint.
+void write_checkpoint(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+                      const std::string& job_json);
+struct Checkpoint {
+  Config config;            ///< the run's full config
+  BiaxialTestState test;
+  std::string job_json;
+};
+/// Restore a checkpoint into sim (constructed from any config: its state is replaced; the engine is
+/// ready for the next cycle). Throws InputError naming the file and what is missing.
+Checkpoint load_checkpoint(const std::string& path, Simulation& sim);
 /// Read the YAML config stored in a file's root attribute `config`.
 std::string read_config_text(const std::string& path);
 

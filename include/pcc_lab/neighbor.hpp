@@ -37,6 +37,14 @@ class NeighborSearch {
   const std::vector<double>& r0() const { return r0_; }
   std::int64_t builds() const { return builds_; }
   void invalidate() { x0_.clear(); }
+  /// Restore the reference state of a checkpoint (the list itself is the caller's PairList).
+  void restore(double skin, std::vector<double> x0, std::vector<double> y0, std::vector<double> r0, std::int64_t builds) {
+    skin_ = skin;
+    x0_ = std::move(x0);
+    y0_ = std::move(y0);
+    r0_ = std::move(r0);
+    builds_ = builds;
+  }
   bool valid(std::size_t n) const { return x0_.size() == n; }
 
  private:

@@ -117,6 +117,23 @@ class Simulation {
   /// Quality record of the sample (set by genesis, kept through save/load).
   GenesisQuality genesis;
 
+  // ---- checkpoint ----
+  /// Engine state beyond particles, bonds, pairs, walls and cracks that a run needs to continue bit for
+  /// bit: the Verlet reference state, the rebuild triggers, the cycle context.
+  struct EngineState {
+    double skin = 0;
+    std::vector<double> x0, y0, r0;  ///< particle state at the last list rebuild [m]
+    std::int64_t builds = 0;
+    std::array<double, 4> wall_pos0{};
+    double wall_moved = 0, max_disp2 = 0, max_v2 = 0;
+    bool need_rebuild = true;
+  };
+  EngineState engine_state() const;
+  /// Continue from a checkpoint: particles, bonds, pairs (with kn, ks), walls (with candidates), cracks,
+  /// params, dt, step_count and time must be set first; rebuilds the derived loop structures (blocks,
+  /// chunks) without a new neighbour search, so the next cycle is the one the checkpointed run took.
+  void restore_engine_state(const EngineState& st);
+
   // ---- one cycle ----
   void step();
   void run(std::int64_t n) {
@@ -177,7 +194,8 @@ class Simulation {
   void record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events);
   void build_chunks();
 
-  void rebuild_lists();
+  void rebuild_lists();   // neighbour search, wall candidates, then derive_lists()
+  void derive_lists();    // blocks, item partition, bond constants, SIMD chunks, inverse masses
   void check_blowup();
 
   NeighborSearch search_;

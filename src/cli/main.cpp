@@ -42,6 +42,9 @@ const char* kUsage =
     "      genesis (or a saved sample), confinement, strain-controlled axial loading to failure\n"
     "                  [--solution NAME --days D]   corrode first (air, pH3, pH5, pH7, distilled_water, custom)\n"
     "                  [--flaws LAYOUT]             open flaws first (two_flaw_beta45, three_flaw_beta75, ...)\n"
+    "                  [--checkpoint FILE.h5 --checkpoint-every N]  full state every N cycles of the test\n"
+    "  pcc_lab biaxial --resume FILE.h5 [--out RESULT.h5] [--threads N] [--quiet]\n"
+    "      continue a checkpointed test: the same result, bit for bit, as the run never interrupted\n"
     "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
@@ -72,6 +75,8 @@ struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
   int tile = 1;  // bench: K x K copies of the case
+  std::string checkpoint, resume;  // biaxial: checkpoint file, checkpoint to resume
+  long long checkpoint_every = 0;
   bool has_workers = false;
   std::string base_measured;  // calibrate: "PEAK_MPA,E_GPA,NU" of the base config, already measured
   int seeds = 3, max_iter = 8;
@@ -128,6 +133,9 @@ Args parse(int argc, char** argv) {
     else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
     else if (f == "--steps") a.steps = to_int(f, value());
     else if (f == "--tile") a.tile = static_cast<int>(to_int(f, value()));
+    else if (f == "--checkpoint") a.checkpoint = value();
+    else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
+    else if (f == "--resume") a.resume = value();
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--solution") a.solution = value();
     else if (f == "--seeds") { a.seeds = static_cast<int>(to_int(f, value())); a.has_seeds = true; }
@@ -445,6 +453,19 @@ int run(int argc, char** argv) {
     job.sample_file = a.sample;
     job.flaw_layout = a.flaws;
     job.result_file = a.out;
+    job.checkpoint_file = a.checkpoint;
+    job.checkpoint_every = a.checkpoint_every;
+    job.resume_file = a.resume;
+    if (a.checkpoint_every < 0) throw pcc::InputError("--checkpoint-every must be >= 0, got " + std::to_string(a.checkpoint_every));
+    if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw pcc::InputError("--checkpoint-every needs --checkpoint FILE.h5");
+    if (!a.checkpoint.empty() && a.checkpoint_every == 0) throw pcc::InputError("--checkpoint needs --checkpoint-every N (cycles)");
+    if (!a.resume.empty() && (!a.config.empty() || !a.sets.empty() || a.has_seed || !a.sample.empty() || !a.flaws.empty() ||
+                              !a.solution.empty() || !a.days.empty()))
+      throw pcc::InputError("--resume continues the checkpoint's own run: --config, --set, --seed, --sample, --flaws, "
+                            "--solution and --days do not apply (only --out, --threads, --quiet, --checkpoint*)");
+    if (!a.resume.empty() && !a.checkpoint.empty() && a.resume == a.checkpoint) {
+      // allowed: the resumed run goes on writing the same checkpoint (each write replaces it atomically)
+    }
     auto j = pcc::run_biaxial_job(job, make_progress(c));
     std::cout << j.dump() << std::endl;
     return 0;

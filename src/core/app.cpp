@@ -263,64 +263,137 @@ nlohmann::ordered_json run_cracks_job(const std::string& result_file, const Crac
   return j;
 }
 
+namespace {
+double num_or_nan(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : std::nan(""); }
+}  // namespace
+
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(job.config);
   auto report = [&](const std::string& ph, double f, const std::string& d, bool force) {
     if (progress) progress({ph, f, sim.step_count, d, force});
   };
-  if (!job.sample_file.empty()) {
-    load_sample(job.sample_file, sim);
-    report("genesis", 1.0, "sample loaded from " + job.sample_file, true);
-  } else {
-    run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) { report(ph, f, d, false); });
+  // What the test needs from the stages before it (flaws, corrosion, probe readings), kept as JSON so a
+  // checkpoint carries it and a resumed run reports exactly what the uninterrupted one would.
+  nlohmann::ordered_json pre;
+  std::vector<Flaw> flaws;
+  Config cfg = job.config;
+  BiaxialTestState resume_state;
+  const bool resuming = !job.resume_file.empty();
+  if (resuming) {
+    Checkpoint cp;
+    {
+      std::lock_guard<std::mutex> lock(hdf5_mutex());
+      cp = load_checkpoint(job.resume_file, sim);
+    }
+    cfg = cp.config;
+    cfg.simulation.threads = job.config.simulation.threads;  // the thread count does not change results
+    cfg.output = job.config.output;
+    sim.config.simulation.threads = cfg.simulation.threads;
+    sim.set_threads(cfg.simulation.threads);
+    resume_state = cp.test;
+    try {
+      pre = nlohmann::ordered_json::parse(cp.job_json);
+    } catch (const std::exception& e) {
+      throw InputError("checkpoint '" + job.resume_file + "': unreadable job record: " + e.what());
+    }
+    for (const auto& f : pre.value("flaws", nlohmann::ordered_json::array())) {
+      Flaw fl;
+      fl.cx = f.at("cx").get<double>();
+      fl.cy = f.at("cy").get<double>();
+      fl.length = f.at("length").get<double>();
+      fl.aperture = f.at("aperture").get<double>();
+      fl.angle = f.at("angle").get<double>();
+      flaws.push_back(fl);
+    }
     std::ostringstream os;
-    os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
-    report("genesis", 1.0, os.str(), true);
-  }
-  // pre-existing flaws (Section 4), cut before corrosion and loading
-  std::vector<Flaw> flaws = job.flaws;
-  if (!job.flaw_layout.empty()) {
-    auto f = flaw_layout(job.flaw_layout, sim);
-    flaws.insert(flaws.end(), f.begin(), f.end());
-  }
-  if (!flaws.empty()) {
-    const auto removed = create_flaws(sim, flaws);
-    report("genesis", 1.0, std::to_string(flaws.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
-  }
-  // virtual NMR probe before corrosion (the uncorroded reference n0)
-  double n0 = std::nan(""), n1p = std::nan(""), dnmr = std::nan("");
-  try {
-    n0 = measure_porosity(sim, ProbeConfig{}).porosity;
-  } catch (const std::exception&) {
-  }
-  // chemical corrosion before loading (paper: immersion, then the triaxial test)
-  CorrosionReport corr;
-  corr.solution = job.config.corrosion.solution;
-  corr.days = job.config.corrosion.days;
-  if (corr.solution != "air" && corr.days > 0) {
-    report("corroding", 0.0, corr.solution + ", " + std::to_string(corr.days) + " d", true);
-    corr = run_corrosion(sim, job.config, [&](int k, double D) {
+    os << "resumed from " << job.resume_file << " at step " << sim.step_count;
+    report(resume_state.phase == 0 ? "confining" : "loading", 0.0, os.str(), true);
+  } else {
+    if (!job.sample_file.empty()) {
+      load_sample(job.sample_file, sim);
+      report("genesis", 1.0, "sample loaded from " + job.sample_file, true);
+    } else {
+      run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) { report(ph, f, d, false); });
       std::ostringstream os;
-      os << "increment " << k << "/" << job.config.corrosion.increments << ", D_p = " << D;
-      report("corroding", double(k) / job.config.corrosion.increments, os.str(), false);
-    });
-    for (const auto& w : corr.warnings) report("corroding", 1.0, "warning: " + w, true);
+      os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
+      report("genesis", 1.0, os.str(), true);
+    }
+    // pre-existing flaws (Section 4), cut before corrosion and loading
+    flaws = job.flaws;
+    if (!job.flaw_layout.empty()) {
+      auto f = flaw_layout(job.flaw_layout, sim);
+      flaws.insert(flaws.end(), f.begin(), f.end());
+    }
+    if (!flaws.empty()) {
+      const auto removed = create_flaws(sim, flaws);
+      report("genesis", 1.0, std::to_string(flaws.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
+    }
+    // virtual NMR probe before corrosion (the uncorroded reference n0)
+    double n0 = std::nan(""), n1p = std::nan(""), dnmr = std::nan("");
+    try {
+      n0 = measure_porosity(sim, ProbeConfig{}).porosity;
+    } catch (const std::exception&) {
+    }
+    // chemical corrosion before loading (paper: immersion, then the triaxial test)
+    CorrosionReport corr;
+    corr.solution = job.config.corrosion.solution;
+    corr.days = job.config.corrosion.days;
+    if (corr.solution != "air" && corr.days > 0) {
+      report("corroding", 0.0, corr.solution + ", " + std::to_string(corr.days) + " d", true);
+      corr = run_corrosion(sim, job.config, [&](int k, double D) {
+        std::ostringstream os;
+        os << "increment " << k << "/" << job.config.corrosion.increments << ", D_p = " << D;
+        report("corroding", double(k) / job.config.corrosion.increments, os.str(), false);
+      });
+      for (const auto& w : corr.warnings) report("corroding", 1.0, "warning: " + w, true);
+    }
+    try {
+      auto m = measure_porosity(sim, ProbeConfig{}, n0);
+      n1p = m.porosity;
+      dnmr = m.damage_vs_reference;
+    } catch (const std::exception&) {
+    }
+    pre["solution"] = corr.solution;
+    pre["days"] = corr.days;
+    pre["bond_damage"] = corr.bond_damage;
+    pre["corrosion_cracks"] = corr.corrosion_cracks;
+    pre["warnings"] = corr.warnings;
+    pre["probe_porosity_before"] = n0;
+    pre["probe_porosity_after"] = n1p;
+    pre["probe_damage_eq1"] = dnmr;
+    pre["flaws"] = nlohmann::ordered_json::array();
+    for (const auto& f : flaws)
+      pre["flaws"].push_back({{"cx", f.cx}, {"cy", f.cy}, {"length", f.length}, {"aperture", f.aperture}, {"angle", f.angle}});
+    sim.update_timestep();
   }
-  try {
-    auto m = measure_porosity(sim, ProbeConfig{}, n0);
-    n1p = m.porosity;
-    dnmr = m.damage_vs_reference;
-  } catch (const std::exception&) {
+  const double ctx_strain = sim.context_axial_strain;
+  const CrackCause ctx_cause = sim.context_cause;
+  BiaxialTest test(sim, cfg.test);
+  if (resuming) {
+    test.restore(resume_state);
+    sim.context_axial_strain = ctx_strain;  // the test's constructor resets the cycle context
+    sim.context_cause = ctx_cause;
   }
-  sim.update_timestep();
-  BiaxialTest test(sim, job.config.test);
-  const double emax = job.config.test.max_axial_strain;
+  const double emax = test.test_config().max_axial_strain;
   test.on_phase = [&](BiaxialTest::Phase p) {
     if (p == BiaxialTest::Phase::loading) report("loading", 0.0, "confined, axial loading starts", true);
   };
+  // checkpoints at fixed cycles (multiples of checkpoint_every), so a resumed run writes them where the
+  // uninterrupted one does; the job record travels with them
+  const std::string pre_text = pre.dump();
+  auto checkpoint = [&]() {
+    std::lock_guard<std::mutex> lock(hdf5_mutex());
+    write_checkpoint(job.checkpoint_file, sim, test, pre_text);
+  };
   std::int64_t k = 0;
   while (test.advance()) {
+    if (job.checkpoint_every > 0 && !job.checkpoint_file.empty() && sim.step_count % job.checkpoint_every == 0) {
+      checkpoint();
+      const bool conf = test.phase() == BiaxialTest::Phase::confining;
+      report(conf ? "confining" : "loading", conf ? 0.0 : std::min(1.0, test.current().axial_strain / emax),
+             "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false);
+    }
     if (++k % 200 != 0 || !progress) continue;
     auto cur = test.current();
     std::ostringstream os;
@@ -338,16 +411,17 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   auto s = test.summarize();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto j = summary_json(sim, s, wall);
-  j["solution"] = corr.solution;
-  j["days"] = corr.days;
-  j["bond_damage"] = corr.bond_damage;
-  j["corrosion_cracks"] = corr.corrosion_cracks;
-  j["warnings"] = corr.warnings;
+  j["solution"] = pre.at("solution");
+  j["days"] = pre.at("days");
+  j["bond_damage"] = pre.at("bond_damage");
+  j["corrosion_cracks"] = pre.at("corrosion_cracks");
+  j["warnings"] = pre.at("warnings");
+  const double n0 = num_or_nan(pre.at("probe_porosity_before")), n1p = num_or_nan(pre.at("probe_porosity_after"));
   j["probe_porosity_before"] = n0;
   j["probe_porosity_after"] = n1p;
-  j["probe_damage_eq1"] = dnmr;
+  j["probe_damage_eq1"] = num_or_nan(pre.at("probe_damage_eq1"));
   {  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain) and its Eq. 1 damage
-    const auto& pc = job.config.probe;
+    const auto& pc = cfg.probe;
     const double a = nmr_porosity(n0, pc.nmr_offset, pc.nmr_gain), b = nmr_porosity(n1p, pc.nmr_offset, pc.nmr_gain);
     j["probe_nmr_porosity_before"] = a;
     j["probe_nmr_porosity_after"] = b;

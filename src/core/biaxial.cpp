@@ -149,6 +149,56 @@ bool BiaxialTest::advance() {
   return true;
 }
 
+BiaxialTestState BiaxialTest::state() const {
+  BiaxialTestState st;
+  st.phase = static_cast<int>(phase_);
+  st.record = record_;
+  st.start_step = start_step_;
+  st.loading_start_step = loading_start_step_;
+  st.H0 = H0_;
+  st.W0 = W0_;
+  st.next_record = next_record_;
+  st.peak_axial = peak_axial_;
+  st.confinement_error_max = confinement_error_max_;
+  st.confinement_error_step_max = confinement_error_step_max_;
+  st.servo_integral[0] = servo_integral_[0];
+  st.servo_integral[1] = servo_integral_[1];
+  st.held = held_;
+  st.hold = hold_;
+  st.confined = confined_;
+  st.first_crack = static_cast<std::int64_t>(first_crack_);
+  st.stop_reason = stop_reason_;
+  st.axial_strain_rate = tc_.axial_strain_rate;
+  st.stop_at_fraction_of_peak = tc_.stop_at_fraction_of_peak;
+  st.max_axial_strain = tc_.max_axial_strain;
+  return st;
+}
+
+void BiaxialTest::restore(const BiaxialTestState& st) {
+  if (st.phase < 0 || st.phase > 2 || st.first_crack < 0 || static_cast<std::size_t>(st.first_crack) > sim_.cracks.size())
+    throw InputError("checkpoint: test state out of range (phase or first crack)");
+  phase_ = static_cast<Phase>(st.phase);
+  record_ = st.record;
+  start_step_ = st.start_step;
+  loading_start_step_ = st.loading_start_step;
+  H0_ = st.H0;
+  W0_ = st.W0;
+  next_record_ = st.next_record;
+  peak_axial_ = st.peak_axial;
+  confinement_error_max_ = st.confinement_error_max;
+  confinement_error_step_max_ = st.confinement_error_step_max;
+  servo_integral_[0] = st.servo_integral[0];
+  servo_integral_[1] = st.servo_integral[1];
+  held_ = st.held;
+  hold_ = st.hold;
+  confined_ = st.confined;
+  first_crack_ = static_cast<std::size_t>(st.first_crack);
+  stop_reason_ = st.stop_reason;
+  tc_.axial_strain_rate = st.axial_strain_rate;
+  tc_.stop_at_fraction_of_peak = st.stop_at_fraction_of_peak;
+  tc_.max_axial_strain = st.max_axial_strain;
+}
+
 void BiaxialTest::run() {
   while (advance()) {
   }

@@ -500,4 +500,194 @@ Config load_sample(const std::string& path, Simulation& sim) {
   }
 }
 
+void write_checkpoint(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+                      const std::string& job_json) {
+  const std::string tmp = path + ".tmp";
+  {
+    H5Writer w(tmp);
+    write_header(w, sim.config, {{"kind", "checkpoint"}});
+    write_state(w, sim);
+    write_cracks(w, sim.cracks);
+    write_record(w, test.record());
+    w.group("/checkpoint");
+    const std::string g = "/checkpoint";
+    w.dataset(g + "/contact_kn", sim.pairs.kn, "N/m", "contact normal stiffness of each listed pair");
+    w.dataset(g + "/contact_ks", sim.pairs.ks, "N/m", "contact shear stiffness of each listed pair");
+    std::vector<std::int32_t> cand;
+    std::vector<std::int64_t> ncand;
+    std::vector<double> cfs, wsh, wst, wpos0;
+    std::vector<std::int64_t> wct;
+    const Simulation::EngineState es = sim.engine_state();
+    for (int k = 0; k < 4; ++k) {
+      const Wall& wl = sim.walls[k];
+      cand.insert(cand.end(), wl.cand.begin(), wl.cand.end());
+      cfs.insert(cfs.end(), wl.cand_fs.begin(), wl.cand_fs.end());
+      ncand.push_back(static_cast<std::int64_t>(wl.cand.size()));
+      wsh.push_back(wl.shear_force);
+      wst.push_back(wl.stiffness);
+      wct.push_back(wl.contacts);
+      wpos0.push_back(es.wall_pos0[k]);
+    }
+    w.dataset(g + "/wall_candidates", cand, "-", "wall contact candidates, walls in /walls order");
+    w.dataset(g + "/wall_candidate_count", ncand, "-", "candidates per wall");
+    w.dataset(g + "/wall_candidate_fs", cfs, "N", "shear history of each wall candidate");
+    w.dataset(g + "/wall_shear_force", wsh, "N", "tangential force on each wall");
+    w.dataset(g + "/wall_stiffness", wst, "N/m", "summed contact stiffness of each wall");
+    w.dataset(g + "/wall_contacts", wct, "-", "contacts of each wall");
+    w.dataset(g + "/wall_position_at_rebuild", wpos0, "m", "wall positions at the last list rebuild");
+    w.dataset(g + "/x0", es.x0, "m", "particle x at the last list rebuild");
+    w.dataset(g + "/y0", es.y0, "m", "particle y at the last list rebuild");
+    w.dataset(g + "/r0", es.r0, "m", "particle radius at the last list rebuild");
+    w.attr(g, "skin", es.skin);
+    w.attr(g, "builds", es.builds);
+    w.attr(g, "wall_moved", es.wall_moved);
+    w.attr(g, "max_disp2", es.max_disp2);
+    w.attr(g, "max_v2", es.max_v2);
+    w.attr(g, "need_rebuild", static_cast<std::int64_t>(es.need_rebuild));
+    const ContactParams& cp = sim.params;
+    w.attr(g, "thickness", cp.thickness);
+    w.attr(g, "contact_modulus", cp.contact_modulus);
+    w.attr(g, "stiffness_ratio", cp.stiffness_ratio);
+    w.attr(g, "friction", cp.friction);
+    w.attr(g, "wall_modulus", cp.wall_modulus);
+    w.attr(g, "wall_friction", cp.wall_friction);
+    w.attr(g, "damping", cp.damping);
+    w.attr(g, "context_axial_strain", sim.context_axial_strain);
+    w.attr(g, "context_cause", static_cast<std::int64_t>(sim.context_cause));
+    const BiaxialTestState ts = test.state();
+    w.attr(g, "test_phase", static_cast<std::int64_t>(ts.phase));
+    w.attr(g, "test_start_step", ts.start_step);
+    w.attr(g, "test_loading_start_step", ts.loading_start_step);
+    w.attr(g, "test_H0", ts.H0);
+    w.attr(g, "test_W0", ts.W0);
+    w.attr(g, "test_next_record", ts.next_record);
+    w.attr(g, "test_peak_axial", ts.peak_axial);
+    w.attr(g, "test_confinement_error_max", ts.confinement_error_max);
+    w.attr(g, "test_confinement_error_step_max", ts.confinement_error_step_max);
+    w.attr(g, "test_servo_integral_left", ts.servo_integral[0]);
+    w.attr(g, "test_servo_integral_right", ts.servo_integral[1]);
+    w.attr(g, "test_held", static_cast<std::int64_t>(ts.held));
+    w.attr(g, "test_hold", static_cast<std::int64_t>(ts.hold));
+    w.attr(g, "test_confined", static_cast<std::int64_t>(ts.confined));
+    w.attr(g, "test_first_crack", ts.first_crack);
+    w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
+    w.attr(g, "test_axial_strain_rate", ts.axial_strain_rate);
+    w.attr(g, "test_stop_at_fraction_of_peak", ts.stop_at_fraction_of_peak);
+    w.attr(g, "test_max_axial_strain", ts.max_axial_strain);
+    w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
+    w.attr(g, "job_json", job_json);
+    w.flush();
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw InputError("cannot write checkpoint '" + path + "' (rename from " + tmp + " failed)");
+}
+
+Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
+  Checkpoint cp;
+  std::string kind;
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) throw InputError("cannot open checkpoint file '" + path + "'");
+    try {
+      kind = exists(f, "/checkpoint") ? read_str_attr(f, "/", "kind") : std::string();
+    } catch (...) {
+      kind.clear();
+    }
+    H5Fclose(f);
+  }
+  if (kind != "checkpoint")
+    throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint; write one with --checkpoint)");
+  cp.config = load_sample(path, sim);
+  sim.config = cp.config;
+  const StoredTest st = read_stored_test(path);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  try {
+    const std::string g = "/checkpoint";
+    sim.pairs.kn = read_ds<double>(f, g + "/contact_kn", H5T_NATIVE_DOUBLE);
+    sim.pairs.ks = read_ds<double>(f, g + "/contact_ks", H5T_NATIVE_DOUBLE);
+    const auto cand = read_ds<std::int32_t>(f, g + "/wall_candidates", H5T_NATIVE_INT32);
+    const auto ncand = read_ds<std::int64_t>(f, g + "/wall_candidate_count", H5T_NATIVE_INT64);
+    const auto cfs = read_ds<double>(f, g + "/wall_candidate_fs", H5T_NATIVE_DOUBLE);
+    const auto wsh = read_ds<double>(f, g + "/wall_shear_force", H5T_NATIVE_DOUBLE);
+    const auto wst = read_ds<double>(f, g + "/wall_stiffness", H5T_NATIVE_DOUBLE);
+    const auto wct = read_ds<std::int64_t>(f, g + "/wall_contacts", H5T_NATIVE_INT64);
+    const auto wpos0 = read_ds<double>(f, g + "/wall_position_at_rebuild", H5T_NATIVE_DOUBLE);
+    if (ncand.size() != 4 || wsh.size() != 4 || wst.size() != 4 || wct.size() != 4 || wpos0.size() != 4 ||
+        cand.size() != cfs.size())
+      throw InputError("checkpoint '" + path + "': malformed wall candidates");
+    Simulation::EngineState es;
+    std::size_t off = 0;
+    for (int k = 0; k < 4; ++k) {
+      Wall& wl = sim.walls[k];
+      const std::size_t m = static_cast<std::size_t>(ncand[k]);
+      if (off + m > cand.size()) throw InputError("checkpoint '" + path + "': malformed wall candidates");
+      wl.cand.assign(cand.begin() + off, cand.begin() + off + m);
+      wl.cand_fs.assign(cfs.begin() + off, cfs.begin() + off + m);
+      for (auto c : wl.cand)
+        if (c < 0 || static_cast<std::size_t>(c) >= sim.particles.size())
+          throw InputError("checkpoint '" + path + "': a wall candidate names a missing particle");
+      off += m;
+      wl.shear_force = wsh[k];
+      wl.stiffness = wst[k];
+      wl.contacts = static_cast<int>(wct[k]);
+      es.wall_pos0[k] = wpos0[k];
+    }
+    for (std::size_t k = 0; k < sim.pairs.size(); ++k)
+      if (sim.pairs.i[k] < 0 || sim.pairs.j[k] <= sim.pairs.i[k] ||
+          static_cast<std::size_t>(sim.pairs.j[k]) >= sim.particles.size())
+        throw InputError("checkpoint '" + path + "': contact " + std::to_string(k) + " names a missing particle");
+    es.x0 = read_ds<double>(f, g + "/x0", H5T_NATIVE_DOUBLE);
+    es.y0 = read_ds<double>(f, g + "/y0", H5T_NATIVE_DOUBLE);
+    es.r0 = read_ds<double>(f, g + "/r0", H5T_NATIVE_DOUBLE);
+    auto num = [&](const char* name) { return read_num_attr<double>(f, g, name, H5T_NATIVE_DOUBLE, 0.0); };
+    auto inum = [&](const char* name) { return read_num_attr<std::int64_t>(f, g, name, H5T_NATIVE_INT64, 0); };
+    es.skin = num("skin");
+    es.builds = inum("builds");
+    es.wall_moved = num("wall_moved");
+    es.max_disp2 = num("max_disp2");
+    es.max_v2 = num("max_v2");
+    es.need_rebuild = inum("need_rebuild") != 0;
+    ContactParams& p = sim.params;
+    p.thickness = num("thickness");
+    p.contact_modulus = num("contact_modulus");
+    p.stiffness_ratio = num("stiffness_ratio");
+    p.friction = num("friction");
+    p.wall_modulus = num("wall_modulus");
+    p.wall_friction = num("wall_friction");
+    p.damping = num("damping");
+    sim.context_axial_strain = num("context_axial_strain");
+    sim.context_cause = static_cast<CrackCause>(inum("context_cause"));
+    BiaxialTestState& ts = cp.test;
+    ts.phase = static_cast<int>(inum("test_phase"));
+    ts.record = st.record;
+    ts.start_step = inum("test_start_step");
+    ts.loading_start_step = inum("test_loading_start_step");
+    ts.H0 = num("test_H0");
+    ts.W0 = num("test_W0");
+    ts.next_record = num("test_next_record");
+    ts.peak_axial = num("test_peak_axial");
+    ts.confinement_error_max = num("test_confinement_error_max");
+    ts.confinement_error_step_max = num("test_confinement_error_step_max");
+    ts.servo_integral[0] = num("test_servo_integral_left");
+    ts.servo_integral[1] = num("test_servo_integral_right");
+    ts.held = static_cast<int>(inum("test_held"));
+    ts.hold = inum("test_hold") != 0;
+    ts.confined = inum("test_confined") != 0;
+    ts.first_crack = inum("test_first_crack");
+    ts.stop_reason = read_str_attr(f, g, "test_stop_reason");
+    if (ts.stop_reason == "-") ts.stop_reason.clear();
+    ts.axial_strain_rate = num("test_axial_strain_rate");
+    ts.stop_at_fraction_of_peak = num("test_stop_at_fraction_of_peak");
+    ts.max_axial_strain = num("test_max_axial_strain");
+    cp.job_json = read_str_attr(f, g, "job_json");
+    H5Fclose(f);
+    sim.restore_engine_state(es);
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  return cp;
+}
+
 }  // namespace pcc

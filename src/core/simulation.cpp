@@ -252,17 +252,6 @@ void Simulation::rebuild_lists() {
     pairs.kn[k] = contact_kn(particles.r[pairs.i[k]], particles.r[pairs.j[k]], params.thickness, params.contact_modulus);
     pairs.ks[k] = pairs.kn[k] / params.stiffness_ratio;
   }
-  // particle blocks: contiguous index ranges (spatial strips after sort_spatially). Their number is a
-  // function of the particle count (or simulation.blocks), never of the thread count: the threads share
-  // the blocks, and every particle sums its forces in the same order on 1 or N threads.
-  const std::int64_t n = static_cast<std::int64_t>(particles.size());
-  nblk_ = block_count(n, config.simulation.blocks);
-  block_start_.assign(nblk_ + 1, 0);
-  for (int b = 0; b <= nblk_; ++b) block_start_[b] = n * b / nblk_;
-  block_events_.assign(nblk_ + 1, {});
-  red_.assign(nblk_, Red{});
-  wall_part_.assign(nblk_, {});
-  partition_items(pairs.i, pairs.j, block_start_, pair_blocks_, pair_boundary_);
   // wall candidates: particles within R + skin of the wall line; carry shear history
   for (int wi = 0; wi < 4; ++wi) {
     Wall& w = walls[wi];
@@ -285,6 +274,21 @@ void Simulation::rebuild_lists() {
     wall_pos0_[wi] = w.pos;
   }
   wall_moved_ = 0;
+  derive_lists();
+}
+
+void Simulation::derive_lists() {
+  // particle blocks: contiguous index ranges (spatial strips after sort_spatially). Their number is a
+  // function of the particle count (or simulation.blocks), never of the thread count: the threads share
+  // the blocks, and every particle sums its forces in the same order on 1 or N threads.
+  const std::int64_t n = static_cast<std::int64_t>(particles.size());
+  nblk_ = block_count(n, config.simulation.blocks);
+  block_start_.assign(nblk_ + 1, 0);
+  for (int b = 0; b <= nblk_; ++b) block_start_[b] = n * b / nblk_;
+  block_events_.assign(nblk_ + 1, {});
+  red_.assign(nblk_, Red{});
+  wall_part_.assign(nblk_, {});
+  partition_items(pairs.i, pairs.j, block_start_, pair_blocks_, pair_boundary_);
   // bonds: block split and the per-bond constants of the hot loop (kbar_n*A, kbar_s*A, kbar_n*I, 1/A, Rbar/I)
   partition_items(bonds.i, bonds.j, block_start_, bond_blocks_, bond_boundary_);
 #ifdef PCC_SIMD_AVX512
@@ -313,6 +317,36 @@ void Simulation::rebuild_lists() {
   }
   bond_adj_dirty_ = false;
   need_rebuild_ = false;
+}
+
+Simulation::EngineState Simulation::engine_state() const {
+  EngineState st;
+  st.skin = search_.skin();
+  st.x0 = search_.x0();
+  st.y0 = search_.y0();
+  st.r0 = search_.r0();
+  st.builds = search_.builds();
+  st.wall_pos0 = wall_pos0_;
+  st.wall_moved = wall_moved_;
+  st.max_disp2 = max_disp2_;
+  st.max_v2 = max_v2_;
+  st.need_rebuild = need_rebuild_ || bond_adj_dirty_;
+  return st;
+}
+
+void Simulation::restore_engine_state(const EngineState& st) {
+  const std::size_t n = particles.size();
+  if (st.x0.size() != n || st.y0.size() != n || st.r0.size() != n || pairs.kn.size() != pairs.size() ||
+      pairs.ks.size() != pairs.size() || pairs.fs.size() != pairs.size() || pairs.fn.size() != pairs.size())
+    throw InputError("checkpoint: engine state does not match the particles and pairs");
+  search_.restore(st.skin, st.x0, st.y0, st.r0, st.builds);
+  wall_pos0_ = st.wall_pos0;
+  // the loop structures of the lists in force (a broken bond's link is dropped: it carried only zeros)
+  derive_lists();
+  wall_moved_ = st.wall_moved;
+  max_disp2_ = st.max_disp2;
+  max_v2_ = st.max_v2;
+  need_rebuild_ = st.need_rebuild;
 }
 
 // ---------------------------------------------------------------- the cycle
