@@ -1,0 +1,93 @@
+# pcc_lab limestone at the fine resolution: sample.rmin 0.15 mm (~33 000 disks; Table 3's "1.5e-2 mm" read
+# as 0.15 mm, docs/model.md section 4). Used by the fine-resolution flaw study (issue 11).
+# Calibration against Table 4 at this resolution (pcc_lab calibrate, 5 seeds): the default limestone's micro
+# parameters (config/default.yaml, calibrated at 0.27 mm) already meet the 3 % / 3 % / 0.03 tolerance here:
+# seeds 1-5 at 0.15 mm (docs/results/resolution_convergence.csv, runs in docs/results/runs_resolution/,
+# one thread each, engine before the thread-count-invariant block split) gave peak 232.27 +- 22.30 MPa
+# (+0.8 %), E 55.69 +- 3.14 GPa (+0.4 %), nu 0.227 +- 0.003 (-0.003). Made by
+#   pcc_lab calibrate --set sample.rmin=0.00015 --seeds 5 --base-measured 232.265681979372,55.68572587441059,0.22703678220228177 --out config/limestone_r015.yaml
+# (iteration 1 takes the study's measurement; converged there, so the parameters are the default's).
+# Without --base-measured the same command re-measures the five seeds first (~85 CPU-minutes).
+# pcc_lab calibrated micro parameters (pcc_lab calibrate, 5 seeds, 1 iterations, converged: yes)
+# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23
+seed: 1                            # [-] random seed (sample, bond strengths) (default 1)
+
+sample:
+  width: 0.05                      # [m] sample width (lateral, x) (default 0.05)
+  height: 0.1                      # [m] sample height (axial, y) (default 0.1)
+  thickness: 1                     # [m] disk thickness t (PFC2D convention t = 1 m) (default 1)
+  rmin: 0.00015                    # [m] minimum particle radius Rmin (~10 000 disks; Table 3's 1.5e-2 mm is read as 0.15 mm, ~33 000, docs/model.md section 4) (default 0.00027)
+  radius_ratio: 1.66               # [-] Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3) (default 1.66)
+  density: 2650                    # [kg/m^3] particle density (Table 3) (default 2650)
+
+material:
+  contact_modulus: 43882390816.757805 # [Pa] ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa) (default 43882390816.757805)
+  stiffness_ratio: 1.6906290201941137 # [-] contact stiffness ratio kn/ks (calibrated; Table 3: 1) (default 1.6906290201941137)
+  friction: 0.5                    # [-] ball-ball friction coefficient mu (Table 3) (default 0.5)
+  wall_modulus: 3.5e+10            # [Pa] ball-wall contact modulus, kn = 2*t*E_w (L = R) (default 3.5e+10)
+  wall_friction: 0                 # [-] ball-wall friction coefficient (frictionless platens) (default 0)
+  bond_radius_multiplier: 1        # [-] parallel-bond radius multiplier lambda, Rbar = lambda*min(R1,R2) (Table 3) (default 1)
+  bond_modulus: 43882390816.757805 # [Pa] parallel-bond modulus Ebar, kbar_n = Ebar/(R1+R2) (calibrated; Table 3: 35 GPa) (default 43882390816.757805)
+  bond_stiffness_ratio: 1.6906290201941137 # [-] parallel-bond stiffness ratio kbar_n/kbar_s (calibrated; Table 3: 1) (default 1.6906290201941137)
+  bond_normal_strength_mean: 188962487.20252365 # [Pa] parallel-bond tensile strength mean (calibrated; Table 3: 185 MPa) (default 188962487.20252365)
+  bond_normal_strength_std: 45963848.238451704 # [Pa] parallel-bond tensile strength std (calibrated; Table 3: 45 MPa) (default 45963848.238451704)
+  bond_shear_strength_mean: 188962487.20252365 # [Pa] parallel-bond shear strength mean (calibrated; Table 3: 185 MPa) (default 188962487.20252365)
+  bond_shear_strength_std: 45963848.238451704 # [Pa] parallel-bond shear strength std (calibrated; Table 3: 45 MPa) (default 45963848.238451704)
+
+genesis:
+  target_porosity: 0.15            # [-] 2D porosity that sets the particle count; the walls then servo the packing to isotropic_stress (default 0.15)
+  initial_radius_factor: 0.5       # [-] particles are placed at this fraction of their radius, then grown (default 0.5)
+  expansion_steps: 4000            # [steps] steps over which radii grow to full size (default 4000)
+  isotropic_stress: 1.0e+06        # [Pa] isotropic stress installed by the wall servo before bonding (small against the 10 MPa confinement) (default 1.0e+06)
+  stress_tolerance: 0.1            # [-] relative tolerance on the isotropic stress (default 0.1)
+  max_steps: 60000                 # [steps] step limit for each isotropic-stress installation (default 60000)
+  wall_velocity: 5                 # [m/s] speed limit of the genesis walls' servo (default 5)
+  friction: 0                      # [-] friction during packing (0 gives a dense packing) (default 0)
+  min_contacts: 3                  # [-] floaters (fewer neighbours within the bond gap than this) are removed (default 3)
+  bond_gap: 0.05                   # [-] bonds on pairs with gap <= bond_gap*Rmin (contacts and near-contacts); floaters counted alike (default 0.05)
+  relax_stress: 100000             # [Pa] wall stress held while the bonded sample relaxes (default 100000)
+  relax_steps: 2000                # [steps] relaxation steps after bond installation (default 2000)
+
+simulation:
+  damping: 0.7                     # [-] Cundall local damping coefficient alpha (default 0.7)
+  timestep_safety: 0.8             # [-] safety factor on the critical time step sqrt(m/k) (default 0.8)
+  timestep: 0                      # [s] forced time step (0: automatic from masses and stiffnesses) (default 0)
+  density_scaling: false           # [-] scale masses so every particle has the same critical step (default false)
+  skin: 0.3                        # [-] Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2 (default 0.3)
+  threads: 0                       # [-] OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads) (default 0)
+  blocks: 0                        # [-] particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once (default 0)
+  check_interval: 50               # [steps] interval of the numerical blow-up check (NaN, runaway motion) (default 50)
+
+test:
+  confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (default 1.0e+07)
+  servo_gain: 0.5                  # [-] servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt) (default 0.5)
+  servo_max_velocity: 0            # [m/s] speed limit of the servo-controlled lateral walls (0: automatic, servo_speed_factor x the platen speed rate*H, at least 0.05 m/s) (default 0)
+  servo_feed_forward: 1            # [-] lateral servo during loading: weight of the feed-forward term (the mean velocity of the particles touching the wall) (default 1)
+  servo_integral: 0                # [-] integral gain of the lateral servo during loading, per cycle, relative to the proportional gain (0: proportional only) (default 0)
+  servo_speed_factor: 20           # [-] automatic lateral-wall speed limit as a multiple of the platen closing speed rate*H (servo_max_velocity = 0) (default 20)
+  confine_tolerance: 0.005         # [-] relative stress tolerance to end confinement (default 0.005)
+  confine_max_steps: 100000        # [steps] step limit of the confinement phase (default 100000)
+  axial_strain_rate: 1.25          # [1/s] platen strain rate (numerical, quasi-static: halving it changes peak and E < 1 %, intact and flawed; platens move at rate*H/2 each) (default 1.25)
+  stop_at_fraction_of_peak: 0.5    # [-] stop when the axial stress falls below this fraction of its peak (residual branch; old name test.stop_peak_fraction) (default 0.5)
+  max_axial_strain: 0.02           # [-] stop at this axial strain (default 0.02)
+  record_strain_interval: 2.0e-05  # [-] axial strain between two stress-strain samples (default 2.0e-05)
+  modulus_fraction: 0.5            # [-] E and nu are read around this fraction of peak deviatoric stress (default 0.5)
+  modulus_window: 0.1              # [-] half-width (fraction of peak) of the regression window for E and nu (default 0.1)
+
+corrosion:
+  solution: air                    # [-] air (no corrosion), pH3, pH5, pH7, distilled_water (Table 6, corrected) or custom (default air)
+  days: 0                          # [d] immersion time t of Eq. 9 (days: the paper's unit) (default 0)
+  increments: 10                   # [-] corrosion runs in this many damage increments, re-equilibrating after each (default 10)
+  relax_steps: 1000                # [steps] mechanical re-equilibration cycles after each increment (default 1000)
+  confining_stress: 0              # [Pa] wall stress held during corrosion (0: stress-free immersion, as in the paper) (default 0)
+  custom_b1: 0                     # [1/d^2] Eq. 9 b1 for solution: custom (default 0)
+  custom_b2: 0                     # [1/d] Eq. 9 b2 for solution: custom (default 0)
+  custom_c: 0                      # [-] Eq. 9 c for solution: custom (default 0)
+
+probe:
+  nmr_offset: 0.047778342700712455 # [-] virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (fitted on intact and pH3 60 d of Table 2, docs/nmr_probe.md) (default 0.047778342700712455)
+  nmr_gain: 0.21115550898884014    # [-] virtual NMR probe calibration gain (see nmr_offset; 1 and offset 0 give the raw DEM void fraction) (default 0.21115550898884014)
+
+output:
+  progress: true                   # [-] print a progress line on stderr during long runs (default true)
+  progress_seconds: 2              # [s] wall-clock interval between progress lines (default 2)
