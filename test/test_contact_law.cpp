@@ -221,7 +221,8 @@ TEST(LinearContact, KernelLawsDirectly) {
   EXPECT_DOUBLE_EQ(local_damping(10.0, 0.0, 0.7), 10.0);
 }
 
-TEST(ParallelBond, KernelMatchesEngine) {
+// The engine's loop against these kernels: Law.EngineCycleEqualsTheCitedKernels (test_engine.cpp).
+TEST(ParallelBond, IncrementAndTensileBreak) {
   double fn = 0, fs = 0, m = 0;
   auto mode = parallel_bond(1.0, 0.0, 0.0, 1e-8, 1e14, 1e14, 1e-4, 1e-12, 1e-4, 1e6, 1e6, fn, fs, m);
   EXPECT_DOUBLE_EQ(fn, -1e14 * 1e-4 * 1e-8);

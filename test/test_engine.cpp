@@ -6,6 +6,7 @@
 
 #include "helpers.hpp"
 #include "pcc_lab/app.hpp"
+#include "pcc_lab/contact_law.hpp"
 #include "pcc_lab/genesis.hpp"
 #include "small_sample.hpp"
 #include "pcc_lab/neighbor.hpp"
@@ -85,6 +86,63 @@ TEST(Energy, DampedSystemComesToRest) {
   const double k0 = s.kinetic_energy();
   s.run(20000);
   EXPECT_LT(s.kinetic_energy(), 1e-6 * k0);
+}
+
+// The engine's force loop (the AVX-512 link loop on this build, else the scalar kernels) against the cited
+// kernels of contact_law.hpp: one cycle of a bonded, overlapping, moving and spinning pair; the bond
+// forces, the contact forces and the resultants of both particles agree to rounding (the SIMD loop
+// fuses multiply-adds). Guards every copy of the laws the engine runs.
+TEST(Law, EngineCycleEqualsTheCitedKernels) {
+  Config c = quiet_config(1);
+  Simulation s(c);
+  const double t = c.sample.thickness, rho = c.sample.density;
+  const double Ri = 1.0e-3, Rj = 0.8e-3, d0 = 1.75e-3;  // overlap 0.05 mm
+  const double ang = 0.3;                              // pair axis 17 degrees from +x
+  for (int k = 0; k < 2; ++k) {
+    const double R = k ? Rj : Ri, m = rho * kPi * R * R * t;
+    s.particles.add(0.01 + k * d0 * std::cos(ang), 0.01 + k * d0 * std::sin(ang), R, m, 0.5 * m * R * R, k);
+  }
+  s.particles.vx = {0.002, -0.011};
+  s.particles.vy = {-0.004, 0.007};
+  s.particles.w = {3.0, -5.0};
+  for (auto& w : s.walls) w.active = false;
+  const double lambda = 1.0, rbar = lambda * std::min(Ri, Rj), knb = 2.1e13, ksb = 0.8e13;
+  s.bonds.add(0, 1, rbar, knb, ksb, 1e12, 1e12, t);
+  s.bonds.update_geometry(0, t);
+  s.bonds.fn[0] = 3.0;   // a bond with history
+  s.bonds.fs[0] = -1.5;
+  s.bonds.mom[0] = 2e-4;
+  s.invalidate();
+  s.dt = 2e-8;
+  // the kernels, from the state before the cycle
+  const auto& P = s.particles;
+  const double dx = P.x[1] - P.x[0], dy = P.y[1] - P.y[0], d = std::sqrt(dx * dx + dy * dy);
+  const PairKinematics kin = pair_kinematics(dx, dy, d, Ri, Rj, P.vx[1] - P.vx[0], P.vy[1] - P.vy[0], P.w[0], P.w[1]);
+  const double knc = contact_kn(Ri, Rj, t, c.material.contact_modulus), ksc = knc / c.material.stiffness_ratio;
+  double fnc = 0, fsc = 0;
+  ASSERT_TRUE(linear_contact(kin.overlap, kin.vs, s.dt, knc, ksc, c.material.friction, fnc, fsc));
+  double fnb = 3.0, fsb = -1.5, mb = 2e-4;
+  ASSERT_EQ(parallel_bond(kin.vn, kin.vs, kin.dw, s.dt, knb, ksb, s.bonds.area[0], s.bonds.inertia[0], s.bonds.rbar[0],
+                          1e12, 1e12, fnb, fsb, mb),
+            CrackMode::none);
+  const double Fn = fnc + fnb, Fs = fsc + fsb;
+  const double fxj = Fn * kin.nx - Fs * kin.ny, fyj = Fn * kin.ny + Fs * kin.nx;
+  s.step();
+  auto near = [](double a, double b) { return std::fabs(a - b) <= 1e-12 * std::max(std::fabs(b), 1e-300); };
+  EXPECT_PRED2(near, s.bonds.fn[0], fnb);
+  EXPECT_PRED2(near, s.bonds.fs[0], fsb);
+  EXPECT_PRED2(near, s.bonds.mom[0], mb);
+  ASSERT_EQ(s.pairs.size(), 1u);
+  EXPECT_PRED2(near, s.pairs.fn[0], fnc);
+  EXPECT_PRED2(near, s.pairs.fs[0], fsc);
+  EXPECT_PRED2(near, s.particles.fx[1], fxj);
+  EXPECT_PRED2(near, s.particles.fy[1], fyj);
+  EXPECT_PRED2(near, s.particles.fx[0], -fxj);
+  EXPECT_PRED2(near, s.particles.fy[0], -fyj);
+  EXPECT_PRED2(near, s.particles.mz[1], mb - kin.rj * Fs);
+  EXPECT_PRED2(near, s.particles.mz[0], -kin.ri * Fs - mb);
+  // and the test sees a wrong law: 1 % on the bond's normal stiffness is far outside the tolerance
+  EXPECT_FALSE(near(s.bonds.fn[0], 3.0 - 1.01 * knb * s.bonds.area[0] * kin.vn * s.dt));
 }
 
 TEST(Determinism, SameResultForAnyThreadCountAndRun) {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "pcc_lab/contact_law.hpp"
-#include "pcc_lab/simd.hpp"
+#include "simd.hpp"  // private to the engine (src/core)
 
 #ifdef PCC_SIMD_AVX512
 // GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(): false -Wmaybe-uninitialized alarms
