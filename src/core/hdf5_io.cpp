@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <sstream>
+#include <type_traits>
 #include <stdexcept>
 
 #include "pcc_lab/version.hpp"
@@ -500,6 +501,52 @@ Config load_sample(const std::string& path, Simulation& sim) {
   }
 }
 
+namespace {
+/// Integer, flag and enum members of the checkpoint, carried as int64 attributes.
+struct CheckpointInts {
+  std::int64_t need_rebuild = 0, context_cause = 0, phase = 0, held = 0, hold = 0, confined = 0;
+};
+/// The scalar attributes of /checkpoint, listed once for writing and reading: f(name, field) with a
+/// double or int64 field.
+template <class F>
+void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& ctx_strain, BiaxialTestState& ts,
+                        CheckpointInts& n, F&& f) {
+  f("skin", es.skin);
+  f("builds", es.builds);
+  f("wall_moved", es.wall_moved);
+  f("max_disp2", es.max_disp2);
+  f("max_v2", es.max_v2);
+  f("need_rebuild", n.need_rebuild);
+  f("thickness", cp.thickness);
+  f("contact_modulus", cp.contact_modulus);
+  f("stiffness_ratio", cp.stiffness_ratio);
+  f("friction", cp.friction);
+  f("wall_modulus", cp.wall_modulus);
+  f("wall_friction", cp.wall_friction);
+  f("damping", cp.damping);
+  f("context_axial_strain", ctx_strain);
+  f("context_cause", n.context_cause);
+  f("test_phase", n.phase);
+  f("test_start_step", ts.start_step);
+  f("test_loading_start_step", ts.loading_start_step);
+  f("test_H0", ts.H0);
+  f("test_W0", ts.W0);
+  f("test_next_record", ts.next_record);
+  f("test_peak_axial", ts.peak_axial);
+  f("test_confinement_error_max", ts.confinement_error_max);
+  f("test_confinement_error_step_max", ts.confinement_error_step_max);
+  f("test_servo_integral_left", ts.servo_integral[0]);
+  f("test_servo_integral_right", ts.servo_integral[1]);
+  f("test_held", n.held);
+  f("test_hold", n.hold);
+  f("test_confined", n.confined);
+  f("test_first_crack", ts.first_crack);
+  f("test_axial_strain_rate", ts.axial_strain_rate);
+  f("test_stop_at_fraction_of_peak", ts.stop_at_fraction_of_peak);
+  f("test_max_axial_strain", ts.max_axial_strain);
+}
+}  // namespace
+
 void write_checkpoint(const std::string& path, const Simulation& sim, const BiaxialTest& test,
                       const std::string& job_json) {
   const std::string tmp = path + ".tmp";
@@ -538,42 +585,13 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const Biax
     w.dataset(g + "/x0", es.x0, "m", "particle x at the last list rebuild");
     w.dataset(g + "/y0", es.y0, "m", "particle y at the last list rebuild");
     w.dataset(g + "/r0", es.r0, "m", "particle radius at the last list rebuild");
-    w.attr(g, "skin", es.skin);
-    w.attr(g, "builds", es.builds);
-    w.attr(g, "wall_moved", es.wall_moved);
-    w.attr(g, "max_disp2", es.max_disp2);
-    w.attr(g, "max_v2", es.max_v2);
-    w.attr(g, "need_rebuild", static_cast<std::int64_t>(es.need_rebuild));
-    const ContactParams& cp = sim.params;
-    w.attr(g, "thickness", cp.thickness);
-    w.attr(g, "contact_modulus", cp.contact_modulus);
-    w.attr(g, "stiffness_ratio", cp.stiffness_ratio);
-    w.attr(g, "friction", cp.friction);
-    w.attr(g, "wall_modulus", cp.wall_modulus);
-    w.attr(g, "wall_friction", cp.wall_friction);
-    w.attr(g, "damping", cp.damping);
-    w.attr(g, "context_axial_strain", sim.context_axial_strain);
-    w.attr(g, "context_cause", static_cast<std::int64_t>(sim.context_cause));
-    const BiaxialTestState ts = test.state();
-    w.attr(g, "test_phase", static_cast<std::int64_t>(ts.phase));
-    w.attr(g, "test_start_step", ts.start_step);
-    w.attr(g, "test_loading_start_step", ts.loading_start_step);
-    w.attr(g, "test_H0", ts.H0);
-    w.attr(g, "test_W0", ts.W0);
-    w.attr(g, "test_next_record", ts.next_record);
-    w.attr(g, "test_peak_axial", ts.peak_axial);
-    w.attr(g, "test_confinement_error_max", ts.confinement_error_max);
-    w.attr(g, "test_confinement_error_step_max", ts.confinement_error_step_max);
-    w.attr(g, "test_servo_integral_left", ts.servo_integral[0]);
-    w.attr(g, "test_servo_integral_right", ts.servo_integral[1]);
-    w.attr(g, "test_held", static_cast<std::int64_t>(ts.held));
-    w.attr(g, "test_hold", static_cast<std::int64_t>(ts.hold));
-    w.attr(g, "test_confined", static_cast<std::int64_t>(ts.confined));
-    w.attr(g, "test_first_crack", ts.first_crack);
+    BiaxialTestState ts = test.state();
+    Simulation::EngineState est = es;
+    ContactParams cpar = sim.params;
+    double ctx_strain = sim.context_axial_strain;
+    CheckpointInts n{est.need_rebuild, static_cast<std::int64_t>(sim.context_cause), ts.phase, ts.held, ts.hold, ts.confined};
+    checkpoint_scalars(est, cpar, ctx_strain, ts, n, [&](const char* name, auto& v) { w.attr(g, name, v); });
     w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
-    w.attr(g, "test_axial_strain_rate", ts.axial_strain_rate);
-    w.attr(g, "test_stop_at_fraction_of_peak", ts.stop_at_fraction_of_peak);
-    w.attr(g, "test_max_axial_strain", ts.max_axial_strain);
     w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
     w.attr(g, "job_json", job_json);
     w.flush();
@@ -640,46 +658,21 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
     es.x0 = read_ds<double>(f, g + "/x0", H5T_NATIVE_DOUBLE);
     es.y0 = read_ds<double>(f, g + "/y0", H5T_NATIVE_DOUBLE);
     es.r0 = read_ds<double>(f, g + "/r0", H5T_NATIVE_DOUBLE);
-    auto num = [&](const char* name) { return read_num_attr<double>(f, g, name, H5T_NATIVE_DOUBLE, 0.0); };
-    auto inum = [&](const char* name) { return read_num_attr<std::int64_t>(f, g, name, H5T_NATIVE_INT64, 0); };
-    es.skin = num("skin");
-    es.builds = inum("builds");
-    es.wall_moved = num("wall_moved");
-    es.max_disp2 = num("max_disp2");
-    es.max_v2 = num("max_v2");
-    es.need_rebuild = inum("need_rebuild") != 0;
-    ContactParams& p = sim.params;
-    p.thickness = num("thickness");
-    p.contact_modulus = num("contact_modulus");
-    p.stiffness_ratio = num("stiffness_ratio");
-    p.friction = num("friction");
-    p.wall_modulus = num("wall_modulus");
-    p.wall_friction = num("wall_friction");
-    p.damping = num("damping");
-    sim.context_axial_strain = num("context_axial_strain");
-    sim.context_cause = static_cast<CrackCause>(inum("context_cause"));
     BiaxialTestState& ts = cp.test;
-    ts.phase = static_cast<int>(inum("test_phase"));
+    CheckpointInts n{};
+    checkpoint_scalars(es, sim.params, sim.context_axial_strain, ts, n, [&](const char* name, auto& v) {
+      using T = std::decay_t<decltype(v)>;
+      v = read_num_attr<T>(f, g, name, std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64, T{});
+    });
+    es.need_rebuild = n.need_rebuild != 0;
+    sim.context_cause = static_cast<CrackCause>(n.context_cause);
+    ts.phase = static_cast<int>(n.phase);
+    ts.held = static_cast<int>(n.held);
+    ts.hold = n.hold != 0;
+    ts.confined = n.confined != 0;
     ts.record = st.record;
-    ts.start_step = inum("test_start_step");
-    ts.loading_start_step = inum("test_loading_start_step");
-    ts.H0 = num("test_H0");
-    ts.W0 = num("test_W0");
-    ts.next_record = num("test_next_record");
-    ts.peak_axial = num("test_peak_axial");
-    ts.confinement_error_max = num("test_confinement_error_max");
-    ts.confinement_error_step_max = num("test_confinement_error_step_max");
-    ts.servo_integral[0] = num("test_servo_integral_left");
-    ts.servo_integral[1] = num("test_servo_integral_right");
-    ts.held = static_cast<int>(inum("test_held"));
-    ts.hold = inum("test_hold") != 0;
-    ts.confined = inum("test_confined") != 0;
-    ts.first_crack = inum("test_first_crack");
     ts.stop_reason = read_str_attr(f, g, "test_stop_reason");
     if (ts.stop_reason == "-") ts.stop_reason.clear();
-    ts.axial_strain_rate = num("test_axial_strain_rate");
-    ts.stop_at_fraction_of_peak = num("test_stop_at_fraction_of_peak");
-    ts.max_axial_strain = num("test_max_axial_strain");
     cp.job_json = read_str_attr(f, g, "job_json");
     H5Fclose(f);
     sim.restore_engine_state(es);
