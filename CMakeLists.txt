@@ -6,11 +6,15 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-option(PCC_NATIVE "optimise for the build machine (-march=native)" ON)
+# The default build is portable (baseline x86-64): the engine picks its SIMD backend at run time
+# (simulation.backend). PCC_NATIVE=ON also tunes the rest of the code for the build machine.
+option(PCC_NATIVE "also optimise the non-engine code for the build machine (-march=native)" OFF)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(PCC_NATIVE)
   add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-march=native>)
 endif()
+# no fused multiply-add by contraction: every backend (and build) does the same IEEE arithmetic
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
 # sqrt without errno: lets the force loops vectorise (results stay IEEE; no -ffast-math)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
@@ -41,6 +45,7 @@ add_library(pcc_core
   src/core/model.cpp
   src/core/neighbor.cpp
   src/core/simulation.cpp
+  src/core/backend_scalar.cpp
   src/core/genesis.cpp
   src/core/biaxial.cpp
   src/core/hdf5_io.cpp
@@ -54,6 +59,14 @@ add_library(pcc_core
   src/core/crack_analysis.cpp
   src/core/campaign.cpp
 )
+# engine backends: one translation unit per instruction set, compiled with its target flags
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  target_sources(pcc_core PRIVATE src/core/backend_avx2.cpp src/core/backend_avx512.cpp)
+  set_source_files_properties(src/core/backend_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/core/backend_avx512.cpp PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mbmi2")
+  target_compile_definitions(pcc_core PRIVATE PCC_X86_BACKENDS=1)
+endif()
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml"

@@ -56,6 +56,7 @@ simulation:
   skin: 0.3                        # [-] Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2 (default 0.3)
   threads: 0                       # [-] OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads) (default 0)
   blocks: 0                        # [-] particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once (default 0)
+  backend: auto                    # [-] engine backend of the force loops: auto (the widest this CPU runs), scalar, avx2 or avx512; all give bit-identical results (default auto)
   check_interval: 50               # [steps] interval of the numerical blow-up check (NaN, runaway motion) (default 50)
 
 test:

@@ -2,7 +2,9 @@
 // counts, neighbour list correctness, numerical blow-up detection, spatial sort invariance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "helpers.hpp"
 #include "pcc_lab/app.hpp"
@@ -200,6 +202,103 @@ TEST(ThreadCount, WholeTestBitIdenticalOnOneAndTwoThreads) {
   const std::string one = run(1), two = run(2);
   EXPECT_EQ(one, two);
   EXPECT_NE(one.find("peak_axial_stress_mpa"), std::string::npos);
+}
+
+// ---------------------------------------------------------------- backends
+TEST(Backends, EveryBackendOfThisCpuGivesTheSameBits) {
+  // a bonded raft with strengths that some bonds reach: positions, resultants, bond forces and the crack
+  // log after 3000 steps are identical, bit for bit, on every backend this CPU runs
+  const std::vector<std::string> have = available_backends();
+  ASSERT_GE(have.size(), 1u);
+  EXPECT_EQ(have.front(), "scalar");
+  auto run = [](const std::string& backend) {
+    Config c = quiet_config(2);
+    c.simulation.damping = 0.3;
+    c.simulation.blocks = 4;
+    c.simulation.backend = backend;
+    Simulation s(c);
+    EXPECT_EQ(s.backend(), backend);
+    bonded_raft(s, 12, 0.3e-3, 5);
+    s.update_timestep();
+    s.run(200);
+    double smax = 0, tmax = 0;  // strengths at 80 % of the largest stresses so far: some bonds break
+    for (std::size_t k = 0; k < s.bonds.size(); ++k) {
+      double sg, ta;
+      bond_stresses(s.bonds.fn[k], s.bonds.fs[k], s.bonds.mom[k], s.bonds.area[k], s.bonds.inertia[k],
+                    s.bonds.rbar[k], sg, ta);
+      smax = std::max(smax, sg);
+      tmax = std::max(tmax, ta);
+    }
+    for (std::size_t k = 0; k < s.bonds.size(); ++k) {
+      s.bonds.sigma_c[k] = 0.8 * smax;
+      s.bonds.tau_c[k] = 0.8 * tmax;
+    }
+    s.bonds_changed();
+    s.run(2800);
+    std::vector<double> v;
+    for (const auto* a : {&s.particles.x, &s.particles.y, &s.particles.w, &s.particles.fx, &s.particles.fy,
+                          &s.particles.mz, &s.bonds.fn, &s.bonds.fs, &s.bonds.mom, &s.pairs.fs, &s.pairs.fn})
+      v.insert(v.end(), a->begin(), a->end());
+    for (const auto& e : s.cracks) {
+      v.push_back(static_cast<double>(e.bond));
+      v.push_back(static_cast<double>(e.step));
+      v.push_back(static_cast<double>(static_cast<int>(e.mode)));
+    }
+    v.push_back(static_cast<double>(s.cracks.size()));
+    return std::make_pair(v, s.cracks.size());
+  };
+  const auto ref = run("scalar");
+  EXPECT_GT(ref.second, 5u) << "the check needs bonds that break";
+  EXPECT_LT(ref.second, 200u);
+  for (const auto& b : have) {
+    const auto r = run(b);
+    ASSERT_EQ(r.first.size(), ref.first.size()) << b;
+    std::size_t diff = 0;
+    for (std::size_t k = 0; k < r.first.size(); ++k)
+      if (std::memcmp(&r.first[k], &ref.first[k], sizeof(double)) != 0) ++diff;
+    EXPECT_EQ(diff, 0u) << "backend " << b << " differs from scalar in " << diff << " values";
+  }
+}
+
+TEST(Backends, WholeTestIdenticalOnEveryBackend) {
+  // genesis, corrosion and loading (walls, servo, breakage) of the small sample: the JSON (minus wall
+  // time and backend) is the same on every backend
+  auto run = [](const std::string& backend) {
+    Config c = small_config(2);
+    c.simulation.threads = 2;
+    c.simulation.backend = backend;
+    c.set("corrosion.solution", "pH5");
+    c.set("corrosion.days", "30");
+    c.test.stop_at_fraction_of_peak = 0.95;
+    BiaxialJob job;
+    job.config = c;
+    auto j = run_biaxial_job(job);
+    EXPECT_EQ(j["backend"], backend);
+    for (const char* k : {"wall_seconds", "backend"}) j.erase(k);
+    return j.dump();
+  };
+  const std::string ref = run("scalar");
+  for (const auto& b : available_backends()) {
+    if (b == "scalar") continue;
+    EXPECT_EQ(run(b), ref) << "backend " << b;
+  }
+}
+
+TEST(Backends, UnknownOrMissingBackendIsAnInputError) {
+  Config c = quiet_config(1);
+  c.simulation.backend = "sse9";
+  try {
+    Simulation s(c);
+    FAIL() << "accepted an unknown backend";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.backend"), std::string::npos);
+  }
+  const auto have = available_backends();
+  for (const char* b : {"avx2", "avx512"})
+    if (std::find(have.begin(), have.end(), b) == have.end()) {
+      c.simulation.backend = b;
+      EXPECT_THROW(Simulation s(c), InputError) << b;
+    }
 }
 
 TEST(Neighbor, VerletListHoldsEveryCloseAndNoFarPair) {

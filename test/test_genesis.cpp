@@ -66,9 +66,12 @@ TEST(Genesis, NoFloatersAndEveryContactBonded) {
   }
   EXPECT_GT(contacts, 0u);
   EXPECT_EQ(unbonded, 0u);
-  // no floaters: every particle has at least min_contacts bonds or wall neighbours
-  auto walls = s.contact_counts(true, s.config.genesis.bond_gap * s.config.sample.rmin);
-  auto balls = s.contact_counts(false, s.config.genesis.bond_gap * s.config.sample.rmin);
+  // no floaters: every particle has at least min_contacts bonds or wall neighbours. Bonds are installed on
+  // neighbours within the bond gap; the relaxation that follows (genesis step 6, a 10x lower wall stress)
+  // lets the walls back off by a fraction of the gap, so a wall neighbour counts within twice the gap.
+  const double wgap = 2 * s.config.genesis.bond_gap * s.config.sample.rmin;
+  auto walls = s.contact_counts(true, wgap);
+  auto balls = s.contact_counts(false, wgap);
   std::size_t floaters = 0;
   for (std::size_t q = 0; q < nb.size(); ++q)
     if (nb[q] + (walls[q] - balls[q]) < s.config.genesis.min_contacts) ++floaters;

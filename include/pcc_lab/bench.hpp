@@ -19,12 +19,15 @@ struct BenchResult {
   std::size_t intact_bonds = 0;
   int tile = 1;
   double peak_rss_mb = 0;  ///< peak resident memory of the process [MB]
+  std::string backend;     ///< engine backend that ran (scalar, avx2, avx512)
 };
 
 /// Case directory holds packing.txt (x y r), bonds.txt (i j r0) and walls.in (ybot, ytop0, H0).
 /// Reduced units of the case: density 1 (mass = pi r^2), kn = 1e5, friction 0.5, dt = 2e-4,
 /// top wall at strain rate 2.5e-3. tile K > 1 runs K x K copies of the case side by side (shifted by the
 /// packing's width and the wall gap; no bonds between copies; one pair of walls over the whole stack).
-BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile = 1);
+/// backend: simulation.backend (auto, scalar, avx2, avx512).
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile = 1,
+                           const std::string& backend = "auto");
 
 }  // namespace pcc

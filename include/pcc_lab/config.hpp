@@ -62,6 +62,7 @@ struct InputError : std::runtime_error {
   X(double, skin, 0.3, "-", "Verlet skin as a fraction of Rmin; list rebuilt when a particle moved skin/2") \
   X(int, threads, 0, "-", "OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads)") \
   X(int, blocks, 0, "-", "particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once") \
+  X(std::string, backend, "auto", "-", "engine backend of the force loops: auto (the widest this CPU runs), scalar, avx2 or avx512; all give bit-identical results") \
   X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)")
 
 #define PCC_TEST_KEYS(X)                                                                        \

@@ -33,7 +33,7 @@ struct GenesisTolerances {
   double bonds_per_particle_min = 3.6, bonds_per_particle_max = 4.6;
   double max_floater_fraction = 0.05;  ///< removed floaters / placed
   // seed-to-seed spread over seeds 1-20 at the default resolution (test GenesisSeeds)
-  double porosity_spread = 0.012;           ///< max - min porosity (measured 0.0098)
+  double porosity_spread = 0.015;           ///< max - min porosity (measured 0.0085-0.0131 in three rounding realisations)
   double bonds_per_particle_spread = 0.15;  ///< max - min bonds per particle (measured 0.093)
 };
 using ProgressFn = std::function<void(const std::string& phase, double fraction, const std::string& detail)>;

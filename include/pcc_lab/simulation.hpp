@@ -11,6 +11,9 @@
 // blocks; the few items that cross blocks are done serially after, in a fixed order. Every particle thus
 // sums its forces in the same order on 1 or N threads: a seed gives bit-identical results for any
 // thread count (test: ThreadCount.* in test_engine.cpp).
+// Backends: stages 2-5 run on the engine backend chosen at run time (simulation.backend: scalar, avx2,
+// avx512; src/core/backend_*.cpp), each an instantiation of the one set of laws in contact_law.hpp over
+// the same chunks of links: every backend gives the same bits (test: Backends.* in test_engine.cpp).
 // Corrosion (corrosion.cpp) and measurement (measure) act between cycles.
 #pragma once
 #include <array>
@@ -72,6 +75,27 @@ struct Measurement {
 /// largest power of two <= particles/4096, at most 16. Results depend on it, not on the thread count.
 int block_count(std::size_t particles, int configured = 0);
 
+/// Engine backends this CPU runs, narrowest first ("scalar", then "avx2", "avx512" where present).
+std::vector<std::string> available_backends();
+
+namespace detail {
+struct EngineLists;  // src/core/engine_lists.hpp
+struct Backend;
+/// Owns the engine's loop structures; copies them with the Simulation.
+class EngineListsPtr {
+ public:
+  EngineListsPtr();
+  ~EngineListsPtr();
+  EngineListsPtr(const EngineListsPtr& o);
+  EngineListsPtr& operator=(const EngineListsPtr& o);
+  EngineLists* operator->() const { return p_; }
+  EngineLists& operator*() const { return *p_; }
+
+ private:
+  EngineLists* p_;
+};
+}  // namespace detail
+
 class Simulation {
  public:
   explicit Simulation(const Config& cfg);
@@ -95,6 +119,11 @@ class Simulation {
   // ---- setup ----
   void set_threads(int n);
   int threads() const { return threads_; }
+  /// The engine backend in use: "scalar", "avx2" or "avx512" (simulation.backend; "auto" picks the widest
+  /// this CPU runs). Every backend gives bit-identical results.
+  std::string backend() const;
+  /// Switch the backend (name as simulation.backend); throws InputError if this CPU cannot run it.
+  void set_backend(const std::string& name);
   /// Critical time step (P&C 2004 / PFC): min over particles of sqrt(m/k_tran) and sqrt(I/k_rot),
   /// k summed over the particle's bonds, listed contacts and walls; times simulation.timestep_safety.
   double critical_timestep();
@@ -189,13 +218,11 @@ class Simulation {
   void pack_range(std::int64_t p0, std::int64_t p1);
   void walls_range(int w, std::int32_t c0, std::int32_t c1, WallSum& s);
   void integrate_range(std::int64_t p0, std::int64_t p1, Red& r);
-  void contacts_kernel(const std::vector<std::int32_t>& items);
-  void bonds_kernel(const std::vector<std::int32_t>& items, std::vector<CrackEvent>& events);
   void record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events);
   void build_chunks();
 
   void rebuild_lists();   // neighbour search, wall candidates, then derive_lists()
-  void derive_lists();    // blocks, item partition, bond constants, SIMD chunks, inverse masses
+  void derive_lists();    // blocks, item partition, chunks of links, tiles, inverse masses
   void check_blowup();
 
   NeighborSearch search_;
@@ -208,59 +235,12 @@ class Simulation {
   std::vector<std::int64_t> block_start_;
   std::vector<std::vector<std::int32_t>> pair_blocks_, bond_blocks_;
   std::vector<std::int32_t> pair_boundary_, bond_boundary_;
-  struct BondCoef {
-    double knA, ksA, knI, inv_area, r_over_I, sigma_c, tau_c;
-  };
-  std::vector<BondCoef> bcoef_;
-  // packed copies for the hot loops: particle state (one cache line each, pad zero) and resultants
-  // (pad: scratch of the SIMD scatter, never read). Particle p uses record slot_[p] of both. acc_ is
-  // zero at the start of every cycle: zeroed when the lists are rebuilt and by the integration after
-  // it has read a particle's resultant. Scalar builds: slot_[p] = p. SIMD builds: per block a ring
-  // of ring_ records (slot b*ring_ + p mod ring_) that holds the tiles in flight, then one record per
-  // particle that waits for the boundary items (outside [early_[2b], early_[2b+1])): all stay in cache.
-  struct alignas(64) Hot {
-    double x, y, vx, vy, w, r, pad0, pad1;
-  };
-  struct alignas(32) Acc {
-    double fx, fy, mz, pad;
-  };
-  std::vector<Hot> hot_;
-  std::vector<Acc> acc_;
-  std::vector<std::uint32_t> slot_;
-  std::int64_t ring_ = 0;
-  void integrate_run(std::int64_t p0, std::int64_t p1, Acc* F, Red& r);  // F: the records of p0, p0+1, ...
-  // The SIMD loop's view of the items (AVX-512 builds): per block (and one for the boundary) chunks of
-  // 8 "links" in order of the first particle. A link is a listed pair (linear contact) with, where the
-  // pair is bonded, its parallel bond, or a bond whose pair is not listed. Both laws share the pair's
-  // kinematics; their forces are added to the particles once per link. Lanes: pmask (pairs), bmask
-  // (bonds); compact: the lanes' pair (bond) indices are kp0, kp0+1, ... (kb0, ...) in lane order.
-  struct alignas(64) LinkChunk {
-    std::uint32_t a8[8], b8[8];  // record slots (slot_) of the two ends times 8
-    std::int32_t kp0, kb0;
-    std::uint32_t n, pmask, bmask, pcompact, bcompact, pad_;
-    // no bond lane can break while |M| <= mom_lim, Fn >= fn_lim and |Fs| <= fs_lim (conservative limits
-    // from the lanes' 1/A, Rbar/I and strengths); otherwise the exact check runs (LinkCold)
-    double mom_lim, fn_lim, fs_lim, pad2_;
-    double kn[8], ks[8], knA[8], ksA[8], knI[8];
-  };
-  struct alignas(64) LinkCold {  // read only for scattered indices and when a bond may break
-    std::int32_t kp[8], kb[8];
-    double ia[8], roi[8], sc[8], tc[8];  // 1/A, Rbar/I, sigma_c, tau_c
-  };
-  std::vector<std::vector<LinkChunk>> link_chunks_;
-  std::vector<std::vector<LinkCold>> link_cold_;
-  void links_simd(int blk, std::size_t c0, std::size_t c1, std::vector<CrackEvent>& events);
-  // Tiles of a block: particles [p0, p1), the chunks [c0, c1) of the links whose first particle lies
-  // there, the wall candidates [w0, w1) of each wall among them; links reach up to particle pack_hi.
-  // After tile t every particle below its p1 has all its block forces; those in [early_[2b],
-  // early_[2b+1]) (untouched by boundary items) are integrated right away, the rest after the boundary.
-  struct Tile {
-    std::int64_t p0, p1, pack_hi;
-    std::int32_t c0, c1;
-    std::int32_t w0[4], w1[4];
-  };
-  std::vector<std::vector<Tile>> tiles_;
-  std::vector<std::int64_t> early_;
+  // the loop structures of the force stage (chunks of links, tiles, packed records: engine_lists.hpp)
+  // and the backend that runs them (simulation.backend)
+  detail::EngineListsPtr L_;
+  const detail::Backend* backend_;
+  void links(int blk, std::size_t c0, std::size_t c1, std::vector<CrackEvent>& events);
+  void integrate_run(std::int64_t p0, std::int64_t p1, double* F, Red& r);  // F: the records of p0, p0+1, ...
   std::vector<std::vector<CrackEvent>> block_events_;  // per block + one for the boundary
   double max_disp2_ = 0, max_v2_ = 0;
   std::vector<double> inv_m_, inv_I_;  // 1/m, 1/I (refreshed with the lists)

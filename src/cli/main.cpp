@@ -63,7 +63,7 @@ const char* kUsage =
     "  pcc_lab nmr [--targets TABLE2.csv]          Eq. 1/Eq. 2 fits of the NMR porosity data (JSON)\n"
     "  pcc_lab probe --sample S.h5 [--targets REF.h5]  virtual NMR probe: porosity, Eq. 1 damage, pore/T2 histograms\n"
     "  pcc_lab damage --solution NAME [--days D]    D_p(t) of Eq. 9, 0..D days (default 90) (JSON)\n"
-    "  pcc_lab bench --case DIR [--threads N] [--steps N] [--tile K]\n"
+    "  pcc_lab bench --case DIR [--threads N] [--steps N] [--tile K] [--backend auto|scalar|avx2|avx512]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in), or K x K copies of it (JSON: ns per\n"
     "      particle-step, peak_rss_mb)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
@@ -75,6 +75,7 @@ struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
   int workers = 2;
   int tile = 1;  // bench: K x K copies of the case
+  std::string backend;  // bench: simulation.backend
   std::string checkpoint, resume;  // biaxial: checkpoint file, checkpoint to resume
   long long checkpoint_every = 0;
   bool has_workers = false;
@@ -133,6 +134,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
     else if (f == "--steps") a.steps = to_int(f, value());
     else if (f == "--tile") a.tile = static_cast<int>(to_int(f, value()));
+    else if (f == "--backend") a.backend = value();
     else if (f == "--checkpoint") a.checkpoint = value();
     else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
     else if (f == "--resume") a.resume = value();
@@ -218,7 +220,8 @@ int run(int argc, char** argv) {
   if (a.cmd == "bench") {
     if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
     if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
-    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile);
+    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile,
+                                 a.backend.empty() ? "auto" : a.backend);
     ordered_json j;
     j["threads"] = r.threads;
     j["particles"] = r.particles;
@@ -233,6 +236,7 @@ int run(int argc, char** argv) {
     j["tile"] = r.tile;
     j["peak_rss_mb"] = r.peak_rss_mb;
     j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
+    j["backend"] = r.backend;
     std::cout << j.dump() << std::endl;
     return 0;
   }

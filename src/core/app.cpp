@@ -72,6 +72,7 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
   j["timestep_s"] = sim.dt;
   j["stop_reason"] = s.stop_reason;
   j["threads"] = sim.threads();
+  j["backend"] = sim.backend();
   j["version"] = version();
   j["wall_seconds"] = wall_seconds;
   j["residual_stress_mpa"] = mpa(s.residual_stress);

@@ -23,7 +23,8 @@ double wall_var(const std::string& text, const std::string& name) {
 }
 }  // namespace
 
-BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile) {
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile,
+                           const std::string& backend) {
   if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
   const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
   std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
@@ -36,6 +37,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   cfg.sample.thickness = 1.0;
   cfg.sample.density = 1.0;
   cfg.simulation.threads = threads;
+  cfg.simulation.backend = backend;
   cfg.simulation.timestep = dt;
   cfg.simulation.check_interval = 1000;
   Simulation sim(cfg);
@@ -106,6 +108,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   res.neighbor_builds = sim.neighbor_builds();
   res.final_axial_strain = (ybot + tile * H - sim.walls[kTop].pos) / (H0 * tile);
   res.tile = tile;
+  res.backend = sim.backend();
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   res.peak_rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kB

@@ -178,6 +178,7 @@ void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, st
 
 void write_state(H5Writer& w, const Simulation& sim) {
   const auto& P = sim.particles;
+  w.attr("/", "backend", sim.backend());  // engine backend that ran (results do not depend on it)
   w.group("/particles");
   w.attr("/particles", "count", static_cast<std::int64_t>(P.size()));
   w.dataset("/particles/id", P.id, "-", "stable particle id");

@@ -7,13 +7,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "engine_lists.hpp"  // private to the engine (src/core)
 #include "pcc_lab/contact_law.hpp"
-#include "simd.hpp"  // private to the engine (src/core)
-
-#ifdef PCC_SIMD_AVX512
-// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(): false -Wmaybe-uninitialized alarms
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -23,10 +18,21 @@ namespace pcc {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::int64_t kTile = 256;  // particles per tile of the block pass (SIMD builds)
+constexpr std::int64_t kTile = 256;  // particles per tile of the block pass
 }  // namespace
 
-Simulation::Simulation(const Config& cfg) : config(cfg) {
+// ---------------------------------------------------------------- the private loop structures
+namespace detail {
+EngineListsPtr::EngineListsPtr() : p_(new EngineLists) {}
+EngineListsPtr::~EngineListsPtr() { delete p_; }
+EngineListsPtr::EngineListsPtr(const EngineListsPtr& o) : p_(new EngineLists(*o.p_)) {}
+EngineListsPtr& EngineListsPtr::operator=(const EngineListsPtr& o) {
+  if (this != &o) *p_ = *o.p_;
+  return *this;
+}
+}  // namespace detail
+
+Simulation::Simulation(const Config& cfg) : config(cfg), backend_(&detail::select_backend(cfg.simulation.backend)) {
   params.thickness = cfg.sample.thickness;
   params.contact_modulus = cfg.material.contact_modulus;
   params.stiffness_ratio = cfg.material.stiffness_ratio;
@@ -50,6 +56,13 @@ void Simulation::set_threads(int n) {
   (void)n;
 #endif
   // the blocks, and hence every result, do not depend on the thread count (see rebuild_lists)
+}
+
+std::string Simulation::backend() const { return backend_->name; }
+
+void Simulation::set_backend(const std::string& name) {
+  backend_ = &detail::select_backend(name);
+  config.simulation.backend = name;
 }
 
 void Simulation::set_masses_from_radii() {
@@ -286,28 +299,13 @@ void Simulation::derive_lists() {
   block_start_.assign(nblk_ + 1, 0);
   for (int b = 0; b <= nblk_; ++b) block_start_[b] = n * b / nblk_;
   block_events_.assign(nblk_ + 1, {});
+  L_->broken.assign(nblk_ + 1, {});
   red_.assign(nblk_, Red{});
   wall_part_.assign(nblk_, {});
   partition_items(pairs.i, pairs.j, block_start_, pair_blocks_, pair_boundary_);
   // bonds: block split and the per-bond constants of the hot loop (kbar_n*A, kbar_s*A, kbar_n*I, 1/A, Rbar/I)
   partition_items(bonds.i, bonds.j, block_start_, bond_blocks_, bond_boundary_);
-#ifdef PCC_SIMD_AVX512
-  bcoef_.clear();  // the SIMD loop keeps its constants in link_chunks_
-#else
-  const std::size_t nb = bonds.size();
-  bcoef_.resize(nb);
-  for (std::size_t k = 0; k < nb; ++k) {
-    BondCoef& c = bcoef_[k];
-    c.knA = bonds.kn[k] * bonds.area[k];
-    c.ksA = bonds.ks[k] * bonds.area[k];
-    c.knI = bonds.kn[k] * bonds.inertia[k];
-    c.inv_area = 1.0 / bonds.area[k];
-    c.r_over_I = bonds.rbar[k] / bonds.inertia[k];
-    c.sigma_c = bonds.sigma_c[k];
-    c.tau_c = bonds.tau_c[k];
-  }
-#endif
-  build_chunks();  // also sizes hot_, acc_ (zeroed) and slot_
+  build_chunks();  // also sizes the packed records (resultants zeroed) and their slots
   // inverse masses for the integrator
   inv_m_.resize(particles.size());
   inv_I_.resize(particles.size());
@@ -387,163 +385,36 @@ void Simulation::stage_block_forces() {
     red_[blk] = Red{};
     auto& ws = wall_part_[blk];
     ws = {};
-#ifdef PCC_SIMD_AVX512
-    const std::int64_t e0 = early_[2 * blk], e1 = early_[2 * blk + 1];
+    const std::int64_t e0 = L_->early[2 * blk], e1 = L_->early[2 * blk + 1];
     std::int64_t packed = block_start_[blk];
-    for (const Tile& t : tiles_[blk]) {
+    for (const detail::Tile& t : L_->tiles[blk]) {
       if (t.pack_hi > packed) {
         pack_range(packed, t.pack_hi);
         packed = t.pack_hi;
       }
-      links_simd(blk, t.c0, t.c1, block_events_[blk]);
-      for (int w = 0; w < 4; ++w)
+      links(blk, t.c0, t.c1, block_events_[blk]);  // 2. contacts and 3. bonds
+      for (int w = 0; w < 4; ++w)                   // 4. ball-wall contacts
         if (t.w1[w] > t.w0[w] && walls[w].active) walls_range(w, t.w0[w], t.w1[w], ws[w]);
       const std::int64_t i0 = std::max(t.p0, e0), i1 = std::min(t.p1, e1);
-      if (i1 > i0) integrate_range(i0, i1, red_[blk]);
+      if (i1 > i0) integrate_range(i0, i1, red_[blk]);  // 5. integration of the complete particles
     }
-#else
-    pack_range(block_start_[blk], block_start_[blk + 1]);
-    contacts_kernel(pair_blocks_[blk]);
-    bonds_kernel(bond_blocks_[blk], block_events_[blk]);
-#endif
   }
 }
 
 void Simulation::pack_range(std::int64_t p0, std::int64_t p1) {
-  const double* __restrict x = particles.x.data();
-  const double* __restrict y = particles.y.data();
-  const double* __restrict vx = particles.vx.data();
-  const double* __restrict vy = particles.vy.data();
-  const double* __restrict w = particles.w.data();
-  const double* __restrict r = particles.r.data();
-  Hot* __restrict hb = hot_.data();
-  const std::uint32_t* __restrict slot = slot_.data();
-  std::int64_t p = p0;
-#ifdef PCC_SIMD_AVX512
-  // 8 particles with consecutive slots: 6 rows -> 8 records (8x8 transpose, two zero rows), one aligned
-  // line store each
-  for (; p + 8 <= p1; p += 8) {
-    if (slot[p + 7] != slot[p] + 7) {  // ring wrap or the start of the waiting particles
-      for (std::int64_t q = p; q < p + 8; ++q) {
-        Hot& o = hb[slot[q]];
-        o.x = x[q]; o.y = y[q]; o.vx = vx[q]; o.vy = vy[q]; o.w = w[q]; o.r = r[q]; o.pad0 = 0; o.pad1 = 0;
-      }
-      continue;
-    }
-    Hot* __restrict h = hb + slot[p] - p;
-    const __m512d z = _mm512_setzero_pd();
-    const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
-    const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
-    const __m512d X = _mm512_loadu_pd(x + p), Y = _mm512_loadu_pd(y + p), VX = _mm512_loadu_pd(vx + p),
-                  VY = _mm512_loadu_pd(vy + p), W = _mm512_loadu_pd(w + p), R = _mm512_loadu_pd(r + p);
-    const __m512d a0 = _mm512_unpacklo_pd(X, Y), a1 = _mm512_unpackhi_pd(X, Y);  // x y of 0 2 4 6 / 1 3 5 7
-    const __m512d b0 = _mm512_unpacklo_pd(VX, VY), b1 = _mm512_unpackhi_pd(VX, VY);
-    const __m512d c0 = _mm512_unpacklo_pd(W, R), c1 = _mm512_unpackhi_pd(W, R);
-    // (x y vx vy) of lanes 0,4 / 2,6 / 1,5 / 3,7
-    const __m512d q04 = _mm512_permutex2var_pd(a0, lo, b0), q26 = _mm512_permutex2var_pd(a0, hi, b0);
-    const __m512d q15 = _mm512_permutex2var_pd(a1, lo, b1), q37 = _mm512_permutex2var_pd(a1, hi, b1);
-    // (w r 0 0) of lanes 0,4 / 2,6 / 1,5 / 3,7
-    const __m512d s04 = _mm512_permutex2var_pd(c0, lo, z), s26 = _mm512_permutex2var_pd(c0, hi, z);
-    const __m512d s15 = _mm512_permutex2var_pd(c1, lo, z), s37 = _mm512_permutex2var_pd(c1, hi, z);
-    _mm512_store_pd(&h[p + 0].x, _mm512_shuffle_f64x2(q04, s04, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_store_pd(&h[p + 4].x, _mm512_shuffle_f64x2(q04, s04, _MM_SHUFFLE(3, 2, 3, 2)));
-    _mm512_store_pd(&h[p + 1].x, _mm512_shuffle_f64x2(q15, s15, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_store_pd(&h[p + 5].x, _mm512_shuffle_f64x2(q15, s15, _MM_SHUFFLE(3, 2, 3, 2)));
-    _mm512_store_pd(&h[p + 2].x, _mm512_shuffle_f64x2(q26, s26, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_store_pd(&h[p + 6].x, _mm512_shuffle_f64x2(q26, s26, _MM_SHUFFLE(3, 2, 3, 2)));
-    _mm512_store_pd(&h[p + 3].x, _mm512_shuffle_f64x2(q37, s37, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_store_pd(&h[p + 7].x, _mm512_shuffle_f64x2(q37, s37, _MM_SHUFFLE(3, 2, 3, 2)));
-  }
-#endif
-  for (; p < p1; ++p) {
-    Hot& o = hb[slot[p]];
-    o.x = x[p]; o.y = y[p]; o.vx = vx[p]; o.vy = vy[p]; o.w = w[p]; o.r = r[p]; o.pad0 = 0; o.pad1 = 0;
-  }
+  backend_->pack(particles.x.data(), particles.y.data(), particles.vx.data(), particles.vy.data(),
+                 particles.w.data(), particles.r.data(), L_->hot.data(), L_->slot.data(), p0, p1);
 }
 
-void Simulation::contacts_kernel(const std::vector<std::int32_t>& items) {
-  const Hot* __restrict P = hot_.data();
-  Acc* __restrict F = acc_.data();
-  const std::int32_t* __restrict pi = pairs.i.data();
-  const std::int32_t* __restrict pj = pairs.j.data();
-  double* __restrict pfs = pairs.fs.data();
-  double* __restrict pfn = pairs.fn.data();
-  const double* __restrict kn = pairs.kn.data();
-  const double* __restrict ks = pairs.ks.data();
-  const double mu = params.friction, h = dt;
-  for (const std::int32_t k : items) {
-    const int a = pi[k], b = pj[k];
-    const Hot& A = P[a];
-    const Hot& B = P[b];
-    const double dx = B.x - A.x, dy = B.y - A.y;
-    const double d2 = dx * dx + dy * dy;
-    const double rs = A.r + B.r;
-    if (d2 >= rs * rs) {
-      pfs[k] = 0;
-      pfn[k] = 0;
-      continue;
-    }
-    const double d = std::sqrt(std::max(d2, 1e-300));
-    const PairKinematics kin = pair_kinematics(dx, dy, d, A.r, B.r, B.vx - A.vx, B.vy - A.vy, A.w, B.w);
-    double fn, fs = pfs[k];
-    linear_contact(kin.overlap, kin.vs, h, kn[k], ks[k], mu, fn, fs);  // contact_law.hpp
-    pfs[k] = fs;
-    pfn[k] = fn;
-    const double fxj = fn * kin.nx - fs * kin.ny, fyj = fn * kin.ny + fs * kin.nx;
-    F[a].fx -= fxj; F[a].fy -= fyj; F[a].mz -= kin.ri * fs;
-    F[b].fx += fxj; F[b].fy += fyj; F[b].mz -= kin.rj * fs;
-  }
-}
-
-// Parallel bonds: P&C 2004 Eq. 3-6, the law of parallel_bond() in contact_law.hpp with the per-bond
-// products precomputed: dFn = -kbar_n*A*vn*dt, dFs = -kbar_s*A*vs*dt, dM = -kbar_n*I*dw*dt;
-// sigma_max = -Fn/A + |M|*Rbar/I >= sigma_c -> tensile, else tau_max = |Fs|/A >= tau_c -> shear.
-void Simulation::bonds_kernel(const std::vector<std::int32_t>& items, std::vector<CrackEvent>& events) {
-  const Hot* __restrict P = hot_.data();
-  Acc* __restrict F = acc_.data();
-  const std::int32_t* __restrict bi = bonds.i.data();
-  const std::int32_t* __restrict bj = bonds.j.data();
-  const std::uint8_t* __restrict intact = bonds.intact.data();
-  double* __restrict bfn = bonds.fn.data();
-  double* __restrict bfs = bonds.fs.data();
-  double* __restrict bmom = bonds.mom.data();
-  const BondCoef* __restrict coef = bcoef_.data();
-  const double h = dt;
-  for (const std::int32_t k : items) {
-    if (!intact[k]) continue;
-    const int a = bi[k], b = bj[k];
-    const Hot& A = P[a];
-    const Hot& B = P[b];
-    const double dx = B.x - A.x, dy = B.y - A.y;
-    const double d = std::sqrt(std::max(dx * dx + dy * dy, 1e-300));
-    const PairKinematics kin = pair_kinematics(dx, dy, d, A.r, B.r, B.vx - A.vx, B.vy - A.vy, A.w, B.w);
-    const BondCoef& c = coef[k];
-    const double fn = bfn[k] - c.knA * kin.vn * h;
-    const double fs = bfs[k] - c.ksA * kin.vs * h;
-    const double mom = bmom[k] - c.knI * kin.dw * h;
-    const double sigma_max = -fn * c.inv_area + std::fabs(mom) * c.r_over_I;
-    const double tau_max = std::fabs(fs) * c.inv_area;
-    if (__builtin_expect(sigma_max >= c.sigma_c || tau_max >= c.tau_c, 0)) {
-      record_break(k, sigma_max >= c.sigma_c ? CrackMode::tensile : CrackMode::shear, events);
-      continue;  // a broken bond carries nothing from this step on; the linear contact remains
-    }
-    bfn[k] = fn; bfs[k] = fs; bmom[k] = mom;
-    const double fxj = fn * kin.nx - fs * kin.ny, fyj = fn * kin.ny + fs * kin.nx;
-    F[a].fx -= fxj; F[a].fy -= fyj; F[a].mz -= kin.ri * fs + mom;
-    F[b].fx += fxj; F[b].fy += fyj; F[b].mz += mom - kin.rj * fs;
-  }
-}
-
-// ---------------------------------------------------------------- SIMD force loop (AVX-512)
-// The laws of contacts_kernel and bonds_kernel, 8 links at a time (one link per lane); a bonded pair's
-// contact and bond share its kinematics. The resultants are added lane by lane in link order, so every
-// particle still sums its forces in a fixed order.
+// ---------------------------------------------------------------- the link structures
+// Chunks of 8 links (engine_lists.hpp) per block and for the boundary, in order of the first particle;
+// tiles; record slots. Every backend walks these same chunks, so every particle sums its forces in the
+// same order whatever the backend and the thread count.
 void Simulation::build_chunks() {
-#ifdef PCC_SIMD_AVX512
   const int nblk = nblk_ + 1;  // blocks, then the boundary
-  link_chunks_.assign(nblk, {});
-  link_cold_.assign(nblk, {});
-  tiles_.assign(nblk_, {});
+  L_->chunks.assign(nblk, {});
+  L_->cold.assign(nblk, {});
+  L_->tiles.assign(nblk_, {});
   // the listed pair of each intact bond (i < j): the pairs grouped by first particle (the list is in
   // (i, j) order; any other order is sorted here first)
   const std::size_t np = pairs.size(), nbd = bonds.size(), npart = particles.size();
@@ -585,8 +456,8 @@ void Simulation::build_chunks() {
     // order of the first particle (stable: a fixed order)
     auto lless = [](const Link& u, const Link& v) { return u.i < v.i; };
     if (!std::is_sorted(links.begin(), links.end(), lless)) std::stable_sort(links.begin(), links.end(), lless);
-    auto& H = link_chunks_[blk];
-    auto& Cc = link_cold_[blk];
+    auto& H = L_->chunks[blk];
+    auto& Cc = L_->cold[blk];
     const std::size_t ntile = blk < nblk_ ? static_cast<std::size_t>((block_start_[blk + 1] - block_start_[blk]) / kTile + 1) : 1;
     H.reserve(links.size() / 8 + ntile + 1);
     Cc.reserve(links.size() / 8 + ntile + 1);
@@ -594,10 +465,10 @@ void Simulation::build_chunks() {
     auto emit = [&](std::size_t l0, int n) {
       H.emplace_back();
       Cc.emplace_back();
-      LinkChunk& ch = H.back();
-      LinkCold& cc = Cc.back();
-      ch = LinkChunk{};
-      cc = LinkCold{};
+      detail::LinkChunk& ch = H.back();
+      detail::LinkCold& cc = Cc.back();
+      ch = detail::LinkChunk{};
+      cc = detail::LinkCold{};
       ch.n = static_cast<std::uint32_t>(n);
       ch.kp0 = ch.kb0 = -1;
       ch.pcompact = ch.bcompact = 1;
@@ -667,7 +538,7 @@ void Simulation::build_chunks() {
     std::size_t l = 0;
     std::int64_t reach = P0;
     for (std::int64_t t0 = P0; t0 < P1; t0 += kTile) {
-      Tile t;
+      detail::Tile t;
       t.p0 = t0;
       t.p1 = std::min(P1, t0 + kTile);
       t.c0 = static_cast<std::int32_t>(H.size());
@@ -687,18 +558,18 @@ void Simulation::build_chunks() {
         t.w0[w] = static_cast<std::int32_t>(std::lower_bound(cand.begin(), cand.end(), t.p0) - cand.begin());
         t.w1[w] = static_cast<std::int32_t>(std::lower_bound(cand.begin(), cand.end(), t.p1) - cand.begin());
       }
-      tiles_[blk].push_back(t);
+      L_->tiles[blk].push_back(t);
     }
   }
   // particles that boundary links touch wait for them; the longest run of the others is integrated
   // during the block pass
   std::vector<char> late(particles.size(), 0);
-  for (const LinkChunk& ch : link_chunks_[nblk_])
+  for (const detail::LinkChunk& ch : L_->chunks[nblk_])
     for (std::uint32_t q = 0; q < ch.n; ++q) {
       late[ch.a8[q] / 8] = 1;
       late[ch.b8[q] / 8] = 1;
     }
-  early_.assign(2 * nblk_, 0);
+  L_->early.assign(2 * nblk_, 0);
   for (int blk = 0; blk < nblk_; ++blk) {
     const std::int64_t P0 = block_start_[blk], P1 = block_start_[blk + 1];
     std::int64_t best0 = P0, best1 = P0;
@@ -709,204 +580,59 @@ void Simulation::build_chunks() {
       if (q - p > best1 - best0) { best0 = p; best1 = q; }
       p = q;
     }
-    early_[2 * blk] = best0;
-    early_[2 * blk + 1] = best1;
+    L_->early[2 * blk] = best0;
+    L_->early[2 * blk + 1] = best1;
   }
   // record slots: a ring for the tiles in flight (a tile's links reach from its first particle up to
   // its pack_hi), then the particles integrated after the boundary items
   std::int64_t win = 8;
-  for (const auto& tb : tiles_)
-    for (const Tile& t : tb) win = std::max(win, t.pack_hi - t.p0);
-  ring_ = 8;
-  while (ring_ < win) ring_ *= 2;
+  for (const auto& tb : L_->tiles)
+    for (const detail::Tile& t : tb) win = std::max(win, t.pack_hi - t.p0);
+  L_->ring = 8;
+  while (L_->ring < win) L_->ring *= 2;
   const std::size_t n = particles.size();
-  slot_.resize(n);
-  const std::int64_t nring = nblk_ * ring_;  // one ring per block
+  L_->slot.resize(n);
+  const std::int64_t nring = nblk_ * L_->ring;  // one ring per block
   std::uint32_t nlate = 0;
   for (int blk = 0; blk < nblk_; ++blk)
     for (std::int64_t p = block_start_[blk]; p < block_start_[blk + 1]; ++p) {
-      const bool early = p >= early_[2 * blk] && p < early_[2 * blk + 1];
-      slot_[p] = early ? static_cast<std::uint32_t>(blk * ring_ + (p & (ring_ - 1)))
+      const bool early = p >= L_->early[2 * blk] && p < L_->early[2 * blk + 1];
+      L_->slot[p] = early ? static_cast<std::uint32_t>(blk * L_->ring + (p & (L_->ring - 1)))
                        : static_cast<std::uint32_t>(nring) + nlate++;
     }
-  for (auto& H : link_chunks_)
-    for (LinkChunk& ch : H)
+  for (auto& H : L_->chunks)
+    for (detail::LinkChunk& ch : H)
       for (int l = 0; l < 8; ++l) {
-        ch.a8[l] = slot_[ch.a8[l] / 8] * 8u;
-        ch.b8[l] = slot_[ch.b8[l] / 8] * 8u;
+        ch.a8[l] = L_->slot[ch.a8[l] / 8] * 8u;
+        ch.b8[l] = L_->slot[ch.b8[l] / 8] * 8u;
       }
-  hot_.assign(static_cast<std::size_t>(nring) + nlate, Hot{0, 0, 0, 0, 0, 0, 0, 0});
-  acc_.assign(static_cast<std::size_t>(nring) + nlate, Acc{0, 0, 0, 0});  // the cycle keeps it zero
-#else
-  const std::size_t n = particles.size();
-  slot_.resize(n);
-  std::iota(slot_.begin(), slot_.end(), 0u);
-  hot_.resize(n);
-  acc_.assign(n, Acc{0, 0, 0, 0});  // the cycle keeps it zero between steps
-#endif
+  L_->hot.assign(static_cast<std::size_t>(nring) + nlate, detail::Hot{0, 0, 0, 0, 0, 0, 0, 0});
+  L_->acc.assign(static_cast<std::size_t>(nring) + nlate, detail::Acc{0, 0, 0, 0});  // the cycle keeps it zero
 }
 
-#ifdef PCC_SIMD_AVX512
-void Simulation::links_simd(int blk, std::size_t c0, std::size_t c1, std::vector<CrackEvent>& events) {
-  using namespace simd;
-  static_assert(sizeof(Hot) == 64 && sizeof(Acc) == 32, "packed records");
-  const std::vector<LinkChunk>& H = link_chunks_[blk];
-  const LinkCold* __restrict cold = link_cold_[blk].data();
-  const double* __restrict P = &hot_.data()->x;
-  double* __restrict F = &acc_.data()->fx;
-  double* __restrict pfs = pairs.fs.data();
-  double* __restrict pfn = pairs.fn.data();
-  const std::uint8_t* __restrict intact = bonds.intact.data();
-  double* __restrict bfn = bonds.fn.data();
-  double* __restrict bfs = bonds.fs.data();
-  double* __restrict bmom = bonds.mom.data();
-  const std::int64_t nbd = static_cast<std::int64_t>(bonds.size());
-  const __m512d h = _mm512_set1_pd(dt), mu = _mm512_set1_pd(params.friction);
-  const __m512d tiny = _mm512_set1_pd(1e-300), half = _mm512_set1_pd(0.5), one = _mm512_set1_pd(1.0);
-  const __m512d zero = _mm512_setzero_pd(), sign = _mm512_set1_pd(-0.0);
-  LaneRecords rec;
-  // Two stages, software-pipelined: the kinematics of chunk c+1 (loads, square root, division: long
-  // latencies) are issued before the laws and the scatter of chunk c. front() only reads (packed
-  // state, intact flags of its own bonds), so the order of every write is unchanged.
-  struct Front {
-    __m512d nx, ny, ov, ri, rj, vs, vn, dw;
-    unsigned lb, touch;
-  };
-  auto front = [&](std::size_t c, Front& f) __attribute__((always_inline)) {
-    const LinkChunk& C = H[c];
-    const unsigned pm = C.pmask, bm = C.bmask;
-    // bonds still intact
-    unsigned lb = 0;
-    if (bm) {
-      if (C.bcompact) {
-        const unsigned m = static_cast<unsigned>(__builtin_popcount(bm));
-        unsigned bits = 0;
-        if (C.kb0 + 8 <= nbd) bits = nonzero_bytes8(intact + C.kb0) & ((1u << m) - 1);
-        else
-          for (unsigned q = 0; q < m; ++q) bits |= static_cast<unsigned>(intact[C.kb0 + q] != 0) << q;
-        lb = _pdep_u32(bits, bm);
-      } else {
-        for (int l = 0; l < 8; ++l)
-          if ((bm >> l) & 1u) lb |= static_cast<unsigned>(intact[cold[c].kb[l]] != 0) << l;
-      }
-    }
-    const PairRows r = load_pairs(P, C.a8, C.b8);
-    const __m512d d2 = _mm512_fmadd_pd(r.dx, r.dx, _mm512_mul_pd(r.dy, r.dy));
-    const __m512d rs = _mm512_add_pd(r.ra, r.rb);
-    // contacts_kernel: a pair is out of contact when d2 >= (Ri+Rj)^2
-    f.touch = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(pm), d2, _mm512_mul_pd(rs, rs), _CMP_NGE_UQ);
-    f.lb = lb;
-    if (!(f.touch | lb)) return;
-    // pair_kinematics()
-    const __m512d d = _mm512_sqrt_pd(_mm512_max_pd(tiny, d2));  // std::max(d2, 1e-300)
-    const __m512d inv = _mm512_div_pd(one, d);
-    f.nx = _mm512_mul_pd(r.dx, inv);
-    f.ny = _mm512_mul_pd(r.dy, inv);
-    f.ov = _mm512_sub_pd(rs, d);
-    f.ri = _mm512_fnmadd_pd(half, f.ov, r.ra);
-    f.rj = _mm512_fnmadd_pd(half, f.ov, r.rb);
-    __m512d vs = _mm512_fmsub_pd(r.dvy, f.nx, _mm512_mul_pd(r.dvx, f.ny));
-    vs = _mm512_fnmadd_pd(r.wb, f.rj, vs);
-    f.vs = _mm512_fnmadd_pd(r.wa, f.ri, vs);
-    f.vn = _mm512_fmadd_pd(r.dvx, f.nx, _mm512_mul_pd(r.dvy, f.ny));
-    f.dw = _mm512_sub_pd(r.wb, r.wa);
-  };
-  auto back = [&](std::size_t c, const Front& f) __attribute__((always_inline)) {
-    const LinkChunk& C = H[c];
-    const unsigned pm = C.pmask, bm = C.bmask, touch = f.touch, lb = f.lb;
-    if (!(touch | lb)) {
-      if (pm) {
-        store_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp, zero);
-        store_state(pfn, pm, C.kp0, C.pcompact, cold[c].kp, zero);
-      }
-      return;
-    }
-    const __m512d nx = f.nx, ny = f.ny, ov = f.ov, ri = f.ri, rj = f.rj, vs = f.vs;
-    // linear_contact(): in contact unless overlap <= 0; Fn = kn*overlap, Fs -= ks*vs*dt, |Fs| <= mu*Fn
-    __m512d fnt = zero, fst = zero, mom = zero;  // link totals: normal, shear force, bond moment
-    unsigned on = 0;
-    if (pm) {
-      on = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(touch), ov, zero, _CMP_NLE_UQ);
-      const __m512d fs0 = load_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp);
-      const __m512d fn = _mm512_maskz_mul_pd(static_cast<__mmask8>(on), _mm512_load_pd(C.kn), ov);
-      __m512d fs = _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_load_pd(C.ks), vs), h, fs0);
-      const __m512d fmax = _mm512_mul_pd(mu, fn);
-      const __mmask8 slip = _mm512_cmp_pd_mask(_mm512_abs_pd(fs), fmax, _CMP_GT_OQ);
-      fs = _mm512_mask_mov_pd(fs, slip, _mm512_or_pd(_mm512_andnot_pd(sign, fmax), _mm512_and_pd(sign, fs)));
-      fs = _mm512_maskz_mov_pd(static_cast<__mmask8>(on), fs);
-      store_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp, fs);
-      store_state(pfn, pm, C.kp0, C.pcompact, cold[c].kp, fn);
-      fnt = fn;
-      fst = fs;
-    }
-    // parallel_bond(): dFn = -kbar_n*A*vn*dt, dFs = -kbar_s*A*vs*dt, dM = -kbar_n*I*dw*dt
-    unsigned keep = 0;
-    if (lb) {
-      const __m512d vn = f.vn, dw = f.dw;
-      const __m512d fn0 = load_state(bfn, bm, C.kb0, C.bcompact, cold[c].kb);
-      const __m512d fs0 = load_state(bfs, bm, C.kb0, C.bcompact, cold[c].kb);
-      const __m512d m0 = load_state(bmom, bm, C.kb0, C.bcompact, cold[c].kb);
-      const __m512d fn = _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_load_pd(C.knA), vn), h, fn0);
-      const __m512d fs = _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_load_pd(C.ksA), vs), h, fs0);
-      const __m512d mo = _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_load_pd(C.knI), dw), h, m0);
-      // sigma_max = -Fn/A + |M|*Rbar/I >= sigma_c -> tensile, else tau_max = |Fs|/A >= tau_c -> shear.
-      // Lanes within the chunk's limits cannot break; the exact check runs only where one is reached.
-      __mmask8 safe = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), _mm512_abs_pd(mo),
-                                              _mm512_set1_pd(C.mom_lim), _CMP_LE_OQ);
-      safe = _mm512_mask_cmp_pd_mask(safe, fn, _mm512_set1_pd(C.fn_lim), _CMP_GE_OQ);
-      safe = _mm512_mask_cmp_pd_mask(safe, _mm512_abs_pd(fs), _mm512_set1_pd(C.fs_lim), _CMP_LE_OQ);
-      const unsigned cand = lb & ~static_cast<unsigned>(safe);
-      unsigned ten = 0, brk = 0;
-      if (__builtin_expect(cand != 0, 0)) {
-        const LinkCold& K = cold[c];
-        const __m512d ia = _mm512_load_pd(K.ia);
-        const __m512d sig = _mm512_fmsub_pd(_mm512_abs_pd(mo), _mm512_load_pd(K.roi), _mm512_mul_pd(fn, ia));
-        const __m512d tau = _mm512_mul_pd(_mm512_abs_pd(fs), ia);
-        ten = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), sig, _mm512_load_pd(K.sc), _CMP_GE_OQ);
-        brk = ten | _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), tau, _mm512_load_pd(K.tc), _CMP_GE_OQ);
-      }
-      keep = lb & ~brk;
-      const __mmask8 kk = static_cast<__mmask8>(keep);
-      store_state(bfn, bm, C.kb0, C.bcompact, cold[c].kb, _mm512_mask_mov_pd(fn0, kk, fn));
-      store_state(bfs, bm, C.kb0, C.bcompact, cold[c].kb, _mm512_mask_mov_pd(fs0, kk, fs));
-      store_state(bmom, bm, C.kb0, C.bcompact, cold[c].kb, _mm512_mask_mov_pd(m0, kk, mo));
-      if (__builtin_expect(brk != 0, 0)) {
-        // a broken bond carries nothing from this step on; the linear contact remains
-        for (int l = 0; l < 8; ++l) {
-          if (!((brk >> l) & 1u)) continue;
-          const std::int32_t k =
-              C.bcompact ? C.kb0 + __builtin_popcount(bm & ((1u << l) - 1)) : cold[c].kb[l];
-          record_break(k, ((ten >> l) & 1u) ? CrackMode::tensile : CrackMode::shear, events);
-        }
-      }
-      fnt = _mm512_mask_add_pd(fnt, kk, fnt, fn);
-      fst = _mm512_mask_add_pd(fst, kk, fst, fs);
-      mom = _mm512_maskz_mov_pd(kk, mo);
-    }
-    const unsigned act = on | keep;
-    if (!act) return;
-    // force on j: F = Fn*n + Fs*t; torques -R'_i*Fs - M on i, -R'_j*Fs + M on j
-    // (idle lanes add exact zeros: no branch per lane)
-    const __mmask8 ka = static_cast<__mmask8>(act);
-    const __m512d fx = _mm512_maskz_fmsub_pd(ka, fnt, nx, _mm512_mul_pd(fst, ny));
-    const __m512d fy = _mm512_maskz_fmadd_pd(ka, fnt, ny, _mm512_mul_pd(fst, nx));
-    const __m512d ma = _mm512_maskz_fmadd_pd(ka, ri, fst, mom);   // F_i.mz -= R'_i*Fs + M
-    const __m512d mb = _mm512_maskz_fnmadd_pd(ka, rj, fst, mom);  // F_j.mz += M - R'_j*Fs
-    lane_records(fx, fy, ma, mb, rec);
-    scatter_add(F, C.a8, C.b8, rec, 0xFFu);
-  };
+// 2. contacts and 3. bonds of chunks [c0, c1) of block blk (nblk_: the boundary) by the backend; then the
+// crack events of the bonds that broke, in the order the kernel found them.
+void Simulation::links(int blk, std::size_t c0, std::size_t c1, std::vector<CrackEvent>& events) {
   if (c0 >= c1) return;
-  Front cur{}, nxt{};
-  front(c0, cur);
-  for (std::size_t c = c0; c < c1; ++c) {
-    if (c + 1 < c1) front(c + 1, nxt);
-    back(c, cur);
-    cur = nxt;
-  }
+  detail::LinkArgs a;
+  a.chunks = L_->chunks[blk].data();
+  a.cold = L_->cold[blk].data();
+  a.P = &L_->hot.data()->x;
+  a.F = &L_->acc.data()->fx;
+  a.pair_fs = pairs.fs.data();
+  a.pair_fn = pairs.fn.data();
+  a.intact = bonds.intact.data();
+  a.bond_fn = bonds.fn.data();
+  a.bond_fs = bonds.fs.data();
+  a.bond_mom = bonds.mom.data();
+  a.bonds = static_cast<std::int64_t>(bonds.size());
+  a.dt = dt;
+  a.mu = params.friction;
+  std::vector<detail::BondBreak>& broken = L_->broken[blk];
+  broken.clear();
+  backend_->links(a, c0, c1, broken);
+  for (const detail::BondBreak& b : broken) record_break(b.bond, b.mode, events);
 }
-#else
-void Simulation::links_simd(int, std::size_t, std::size_t, std::vector<CrackEvent>&) {}
-#endif
 
 // Items that cross blocks, after all blocks: contacts and bonds; then the crack events of the cycle
 // (bond order, stamped with the axial stress of the last cycle's walls) and the wall sums.
@@ -915,12 +641,7 @@ void Simulation::stage_boundary() {
   {
     auto& ev = block_events_.back();
     ev.clear();
-#ifdef PCC_SIMD_AVX512
-    links_simd(nblk_, 0, link_chunks_[nblk_].size(), ev);
-#else
-    contacts_kernel(pair_boundary_);
-    bonds_kernel(bond_boundary_, ev);
-#endif
+    links(nblk_, 0, L_->chunks[nblk_].size(), ev);
     // crack events in bond order, stamped with the step's context
     const std::size_t first = cracks.size();
     const double sax = axial_stress();
@@ -936,10 +657,6 @@ void Simulation::stage_boundary() {
     if (cracks.size() - first > 1)
       std::sort(cracks.begin() + first, cracks.end(),
                 [](const CrackEvent& p, const CrackEvent& q) { return p.bond < q.bond; });
-#ifndef PCC_SIMD_AVX512
-    for (int w = 0; w < 4; ++w)  // 4. ball-wall contacts (the SIMD build does them tile by tile)
-      if (walls[w].active) walls_range(w, 0, static_cast<std::int32_t>(walls[w].cand.size()), wall_part_[0][w]);
-#endif
     for (int w = 0; w < 4; ++w) {
       Wall& wl = walls[w];
       wl.force = wall_part_[0][w].force;
@@ -957,8 +674,8 @@ void Simulation::stage_boundary() {
 }
 
 void Simulation::record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events) {
-  const Hot& A = hot_[slot_[bonds.i[k]]];
-  const Hot& B = hot_[slot_[bonds.j[k]]];
+  const detail::Hot& A = L_->hot[L_->slot[bonds.i[k]]];
+  const detail::Hot& B = L_->hot[L_->slot[bonds.j[k]]];
   const double dx = B.x - A.x, dy = B.y - A.y;
   const double d = std::sqrt(dx * dx + dy * dy);
   const double nx = dx / d, ny = dy / d;
@@ -990,8 +707,8 @@ void Simulation::walls_range(int w, std::int32_t c0, std::int32_t c1, WallSum& s
   const double wvx = wl.axis == 0 ? wl.vel : 0.0, wvy = wl.axis == 1 ? wl.vel : 0.0;
   for (std::int32_t c = c0; c < c1; ++c) {
     const int k = wl.cand[c];
-    const Hot& P = hot_[slot_[k]];
-    Acc& A = acc_[slot_[k]];
+    const detail::Hot& P = L_->hot[L_->slot[k]];
+    detail::Acc& A = L_->acc[L_->slot[k]];
     const double coord = wl.axis == 0 ? P.x : P.y;
     const double dist = wl.normal * (coord - wl.pos);
     const double R = P.r;
@@ -1020,52 +737,25 @@ void Simulation::walls_range(int w, std::int32_t c0, std::int32_t c1, WallSum& s
 void Simulation::integrate_range(std::int64_t p0, std::int64_t p1, Red& red) {
   // runs of consecutive record slots (a range lies in the ring or among the waiting particles)
   while (p0 < p1) {
-    const std::int64_t s = slot_[p0];
-    const std::int64_t len = s < nblk_ * ring_ ? std::min(p1 - p0, ring_ - (s & (ring_ - 1))) : p1 - p0;
-    integrate_run(p0, p0 + len, acc_.data() + s, red);
+    const std::int64_t s = L_->slot[p0], ring = L_->ring;
+    const std::int64_t len = s < nblk_ * ring ? std::min(p1 - p0, ring - (s & (ring - 1))) : p1 - p0;
+    integrate_run(p0, p0 + len, &L_->acc[s].fx, red);
     p0 += len;
   }
 }
 
-void Simulation::integrate_run(std::int64_t p0, std::int64_t p1, Acc* __restrict Fr, Red& red) {
-  const double h = dt, alpha = params.damping;
-  double* __restrict x = particles.x.data();
-  double* __restrict y = particles.y.data();
-  double* __restrict vx = particles.vx.data();
-  double* __restrict vy = particles.vy.data();
-  double* __restrict w = particles.w.data();
-  double* __restrict th = particles.theta.data();
-  const double* __restrict r = particles.r.data();
-  const double* __restrict im = inv_m_.data();
-  const double* __restrict iI = inv_I_.data();
-  double* __restrict fx = particles.fx.data();
-  double* __restrict fy = particles.fy.data();
-  double* __restrict mz = particles.mz.data();
-  Acc* __restrict F = Fr;  // F[p - p0]: particle p's record
-  const double* __restrict x0 = search_.x0().data();
-  const double* __restrict y0 = search_.y0().data();
-  const double* __restrict r0 = search_.r0().data();
-  double md2 = red.md2, mdr = red.mdr, mv2 = red.mv2, mw = red.mw;
-  double probe = red.probe;  // sum of v - v: 0 while every new velocity is finite, NaN otherwise
-#pragma omp simd reduction(max : md2, mdr, mv2, mw) reduction(+ : probe)
-  for (std::int64_t p = p0; p < p1; ++p) {
-    // leapfrog (central difference): v(t+dt/2) = v(t-dt/2) + F(t)/m*dt, Cundall local damping on F
-    const double Fx = F[p - p0].fx, Fy = F[p - p0].fy, Mz = F[p - p0].mz;
-    F[p - p0].fx = 0; F[p - p0].fy = 0; F[p - p0].mz = 0; F[p - p0].pad = 0;  // zero for the next cycle
-    fx[p] = Fx; fy[p] = Fy; mz[p] = Mz;  // resultants stay visible in the public arrays
-    const double nvx = vx[p] + local_damping(Fx, vx[p], alpha) * im[p] * h;
-    const double nvy = vy[p] + local_damping(Fy, vy[p], alpha) * im[p] * h;
-    const double nw = w[p] + local_damping(Mz, w[p], alpha) * iI[p] * h;
-    vx[p] = nvx; vy[p] = nvy; w[p] = nw;
-    x[p] += nvx * h; y[p] += nvy * h; th[p] += nw * h;
-    const double dx = x[p] - x0[p], dy = y[p] - y0[p];
-    md2 = std::max(md2, dx * dx + dy * dy);
-    mdr = std::max(mdr, r[p] - r0[p]);
-    mv2 = std::max(mv2, nvx * nvx + nvy * nvy);
-    mw = std::max(mw, std::fabs(nw));
-    probe += (nvx - nvx) + (nvy - nvy) + (nw - nw);
-  }
-  red.md2 = md2; red.mdr = mdr; red.mv2 = mv2; red.mw = mw; red.probe = probe;
+void Simulation::integrate_run(std::int64_t p0, std::int64_t p1, double* F, Red& red) {
+  detail::IntegrateArgs a;
+  a.x = particles.x.data(); a.y = particles.y.data(); a.vx = particles.vx.data(); a.vy = particles.vy.data();
+  a.w = particles.w.data(); a.theta = particles.theta.data(); a.r = particles.r.data();
+  a.inv_m = inv_m_.data(); a.inv_I = inv_I_.data();
+  a.fx = particles.fx.data(); a.fy = particles.fy.data(); a.mz = particles.mz.data();
+  a.x0 = search_.x0().data(); a.y0 = search_.y0().data(); a.r0 = search_.r0().data();
+  a.dt = dt;
+  a.damping = params.damping;
+  detail::Reduce r{red.md2, red.mdr, red.mv2, red.mw, red.probe};
+  backend_->integrate(a, p0, p1, F, r);
+  red.md2 = r.md2; red.mdr = r.mdr; red.mv2 = r.mv2; red.mw = r.mw; red.probe = r.probe;
 }
 
 // The particles not integrated during the block pass (all of them in scalar builds), then the checks.
@@ -1074,11 +764,8 @@ void Simulation::stage_integrate() {
 #pragma omp for schedule(static)
   for (int b = 0; b < nblk; ++b) {
     const std::int64_t p0 = block_start_[b], p1 = block_start_[b + 1];
-#ifdef PCC_SIMD_AVX512
-    const std::int64_t e0 = std::min(std::max(early_[2 * b], p0), p1), e1 = std::min(std::max(early_[2 * b + 1], e0), p1);
-#else
-    const std::int64_t e0 = p0, e1 = p0;
-#endif
+    const std::int64_t e0 = std::min(std::max(L_->early[2 * b], p0), p1);
+    const std::int64_t e1 = std::min(std::max(L_->early[2 * b + 1], e0), p1);
     if (e0 > p0) integrate_range(p0, e0, red_[b]);
     if (p1 > e1) integrate_range(e1, p1, red_[b]);
   }

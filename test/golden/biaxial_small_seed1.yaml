@@ -1,16 +1,20 @@
 # Regression figures of test_biaxial Biaxial.RegressionFiguresSeed1: the small test sample (test/small_sample.hpp:
 # 20 x 40 mm, Rmin 0.4 mm, ~750 disks, 5 /s, one thread), seed 1, default config (the calibrated limestone).
-# Produced 2026-12-16 by the CLI with the same settings:
+# Produced 2026-12-17 by the CLI with the same settings (the portable build with run-time backends; every
+# backend, scalar, avx2 and avx512, and every thread count gives these values bit for bit):
 #   pcc_lab biaxial --set sample.width=0.02 --set sample.height=0.04 --set sample.rmin=0.4e-3 \
 #       --set test.axial_strain_rate=5 --threads 1 --quiet --seed 1
 # (or PCC_PRINT_REGRESSION=1 test_biaxial --gtest_filter=*Regression*). rel_tol: relative tolerance; they allow
-# for compiler/CPU rounding (the AVX-512 and scalar paths sum in another order), not for a changed law: a 5 %
-# change of the bond stiffness moves E by ~3 %, of the bond strength the peak by ~4 %.
+# for another compiler or libm (rounding of the genesis' random draws), not for a changed law: a 5 % change
+# of the bond stiffness moves E by ~3 %, of the bond strength the peak by ~4 %.
+# History: 2026-12-16 values (236.13 MPa, 52.00 GPa, 1501 bonds) came from the -march=native build, whose
+# compiler fused multiply-adds; the portable build without contraction rounds differently, and this small,
+# chaotic sample moves by 4 % in peak (one seed's draw, well inside the seed scatter).
 figures:
-  peak_axial_stress_mpa: {value: 236.1267541507231, rel_tol: 0.005}
-  youngs_modulus_gpa: {value: 52.002056306177344, rel_tol: 0.005}
-  poisson_ratio: {value: 0.2283456103054696, rel_tol: 0.01}
+  peak_axial_stress_mpa: {value: 246.54771257407128, rel_tol: 0.005}
+  youngs_modulus_gpa: {value: 51.43272539832148, rel_tol: 0.005}
+  poisson_ratio: {value: 0.23530809710486617, rel_tol: 0.01}
   particles: {value: 748, rel_tol: 0}
-  bonds: {value: 1501, rel_tol: 0}
-  crack_initiation_stress_mpa: {value: 90.38689468001168, rel_tol: 0.01}
-  axial_strain_at_peak: {value: 0.004600050753687071, rel_tol: 0.01}
+  bonds: {value: 1502, rel_tol: 0}
+  crack_initiation_stress_mpa: {value: 77.08502614623424, rel_tol: 0.01}
+  axial_strain_at_peak: {value: 0.004900055856532982, rel_tol: 0.01}
