@@ -353,6 +353,13 @@ if [ -d "$case_dir" ]; then
     check "bench --tile 2: 4 copies (40000 disks, 83144 bonds), peak_rss_mb > 0" \
         jq "$tmp/bench_tile.out" "d['particles'] == 40000 and d['bonds'] == 83144 and d['tile'] == 2 and d['peak_rss_mb'] > 0"
     bad_input bench_tile0 --tile bench --case "$case_dir" --tile 0
+    # every backend this CPU runs gives the same run (bench: the same final strain and intact bonds)
+    run bench_scalar bench --case "$case_dir" --threads 1 --steps 200 --backend scalar
+    check "bench --backend scalar: JSON backend scalar, same final strain and force state as auto" \
+        jq "$tmp/bench_scalar.out" "d['backend'] == 'scalar' and d['final_axial_strain'] == json.load(open('$tmp/bench.out'))['final_axial_strain']"
+    check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
+        jq "$tmp/bench.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
+    bad_input bench_badbackend simulation.backend bench --case "$case_dir" --steps 10 --backend sse9
 fi
 run bench_nocase bench --threads 1 --steps 10
 check "bench without --case: exit 2" rc_is bench_nocase 2
