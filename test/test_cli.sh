@@ -298,13 +298,14 @@ run oldkey config --set test.stop_peak_fraction=0.7
 check "config: the old key test.stop_peak_fraction sets test.stop_at_fraction_of_peak" grep -q "stop_at_fraction_of_peak: 0.7" "$tmp/oldkey.out"
 
 # ================================================================ 9c. checkpoint: killed and resumed = never interrupted
-CK=("${SMALL[@]}" --seed 2 --solution pH3 --days 40)
+# a slower platen (more cycles) so that the kill lands mid-test on a fast machine too
+CK=("${SMALL[@]}" --seed 2 --solution pH3 --days 40 --set test.axial_strain_rate=1)
 run ck_ref biaxial "${CK[@]}" "${QUIET[@]}" --out "$tmp/ck_ref.h5"
 "$BIN" biaxial "${CK[@]}" "${QUIET[@]}" --checkpoint "$tmp/ck.h5" --checkpoint-every 3000 --out "$tmp/ck_killed.h5" \
     >"$tmp/ck_killed.out" 2>"$tmp/ck_killed.err" &
 ck_pid=$!
 for _ in $(seq 1 600); do [ -f "$tmp/ck.h5" ] && break; sleep 0.1; done
-sleep 1.5   # a few more checkpoints, then SIGKILL mid-test
+sleep 0.5   # a few more checkpoints, then SIGKILL mid-test
 kill -9 "$ck_pid" 2>/dev/null
 wait "$ck_pid" 2>/dev/null
 check "checkpoint: written before the kill" test -s "$tmp/ck.h5"
@@ -355,8 +356,8 @@ if [ -d "$case_dir" ]; then
     bad_input bench_tile0 --tile bench --case "$case_dir" --tile 0
     # every backend this CPU runs gives the same run (bench: the same final strain and intact bonds)
     run bench_scalar bench --case "$case_dir" --threads 1 --steps 200 --backend scalar
-    check "bench --backend scalar: JSON backend scalar, same final strain and force state as auto" \
-        jq "$tmp/bench_scalar.out" "d['backend'] == 'scalar' and d['final_axial_strain'] == json.load(open('$tmp/bench.out'))['final_axial_strain']"
+    check "bench --backend scalar: JSON backend scalar, the same top-wall force as auto, bit for bit" \
+        jq "$tmp/bench_scalar.out" "d['backend'] == 'scalar' and d['top_wall_force'] == __import__('json').loads(open('$tmp/bench.out').read().splitlines()[-1])['top_wall_force'] and d['top_wall_force'] != 0"
     check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
         jq "$tmp/bench.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
     bad_input bench_badbackend simulation.backend bench --case "$case_dir" --steps 10 --backend sse9

@@ -36,6 +36,7 @@ struct BiaxialSummary {
   std::int64_t tensile_cracks = 0, shear_cracks = 0;
   std::int64_t loading_steps = 0, confining_steps = 0;
   std::string stop_reason;
+  std::int64_t cracks_before_loading = 0;  ///< bonds broken in the confinement phase (load cause, before loading)
   double residual_stress = 0;         ///< mean axial stress over the last 2e-4 strain before the stop, post-peak [Pa] (NaN: none)
   double strain_at_stop = 0;          ///< axial strain of the last recorded row [-]
   double confinement_error_max = 0;   ///< max |lateral stress - confining stress| over the recorded loading rows [Pa]
@@ -55,6 +56,7 @@ struct BiaxialTestState {
   std::int64_t first_crack = 0;
   std::string stop_reason;
   double axial_strain_rate = 0, stop_at_fraction_of_peak = 0, max_axial_strain = 0;  ///< set_loading()
+  double release_from = 0;  ///< mean wall stress at the start of the test [Pa] (release ramp)
 };
 
 /// Steppable test (used by the CLI loop and by the ROS node's worker thread).
@@ -109,6 +111,7 @@ class BiaxialTest {
   double H0_ = 0, W0_ = 0, next_record_ = 0;
   double peak_axial_ = 0, confinement_error_max_ = 0, confinement_error_step_max_ = 0;
   double servo_integral_[2] = {0, 0};  ///< integral terms of the left / right wall servo [m/s]
+  double release_from_ = 0;  ///< mean wall stress when the test started [Pa]
   int held_ = 0;
   bool hold_ = false, confined_ = false;
   std::size_t first_crack_ = 0;

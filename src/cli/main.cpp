@@ -55,8 +55,9 @@ const char* kUsage =
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
-    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--config FILE] [--set ...]\n"
-    "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable)\n"
+    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confinement PA] [--config FILE] [--set ...]\n"
+    "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
+    "      per seed (DIR/samples/seed_N.h5); --confinement: confining stress in Pa (default 0: uniaxial, docs/model.md)\n"
     "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
     "                 [--touch-distance M] [--early-cracks N]\n"
     "      re-analyse a stored biaxial result: n1 (Eq. 11), wing cracks per tip, rock-bridge coalescence (JSON)\n"
@@ -83,6 +84,8 @@ struct Args {
   int seeds = 3, max_iter = 8;
   double tolerance = 0.03;  // calibrate: relative tolerance on peak and E, absolute on nu
   bool has_seeds = false;
+  double confinement = -1;  // campaign: confining stress [Pa] (< 0: the matrix default)
+  bool has_confinement = false;
   bool forward_check = false;
   std::vector<std::string> sets;
   bool has_seed = false, quiet = false;
@@ -157,6 +160,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--forward-check") a.forward_check = true;
     else if (f == "--flaws") a.flaws = value();
     else if (f == "--matrix") a.matrix = value();
+    else if (f == "--confinement") { a.confinement = to_double(f, value()); a.has_confinement = true; }
     else if (f == "--workers") { a.workers = static_cast<int>(to_int(f, value())); a.has_workers = true; }
     else if (f == "--days") a.days = value();
     else if (f == "--result") a.result = value();
@@ -236,6 +240,7 @@ int run(int argc, char** argv) {
     j["tile"] = r.tile;
     j["peak_rss_mb"] = r.peak_rss_mb;
     j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
+    j["top_wall_force"] = r.top_wall_force;  // [N] at the last step (reduced units of the case)
     j["backend"] = r.backend;
     std::cout << j.dump() << std::endl;
     return 0;
@@ -351,12 +356,17 @@ int run(int argc, char** argv) {
     if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
     if (a.workers < 1) throw pcc::InputError("--workers must be >= 1");
     const bool quiet = !c.output.progress;
+    if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
+      throw pcc::InputError("--confinement must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
+    c.test.confining_stress = a.has_confinement ? a.confinement : pcc::campaign_default_confinement(a.matrix);
     auto r = pcc::run_campaign(c, a.matrix, a.out, a.has_seeds ? a.seeds : 5, a.workers, [&](const std::string& m) {
       if (!quiet) std::fprintf(stderr, "[pcc_lab] campaign %s\n", m.c_str());
     });
     ordered_json j;
     j["matrix"] = a.matrix;
+    j["confinement_mpa"] = c.test.confining_stress / 1e6;
     j["cases"] = r.cases;
+    j["samples_generated"] = r.samples_generated;
     j["ran"] = r.ran;
     j["skipped"] = r.skipped;
     j["failed"] = r.failed;

@@ -69,6 +69,7 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
   j["intact_bonds"] = sim.bonds.count_intact();
   j["loading_steps"] = s.loading_steps;
   j["confining_steps"] = s.confining_steps;
+  j["cracks_before_loading"] = s.cracks_before_loading;
   j["timestep_s"] = sim.dt;
   j["stop_reason"] = s.stop_reason;
   j["threads"] = sim.threads();
@@ -429,6 +430,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     j["probe_nmr_damage_eq1"] = (b - a) / (1 - a);
   }
   add_crack_analysis(j, sim, test, flaws);
+  if (!job.sample_file.empty()) j["sample_file"] = job.sample_file;  // the saved sample the run started from
   if (!job.result_file.empty()) {
     write_result(job.result_file, sim, test, j, flaws);
     j["result_file"] = job.result_file;

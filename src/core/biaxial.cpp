@@ -9,6 +9,7 @@ namespace pcc {
 
 BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
   start_step_ = sim_.step_count;
+  release_from_ = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
   sim_.context_cause = CrackCause::load;
   sim_.context_axial_strain = 0;
   first_crack_ = sim_.cracks.size();
@@ -111,11 +112,19 @@ bool BiaxialTest::advance() {
       if (!hold_) start_loading();
       return true;
     }
-    sim_.servo_walls(s, s);
+    // A confining stress below the stress the sample starts at (an unconfined test: 0) is reached along a
+    // linear ramp over release_steps cycles, then held: the stress locked in by genesis is released
+    // quasi-statically instead of by the walls jumping away. A higher one is servoed to directly.
+    const std::int64_t k = sim_.step_count - start_step_;
+    const bool release = s < release_from_ && tc_.release_steps > 0;
+    double target = s;
+    if (release && k < tc_.release_steps)
+      target = release_from_ + (s - release_from_) * static_cast<double>(k + 1) / tc_.release_steps;
+    sim_.servo_walls(target, target);
     sim_.step();
     const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
     const double tol = tc_.confine_tolerance * std::max(s, 1e5);
-    held_ = (ea < tol && el < tol) ? held_ + 1 : 0;
+    held_ = (ea < tol && el < tol && (!release || k + 1 >= tc_.release_steps)) ? held_ + 1 : 0;
     if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) confined_ = true;
     if (confined_ && !hold_) start_loading();
     return true;
@@ -164,6 +173,7 @@ BiaxialTestState BiaxialTest::state() const {
   st.servo_integral[0] = servo_integral_[0];
   st.servo_integral[1] = servo_integral_[1];
   st.held = held_;
+  st.release_from = release_from_;
   st.hold = hold_;
   st.confined = confined_;
   st.first_crack = static_cast<std::int64_t>(first_crack_);
@@ -190,6 +200,7 @@ void BiaxialTest::restore(const BiaxialTestState& st) {
   servo_integral_[0] = st.servo_integral[0];
   servo_integral_[1] = st.servo_integral[1];
   held_ = st.held;
+  release_from_ = st.release_from;
   hold_ = st.hold;
   confined_ = st.confined;
   first_crack_ = static_cast<std::size_t>(st.first_crack);
@@ -279,6 +290,11 @@ BiaxialSummary BiaxialTest::summarize() const {
   s.confinement_error_step_max = confinement_error_step_max_;
   s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
   s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
+  {
+    const std::int64_t end = phase_ == Phase::confining ? sim_.step_count + 1 : loading_start_step_;
+    for (const auto& c : sim_.cracks)
+      if (c.cause == CrackCause::load && c.step >= start_step_ && c.step < end) ++s.cracks_before_loading;
+  }
   s.stop_reason = stop_reason_;
   return s;
 }

@@ -538,6 +538,7 @@ void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& 
   f("test_confinement_error_step_max", ts.confinement_error_step_max);
   f("test_servo_integral_left", ts.servo_integral[0]);
   f("test_servo_integral_right", ts.servo_integral[1]);
+  f("test_release_from", ts.release_from);
   f("test_held", n.held);
   f("test_hold", n.hold);
   f("test_confined", n.confined);
