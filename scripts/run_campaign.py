@@ -7,7 +7,7 @@ days of immersion, each for seeds 1..N.
 --days sets it) x bridge angle beta 45, 75, 105 deg (--betas), flaw layout two_flaw_beta<beta>, seeds 1..N;
 test names <solution>_<days>d_seed<seed>_two_flaw_beta<beta> (triaxial_test.launch's default with flaws).
 Besides summary.csv/md it writes <output-dir>/table8.csv (the columns of `pcc_lab campaign`:
-solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean) and table8.md, from the same
+solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa) and table8.md, from the same
 get_summary crack analysis as the CLI's. Every case is `roslaunch pcc_lab triaxial_test.launch solution:=.. days:=.. seed:=..
 test_name:=<solution>_<days>d_seed<seed> output_dir:=..`, run one after the other, each with its own
 ROS master on a free loopback port (ROS_MASTER_URI=http://localhost:PORT, roslaunch -p PORT), so a
@@ -297,13 +297,14 @@ def write_table8(outdir):
 
     keys = sorted(groups, key=lambda k: (order.get(k[0], 99), k[0], k[1]))
     with open(os.path.join(outdir, "table8.csv"), "w") as f:
-        f.write("solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean\n")
+        f.write("solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa\n")
         for k in keys:
             g = groups[k]
             pk = [x.get("peak_axial_stress_mpa") for x in g]
-            f.write("%s,%d,%d,%.2f,%.2f,%.2f,%.3f\n" % (k[0], k[1], len(g), mean(pk), sd(pk),
-                                                      mean([x.get("crack_initiation_stress_mpa") for x in g]),
-                                                      mean([x.get("n1") for x in g])))
+            f.write("%s,%d,%d,%.2f,%.2f,%.2f,%.3f,%.2f\n" % (k[0], k[1], len(g), mean(pk), sd(pk),
+                                                           mean([x.get("crack_initiation_stress_mpa") for x in g]),
+                                                           mean([x.get("n1") for x in g]),
+                                                           mean([x.get("confining_stress_mpa") for x in g])))
     with open(os.path.join(outdir, "table8.md"), "w") as f:
         f.write("| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
                 "| bridge coalesced (pre-peak) |\n|---|---|---|---|---|---|---|---|\n")
@@ -337,7 +338,9 @@ def main():
     ap.add_argument("--resolution", type=float, default=0.0, help="rmin [m] (0 = config, 0.27 mm)")
     ap.add_argument("--overrides", default="", help="pcc_sim_node config overrides 'key=value key=value'")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads per test (0 = all cores)")
-    ap.add_argument("--confinement", type=float, default=10e6, help="confining pressure [Pa] (default 10e6)")
+    ap.add_argument("--confinement", type=float, default=None,
+                    help="confining pressure [Pa] (default: 0, uniaxial, for --matrix table7 as `pcc_lab campaign`; "
+                         "10e6 for table1)")
     ap.add_argument("--flaws", default="", help="flaw layout for every case (e.g. two_flaw_beta45; default none)")
     ap.add_argument("--record", action="store_true", help="rosbag record every test (<test_name>.bag)")
     lg = ap.add_mutually_exclusive_group()
@@ -360,6 +363,10 @@ def main():
         ap.error("--seeds must be >= 1")
     if a.days is None:
         a.days = "60" if a.matrix == "table7" else ",".join(str(d) for d in DAYS)
+    if a.confinement is None:
+        a.confinement = 0.0 if a.matrix == "table7" else 10e6
+    if not (0 <= a.confinement <= 1e9):
+        ap.error("--confinement: a confining pressure in Pa in [0, 1e9]")
     try:
         days_list = [float(d) if "." in d else int(d) for d in a.days.split(",") if d.strip()]
         betas = [int(b) for b in a.betas.split(",") if b.strip()]

@@ -98,6 +98,30 @@ TEST(Biaxial, RegressionFiguresSeed1) {
   }
 }
 
+TEST(Biaxial, UnconfinedTestReleasesTheGenesisStressAndStaysAProperTest) {
+  // confinement 0 (uniaxial): the walls release the genesis stress along the ramp without breaking bonds,
+  // then carry (almost) no load; the test measures E and nu and stops on the post-peak branch
+  Config c = pcc_test::small_config(2);
+  c.test.confining_stress = 0;
+  auto j = run_small(c);
+  EXPECT_EQ(j["cracks_before_loading"].get<int>(), 0);
+  EXPECT_GE(j["confining_steps"].get<int>(), c.test.release_steps);  // the ramp, then the hold
+  EXPECT_EQ(j["confining_stress_mpa"].get<double>(), 0.0);
+  EXPECT_LT(j["confinement_error_max_mpa"].get<double>(), 0.5);  // lateral walls at (nearly) zero load
+  EXPECT_GT(j["youngs_modulus_gpa"].get<double>(), 20.0);
+  EXPECT_GT(j["poisson_ratio"].get<double>(), 0.0);
+  EXPECT_EQ(j["stop_reason"], "post_peak");
+  // weaker than the confined test of the same sample
+  Config c10 = pcc_test::small_config(2);
+  auto j10 = run_small(c10);
+  EXPECT_LT(j["peak_axial_stress_mpa"].get<double>(), j10["peak_axial_stress_mpa"].get<double>());
+  EXPECT_EQ(j10["cracks_before_loading"].get<int>(), 0);
+  // without the ramp (release_steps 0) the walls jump to zero: the confinement phase is short
+  c.test.release_steps = 0;
+  auto j0 = run_small(c);
+  EXPECT_LT(j0["confining_steps"].get<int>(), j["confining_steps"].get<int>());
+}
+
 TEST(Biaxial, SameSeedSameJsonDifferentSeedDifferentResult) {
   auto a = run_small(pcc_test::small_config(4));
   auto b = run_small(pcc_test::small_config(4));

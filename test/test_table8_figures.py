@@ -58,7 +58,19 @@ def main():
             header = f.readline().strip()
             rows = list(csv.DictReader([header] + f.read().splitlines()))
         check("table8.csv columns are the issue's",
-              header == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean", header)
+              header == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa", header)
+        check("table8.csv: the default loading condition of table7 is uniaxial (confinement_mpa 0)",
+              all(float(r["confinement_mpa"]) == 0.0 for r in rows), str([r["confinement_mpa"] for r in rows][:3]))
+        check("campaign JSON: confinement_mpa 0, two samples generated",
+              rep.get("confinement_mpa") == 0.0 and rep.get("samples_generated") == 2, str(rep))
+        check("one virgin sample per seed: samples/seed_1.h5, seed_2.h5 and their key records",
+              all(os.path.isfile(os.path.join(out, "samples", "seed_%d.%s" % (k, e))) for k in (1, 2) for e in ("h5", "json")))
+        j1 = json.load(open(os.path.join(out, "runs", "pH3_beta75_seed2.json")))
+        check("run JSON: sample_file names the seed's sample, cracks_before_loading reported",
+              j1.get("sample_file") == "samples/seed_2.h5" and "cracks_before_loading" in j1, str(j1.get("sample_file")))
+        check("uniaxial: the genesis stress released without breaking bonds (<= 3 cracks before loading, every run)",
+              all(json.load(open(os.path.join(out, "runs", f))).get("cracks_before_loading", 99) <= 3
+                  for f in os.listdir(os.path.join(out, "runs")) if f.endswith(".json")))
         check("table8.csv has 15 rows of 2 runs", len(rows) == 15 and all(r["runs"] == "2" for r in rows), str(len(rows)))
         check("table8.csv solutions", sorted({r["solution"] for r in rows}) ==
               sorted(["air", "pH3", "pH5", "pH7", "distilled_water"]))
@@ -96,6 +108,31 @@ def main():
             diffs = [P[(s, "105", k)] - P[(s, "45", k)] for (s, b, k) in P if b == "45"]
             ok = abs(sum(diffs) / len(diffs) - float(allrow[0]["peak_diff_mean_mpa"])) < 2e-3
         check("beta_effect pooled 45 -> 105 difference matches the details", ok)
+        # resuming with another loading condition is refused; nothing recorded is touched
+        cmd2 = [binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2", "--quiet", "--confinement", "10e6"]
+        for s in TINY:
+            cmd2 += ["--set", s]
+        p = subprocess.run(cmd2, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=100)
+        check("resume with another --confinement: exit 2, names test.confining_stress",
+              p.returncode == 2 and "test.confining_stress" in p.stderr, p.stderr[-500:])
+        # a run that fails is reported, never averaged in: a broken sample file for seed 1
+        out2 = os.path.join(tmp, "broken")
+        os.makedirs(os.path.join(out2, "samples"))
+        with open(os.path.join(out2, "samples", "seed_1.h5"), "w") as f:
+            f.write("not an HDF5 file")
+        shutil.copy(os.path.join(out, "samples", "seed_1.json"), os.path.join(out2, "samples", "seed_1.json"))
+        cmd3 = [binary, "campaign", "--matrix", "table7", "--out", out2, "--seeds", "1", "--quiet"]
+        for s in TINY:
+            cmd3 += ["--set", s]
+        p = subprocess.run(cmd3, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=100)
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        rep3 = json.loads(lines[-1]) if lines else {}
+        check("broken sample: 15 runs failed, none ran", rep3.get("failed") == 15 and rep3.get("ran") == 0, str(rep3))
+        md3 = open(os.path.join(out2, "table8.md")).read()
+        check("broken sample: table8.md lists the failed runs with their reason",
+              "Failed runs (not averaged in)" in md3 and "air_beta45_seed1" in md3, md3[-600:])
+        check("broken sample: runs/<case>.failed.json with the reason",
+              "reason" in json.load(open(os.path.join(out2, "runs", "air_beta45_seed1.failed.json"))))
         p = subprocess.run(["/usr/bin/python3", SCRIPT, os.path.join(tmp, "nothing_here")], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, timeout=60)
         check("table8_figures.py on a missing folder exits non-zero", p.returncode != 0)

@@ -133,8 +133,7 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
     return n > 1 ? std::sqrt(s / (n - 1)) : 0.0;
   };
   std::ofstream csv(out_dir + "/table8.csv"), md(out_dir + "/table8.md");
-  csv << "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa,failed,"
-         "cracks_before_loading_mean\n";
+  csv << "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa\n";
   md << "| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
         "| bridge coalesced (pre-peak) | coalescence / peak | first tip cracks tensile | first tip crack / peak "
         "| first cracks tensile | flaws linked anywhere | confinement (MPa) | cracks before loading | failed |\n";
@@ -142,8 +141,8 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
   for (const auto& k : order) {
     const Acc& a = acc[k];
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%d,%zu,%.2f,%.2f,%.2f,%.3f,%.2f,%d,%.1f\n", k.first.c_str(), k.second, a.peak.size(),
-                  mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), mean(a.conf), a.failed, mean(a.before));
+    std::snprintf(line, sizeof line, "%s,%d,%zu,%.2f,%.2f,%.2f,%.3f,%.2f\n", k.first.c_str(), k.second, a.peak.size(),
+                  mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), mean(a.conf));
     csv << line;
     const double cr = mean(a.coal_ratio);
     char crs[32];
@@ -177,6 +176,30 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
     std::lock_guard<std::mutex> l(log_mx);
     if (log) log(m);
   };
+  // 0. the loading condition and the test keys of the folder: a resumed campaign must not mix conditions
+  {
+    nlohmann::ordered_json cond;
+    cond["matrix"] = matrix;
+    for (const auto& info : config_keys())
+      if (info.key.rfind("test.", 0) == 0 || info.key.rfind("corrosion.", 0) == 0) cond[info.key] = base.get(info.key);
+    const std::string cp = out_dir + "/campaign.json";
+    if (fs::exists(cp)) {
+      nlohmann::json old;
+      try {
+        std::ifstream(cp) >> old;
+      } catch (...) {
+        throw InputError("campaign: cannot read " + cp);
+      }
+      for (const auto& kv : cond.items())
+        if (kv.key() != "corrosion.solution" && kv.key() != "corrosion.days" &&
+            old.value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
+          throw InputError("campaign: " + out_dir + " holds runs made with another '" + kv.key() + "' (" +
+                           old.value(kv.key(), nlohmann::json()).dump() + ", now " + kv.value().dump() +
+                           "); use another --out");
+    } else {
+      std::ofstream(cp) << cond.dump(1) << "\n";
+    }
+  }
   // 1. one virgin sample per seed, generated once (in parallel over seeds) and reused on resume. The
   // sidecar seed_N.json records the keys that make the sample; a sample made with other keys is an error.
   std::vector<std::int64_t> seed_list;

@@ -44,7 +44,8 @@ def main():
         check("run_campaign.py --matrix table7 exits 0", p.returncode == 0, "rc %d" % p.returncode)
         with open(os.path.join(out, "table8.csv")) as f:
             lines = f.read().splitlines()
-        check("table8.csv header", lines[0] == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean",
+        check("table8.csv header",
+              lines[0] == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa",
               lines[0])
         rows = list(csv.DictReader(lines))
         check("table8.csv rows: air 45 and air 105",
@@ -57,7 +58,9 @@ def main():
             check(name + ": crack analysis in the lab summary",
                   all(k in lab for k in ("n1", "tips", "coalescence", "coalescence_stage", "bridge_cracks")) and
                   len(lab["tips"]) == 4, str(sorted(lab.keys())))
-            cmd = [cli, "biaxial", "--quiet", "--seed", "1", "--threads", "1", "--flaws", "two_flaw_beta%d" % beta]
+            # table7's default loading condition is uniaxial (confinement 0), as `pcc_lab campaign`
+            cmd = [cli, "biaxial", "--quiet", "--seed", "1", "--threads", "1", "--flaws", "two_flaw_beta%d" % beta,
+                   "--set", "test.confining_stress=0"]
             for s in TINY.split():
                 cmd += ["--set", s]
             c = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
@@ -66,6 +69,7 @@ def main():
                 check("%s: %s lab == CLI" % (name, k), lab.get(k) == ref.get(k), "%r vs %r" % (lab.get(k), ref.get(k)))
             r = [x for x in rows if x["beta_deg"] == str(beta)]
             check(name + ": table8 peak is the run's", r and abs(float(r[0]["peak_mean_mpa"]) - lab["peak_axial_stress_mpa"]) < 0.006)
+            check(name + ": uniaxial (confinement_mpa 0)", r and float(r[0]["confinement_mpa"]) == 0.0, str(r))
         p2 = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
         check("second invocation skips both cases", p2.returncode == 0 and p2.stdout.count("skipped") == 2, p2.stdout[-1500:])
     finally:
