@@ -96,8 +96,23 @@ def main():
                             "--case", "pH3_beta105_seed2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                            timeout=300)
         check("table8_figures.py exits 0", p.returncode == 0, p.stderr[-2000:])
-        for n in ("fig11_peak_n1_vs_beta.png", "fig10_stages_air_beta45_seed1.png", "fig10_stages_pH3_beta105_seed2.png"):
+        for n in ("fig11_peak_n1_vs_beta.png", "fig12_stages_air_beta45_seed1.png", "fig12_stages_pH3_beta105_seed2.png",
+                  "fig10_first_cracks.png"):
             check(n, is_png(os.path.join(fig, n)))
+        cd = list(csv.DictReader(open(os.path.join(fig, "table8_details.csv"))))
+        check("table8_details.csv (per case): 15 cases with 95 % confidence intervals",
+              len(cd) == 15 and all(k in cd[0] for k in ("peak_ci95_mpa", "n1_ci95", "first_tip_crack_mean_mpa",
+                                                         "coalescence_fraction", "confinement_mpa")), str(cd[0] if cd else ""))
+        # the interval of two runs: t(0.975, 1) * sd / sqrt(2)
+        pk = [float(d["peak_axial_stress_mpa"]) for d in det if d["solution"] == "air" and d["beta_deg"] == "45"]
+        want = 12.706 * (abs(pk[0] - pk[1]) / 2 ** 0.5) / 2 ** 0.5
+        got = [float(r["peak_ci95_mpa"]) for r in cd if r["solution"] == "air" and r["beta_deg"] == "45"]
+        check("table8_details.csv: the air/45 interval is t * sd / sqrt(n)", got and abs(got[0] - want) < 0.01, "%r vs %r" % (got, want))
+        p = subprocess.run(["/usr/bin/python3", SCRIPT, out, "--out", fig, "--tag", "0mpa", "--case", "air_beta45_seed1"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
+        check("--tag 0mpa: outputs named *_0mpa", p.returncode == 0 and all(os.path.exists(os.path.join(fig, n)) for n in (
+            "fig11_peak_n1_vs_beta_0mpa.png", "table8_details_0mpa.csv", "beta_effect_0mpa.csv",
+            "fig12_stages_air_beta45_seed1_0mpa.png", "fig10_first_cracks_0mpa.png")), p.stderr[-800:])
         be = list(csv.DictReader(open(os.path.join(fig, "beta_effect.csv"))))
         check("beta_effect.csv: 3 pairs x (5 solutions + all)", len(be) == 18, str(len(be)))
         allrow = [r for r in be if r["solution"] == "all" and r["beta_low"] == "45" and r["beta_high"] == "105"]
