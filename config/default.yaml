@@ -68,6 +68,7 @@ test:
   servo_speed_factor: 20           # [-] automatic lateral-wall speed limit as a multiple of the platen closing speed rate*H (servo_max_velocity = 0) (default 20)
   confine_tolerance: 0.005         # [-] relative stress tolerance to end confinement (default 0.005)
   confine_max_steps: 100000        # [steps] step limit of the confinement phase (default 100000)
+  release_steps: 20000             # [steps] a confining stress below the sample's initial wall stress (e.g. 0, uniaxial) is approached linearly over this many steps, then held: the genesis stress is released quasi-statically (default 20000)
   axial_strain_rate: 1.25          # [1/s] platen strain rate (numerical, quasi-static: halving it changes peak and E < 1 %, intact and flawed; platens move at rate*H/2 each) (default 1.25)
   stop_at_fraction_of_peak: 0.5    # [-] stop when the axial stress falls below this fraction of its peak (residual branch; old name test.stop_peak_fraction) (default 0.5)
   max_axial_strain: 0.02           # [-] stop at this axial strain (default 0.02)
