@@ -133,4 +133,6 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # ROSTESTS-END
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
   add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
+  # every path the README and docs/ name exists; none points outside the repository
+  add_test(NAME doc_paths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_doc_paths.py ${PROJECT_SOURCE_DIR})
 endif()

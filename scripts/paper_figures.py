@@ -500,7 +500,9 @@ def table4(out, air, compare, args):
     def engine_row(name, a, cfg):
         return (name, a["peak_mean_mpa"], a["peak_std_mpa"], a["E_mean_gpa"], a["E_std_gpa"],
                 a["nu_mean"], a["nu_std"], a["runs"],
-                "config %s; seeds %s" % (cfg or "default (config/default.yaml, Table 3)",
+                "config %s; seeds %s" % (os.path.relpath(cfg, REPO) if cfg and os.path.isabs(cfg) and
+                                         os.path.abspath(cfg).startswith(REPO + os.sep) else
+                                         (cfg or "default (config/default.yaml, the calibrated limestone)"),
                                          " ".join(map(str, a["seeds"]))))
     rows.append(engine_row("pcc_lab, " + os.path.basename(args.config or "default.yaml"), air,
                            args.config))
