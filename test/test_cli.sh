@@ -80,9 +80,8 @@ run version --version
 check "--version exits 0" rc_is version 0
 check "--version prints a version number" grep -Eq '[0-9]+\.[0-9]+\.[0-9]+' "$tmp/version.out"
 pkg_version=$(sed -n 's:.*<version>\(.*\)</version>.*:\1:p' "$SRC/package.xml" 2>/dev/null | head -n1)
-if [ -n "$pkg_version" ]; then
-    check "--version matches package.xml ($pkg_version)" grep -qF "$pkg_version" "$tmp/version.out"
-fi
+check "package.xml has a <version>" test -n "$pkg_version"
+check "--version matches package.xml ($pkg_version)" grep -qF "${pkg_version:-no-version}" "$tmp/version.out"
 
 # ================================================================ 2. keys
 run keys keys
@@ -202,7 +201,8 @@ if what == "root":
         assert a in f.attrs, "missing root attribute " + a
     assert int(f.attrs["seed"]) == 3, f.attrs["seed"]
     assert s(f.attrs["program"]) == "pcc_lab", f.attrs["program"]
-    assert s(f.attrs["version"]) == d["version"] if "version" in d else True
+    assert "version" in d, "the JSON has no version"
+    assert s(f.attrs["version"]) == d["version"], (f.attrs["version"], d["version"])
     assert "seed: 3" in s(f.attrs["config"]), "config attribute does not hold the effective seed"
 elif what == "datasets":
     for p in ("/stress_strain/axial_stress", "/cracks/mode", "/particles/x", "/bonds/sigma_c"):
@@ -338,29 +338,49 @@ bad_input resume_with_set --resume            biaxial --resume "$tmp/ck.h5" --se
 bad_input ck_no_every     --checkpoint-every  biaxial "${SMALL[@]}" --checkpoint "$tmp/x.h5"
 
 # ================================================================ 10. bench
+# The shared peer case (10 000 disks) when the workspace has it; every check also runs on a generated
+# 30 x 30 bonded square lattice, so a missing case never passes unchecked.
+gen_dir="$tmp/gencase"
+"$PY" - "$gen_dir" <<'EOF'
+import os, sys
+d = sys.argv[1]; os.makedirs(d, exist_ok=True)
+n, r = 30, 0.5 * 0.998
+with open(os.path.join(d, "packing.txt"), "w") as f:
+    for a in range(n):
+        for b in range(n):
+            f.write("%.10f %.10f %.10f\n" % (0.5 + a, 0.5 + b, r))
+with open(os.path.join(d, "bonds.txt"), "w") as f:
+    for a in range(n):
+        for b in range(n):
+            k = a * n + b
+            if a + 1 < n: f.write("%d %d 1.0\n" % (k, k + n))
+            if b + 1 < n: f.write("%d %d 1.0\n" % (k, k + 1))
+with open(os.path.join(d, "walls.in"), "w") as f:
+    f.write("variable ybot equal 0.0\nvariable ytop0 equal %.10f\nvariable H0 equal %.10f\n" % (n, n))
+EOF
+run bench_gen bench --case "$gen_dir" --threads 1 --steps 200
+check "bench on the generated case: 900 disks, 1740 bonds, ns_per_particle_step > 0" \
+    jq "$tmp/bench_gen.out" "d['particles'] == 900 and d['bonds'] == 1740 and d['ns_per_particle_step'] > 0 and d['ns_per_bond_step'] > 0"
+run bench_gen_tile bench --case "$gen_dir" --threads 1 --steps 20 --tile 2
+check "bench --tile 2 on the generated case: 4 copies (3600 disks, 6960 bonds), peak_rss_mb > 0" \
+    jq "$tmp/bench_gen_tile.out" "d['particles'] == 3600 and d['bonds'] == 6960 and d['tile'] == 2 and d['peak_rss_mb'] > 0"
+run bench_gen_scalar bench --case "$gen_dir" --threads 1 --steps 200 --backend scalar
+check "bench --backend scalar: JSON backend scalar, the same top-wall force as auto, bit for bit" \
+    jq "$tmp/bench_gen_scalar.out" "d['backend'] == 'scalar' and d['top_wall_force'] == __import__('json').loads(open('$tmp/bench_gen.out').read().splitlines()[-1])['top_wall_force'] and d['top_wall_force'] != 0"
+check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
+    jq "$tmp/bench_gen.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
+bad_input bench_tile0 --tile bench --case "$gen_dir" --tile 0
+bad_input bench_badbackend simulation.backend bench --case "$gen_dir" --steps 10 --backend sse9
 case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
 if [ -d "$case_dir" ]; then
     run bench bench --case "$case_dir" --threads 1 --steps 200
-    check "bench --case peer-2d-bonded/lammps: exit 0" rc_is bench 0
-    check "bench: JSON threads, particles 10000, bonds 20786, steps 200" \
+    check "bench --case peer-2d-bonded/lammps: JSON threads, particles 10000, bonds 20786, steps 200" \
         jq "$tmp/bench.out" "'threads' in d and d['particles'] == 10000 and d['bonds'] == 20786 and d['steps'] == 200"
-    check "bench: ns_per_particle_step > 0, ns_per_bond_step > 0" \
-        jq "$tmp/bench.out" "d['ns_per_particle_step'] > 0 and d['ns_per_bond_step'] > 0"
-else
-    ok "skipped bench run: $case_dir not found"
-fi
-if [ -d "$case_dir" ]; then
     run bench_tile bench --case "$case_dir" --threads 1 --steps 20 --tile 2
-    check "bench --tile 2: 4 copies (40000 disks, 83144 bonds), peak_rss_mb > 0" \
+    check "bench --tile 2: 4 copies (40000 disks, 83144 bonds)" \
         jq "$tmp/bench_tile.out" "d['particles'] == 40000 and d['bonds'] == 83144 and d['tile'] == 2 and d['peak_rss_mb'] > 0"
-    bad_input bench_tile0 --tile bench --case "$case_dir" --tile 0
-    # every backend this CPU runs gives the same run (bench: the same final strain and intact bonds)
-    run bench_scalar bench --case "$case_dir" --threads 1 --steps 200 --backend scalar
-    check "bench --backend scalar: JSON backend scalar, the same top-wall force as auto, bit for bit" \
-        jq "$tmp/bench_scalar.out" "d['backend'] == 'scalar' and d['top_wall_force'] == __import__('json').loads(open('$tmp/bench.out').read().splitlines()[-1])['top_wall_force'] and d['top_wall_force'] != 0"
-    check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
-        jq "$tmp/bench.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
-    bad_input bench_badbackend simulation.backend bench --case "$case_dir" --steps 10 --backend sse9
+else
+    echo "note - the shared peer case is not in this workspace ($case_dir): checked on the generated case only"
 fi
 run bench_nocase bench --threads 1 --steps 10
 check "bench without --case: exit 2" rc_is bench_nocase 2
