@@ -58,6 +58,7 @@ add_library(pcc_core
   src/core/flaws.cpp
   src/core/crack_analysis.cpp
   src/core/campaign.cpp
+  src/core/schema.cpp
 )
 # engine backends: one translation unit per instruction set, compiled with its target flags
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
@@ -70,6 +71,7 @@ endif()
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml"
+  PCC_LAB_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/config/schema.yaml"
   PCC_LAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 set_target_properties(pcc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

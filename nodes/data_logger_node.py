@@ -46,35 +46,9 @@ LOGGER_VERSION = "1.0.0"
 # group -> (chunk rows, [(dataset, dtype, units, description)]); rows are tuples in this column order.
 S = "S"  # fixed-length byte strings (never variable length: kill-safe, SWMR-friendly)
 LAYOUT = {
-    "stress_strain": (1024, [
-        ("step", "i8", "-", "cycle number"),
-        ("time", "f8", "s", "simulated time"),
-        ("axial_strain", "f8", "-", "(H0-H)/H0, compression positive"),
-        ("lateral_strain", "f8", "-", "(W0-W)/W0, compression positive"),
-        ("volumetric_strain", "f8", "-", "1 - H*W/(H0*W0), compression positive"),
-        ("axial_stress", "f8", "Pa", "mean platen stress, compression positive"),
-        ("lateral_stress", "f8", "Pa", "mean lateral wall stress, compression positive"),
-        ("deviatoric_stress", "f8", "Pa", "axial - lateral stress"),
-        ("tensile_cracks", "i8", "-", "cumulative load-induced tensile cracks"),
-        ("shear_cracks", "i8", "-", "cumulative load-induced shear cracks"),
-        ("seq_no", "i8", "-", "message sequence number within the test (gaps: /gaps)"),
-        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
-    ]),
-    "cracks": (4096, [
-        ("step", "i8", "-", "cycle of the break"),
-        ("time", "f8", "s", "simulated time of the break"),
-        ("axial_strain", "f8", "-", "axial strain at the break"),
-        ("axial_stress", "f8", "Pa", "axial stress at the break"),
-        ("x", "f8", "m", "crack centre x (bond contact point)"),
-        ("y", "f8", "m", "crack centre y"),
-        ("orientation", "f8", "rad", "crack line direction from +x, [0, pi)"),
-        ("size", "f8", "m", "crack length 2*Rbar"),
-        ("mode", "i4", "-", "1 tensile, 2 shear"),
-        ("bond_id", "i8", "-", "bond index in the sample"),
-        ("cause", "i4", "-", "0 load, 1 corrosion"),
-        ("seq_no", "i8", "-", "message sequence number (restarts at 0 when a test starts)"),
-        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
-    ]),
+    # stress_strain and cracks: the columns of the data schema (config/schema.yaml), set by load_schema()
+    "stress_strain": (1024, []),
+    "cracks": (4096, []),
     "crack_counts": (1024, [
         ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
         ("tensile", "i8", "-", "load-induced tensile cracks in the current test"),
@@ -116,6 +90,39 @@ LAYOUT = {
         ("got", "i8", "-", "seq_no received"),
     ]),
 }
+
+
+def package_dir():
+    """The pcc_lab package folder (source or install share), where config/schema.yaml lives."""
+    try:
+        import rospkg
+        return rospkg.RosPack().get_path("pcc_lab")
+    except Exception:  # noqa: BLE001 (no ROS environment: the source tree this file is in)
+        return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def load_schema(path=None):
+    """Fill LAYOUT's stress_strain and cracks columns from the data schema, the file the C++ writer reads
+    (config/schema.yaml, or $PCC_LAB_SCHEMA): one description of the HDF5 tables for both writers."""
+    import yaml
+    path = path or os.environ.get("PCC_LAB_SCHEMA") or os.path.join(package_dir(), "config", "schema.yaml")
+    with open(path) as f:
+        schema = yaml.safe_load(f)
+    # the order in which this logger builds its rows (on_ss, on_crack): the schema must list the same columns
+    order = {"stress_strain": ["step", "time", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress",
+                               "lateral_stress", "deviatoric_stress", "tensile_cracks", "shear_cracks", "seq_no", "stamp"],
+             "cracks": ["step", "time", "axial_strain", "axial_stress", "x", "y", "orientation", "size", "mode",
+                        "bond_id", "cause", "seq_no", "stamp"]}
+    for table in ("stress_strain", "cracks"):
+        names = [c["name"] for c in schema["tables"][table]]
+        if names != order[table]:
+            raise RuntimeError("data_logger: %s columns of %s are %s, the logger writes %s" % (table, path, names, order[table]))
+        chunk = LAYOUT[table][0]
+        LAYOUT[table] = (chunk, [(c["name"], c["dtype"], str(c["units"]), c["description"]) for c in schema["tables"][table]])
+    return schema
+
+
+load_schema()
 GROUP_ATTRS = {
     "cracks": {"mode_names": "1: tensile, 2: shear", "cause_names": "0: load, 1: corrosion"},
     "gaps": {"description": "sequence-number discontinuities: got > expected means got - expected "

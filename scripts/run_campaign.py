@@ -40,8 +40,18 @@ import subprocess
 import sys
 import time
 
-SOLUTIONS = ["pH3", "pH5", "pH7", "distilled_water"]
-DAYS = [20, 40, 60]
+def _schema_matrices():
+    """The campaign matrices of the data schema (config/schema.yaml), the file `pcc_lab campaign` reads."""
+    import yaml
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    path = os.environ.get("PCC_LAB_SCHEMA") or os.path.join(here, "config", "schema.yaml")
+    with open(path) as f:
+        return yaml.safe_load(f)["matrices"]
+
+
+MATRICES = _schema_matrices()
+SOLUTIONS = [s for s in MATRICES["table1"]["solutions"] if s != "air"]
+DAYS = [int(d) if float(d).is_integer() else float(d) for d in MATRICES["table1"]["days"]]
 COLUMNS = ["solution", "days", "seed", "result", "applied_confining_stress_mpa", "peak_axial_stress_mpa",
            "peak_deviatoric_stress_mpa", "youngs_modulus_gpa", "poisson_ratio", "bond_damage",
            "crack_initiation_stress_mpa", "tensile_cracks", "shear_cracks", "corrosion_cracks", "particles",
@@ -79,7 +89,7 @@ def table7_cases(only, seeds, first_seed, days, betas):
             continue
         for b in betas:
             for seed in range(first_seed, first_seed + seeds):
-                out.append((s, 0 if s == "air" else days, seed, "two_flaw_beta%d" % b))
+                out.append((s, 0 if s == "air" else days, seed, "%s%d" % (MATRICES["table7"]["flaw_layout"], b)))
     return out
 
 
@@ -328,7 +338,8 @@ def main():
     ap.add_argument("--matrix", choices=["table1", "table7"], default="table1",
                     help="table1: intact samples, solutions x 20/40/60 d (default); table7: flawed samples, "
                          "solutions x beta 45/75/105, 60 d")
-    ap.add_argument("--betas", default="45,75,105", help="bridge angles [deg] of --matrix table7 (default 45,75,105)")
+    ap.add_argument("--betas", default=",".join("%g" % b for b in MATRICES["table7"]["betas_deg"]),
+                    help="bridge angles [deg] of --matrix table7 (default from config/schema.yaml: 45,75,105)")
     ap.add_argument("--config", default="", help="pcc_sim_node config YAML (default: the package's config/default.yaml)")
     ap.add_argument("--seeds", type=int, default=1, help="seeds per case: first-seed .. first-seed+N-1 (default 1)")
     ap.add_argument("--first-seed", type=int, default=1, help="first seed (default 1)")
@@ -362,9 +373,10 @@ def main():
     if a.seeds < 1:
         ap.error("--seeds must be >= 1")
     if a.days is None:
-        a.days = "60" if a.matrix == "table7" else ",".join(str(d) for d in DAYS)
+        a.days = ",".join("%g" % d for d in MATRICES["table7"]["days"]) if a.matrix == "table7" else \
+            ",".join(str(d) for d in DAYS)
     if a.confinement is None:
-        a.confinement = 0.0 if a.matrix == "table7" else 10e6
+        a.confinement = float(MATRICES[a.matrix]["default_confinement"])
     if not (0 <= a.confinement <= 1e9):
         ap.error("--confinement: a confining pressure in Pa in [0, 1e9]")
     try:

@@ -7,6 +7,7 @@
 
 #include "pcc_lab/app.hpp"
 #include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/schema.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;
@@ -53,6 +54,69 @@ TEST(Hdf5, ResultFileHasUnitsConfigAndTables) {
   H5Fclose(f);
   EXPECT_FALSE(read_config_text(job.result_file).empty());
   std::remove(job.result_file.c_str());
+}
+
+TEST(Schema, ResultTablesAreTheSchemasColumnsWithItsUnits) {
+  // every /stress_strain and /cracks column of the schema that the CLI writes is in the result file, with
+  // the schema's units; the logger-only columns (seq_no, stamp) are not
+  BiaxialJob job;
+  job.config = pcc_test::small_config(1);
+  job.config.test.stop_at_fraction_of_peak = 0.95;
+  job.result_file = testing::TempDir() + "/pcc_schema.h5";
+  run_biaxial_job(job);
+  hid_t f = H5Fopen(job.result_file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  int checked = 0;
+  for (const char* table : {"stress_strain", "cracks"})
+    for (const auto& c : data_schema().table(table)) {
+      const std::string ds = std::string("/") + table + "/" + c.name;
+      if (c.source == "logger") {
+        EXPECT_EQ(H5Lexists(f, ds.c_str(), H5P_DEFAULT), 0) << ds;
+        continue;
+      }
+      ASSERT_GT(H5Lexists(f, ds.c_str(), H5P_DEFAULT), 0) << ds;
+      hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+      hid_t a = H5Aopen(d, "units", H5P_DEFAULT);
+      hid_t t = H5Aget_type(a);
+      std::string units;
+      if (H5Tis_variable_str(t) > 0) {
+        char* v = nullptr;
+        H5Aread(a, t, &v);
+        units = v ? v : "";
+        H5free_memory(v);
+      } else {
+        units.assign(H5Tget_size(t), '\0');
+        H5Aread(a, t, &units[0]);
+        units = units.c_str();
+      }
+      EXPECT_EQ(units, c.units) << ds;
+      H5Tclose(t);
+      H5Aclose(a);
+      H5Dclose(d);
+      ++checked;
+    }
+  EXPECT_EQ(checked, 21);
+  H5Fclose(f);
+  std::remove(job.result_file.c_str());
+  // the campaign matrix comes from the schema too
+  EXPECT_EQ(data_schema().matrix("table7").betas_deg, (std::vector<double>{45, 75, 105}));
+  EXPECT_EQ(data_schema().matrix("table7").default_confinement, 0.0);
+  EXPECT_THROW(data_schema().matrix("table99"), InputError);
+}
+
+TEST(Schema, ABrokenSchemaFileIsAClearError) {
+  const std::string p = testing::TempDir() + "/bad_schema.yaml";
+  FILE* fp = std::fopen(p.c_str(), "w");
+  std::fputs("tables: {stress_strain: [{name: step}]}\nmatrices: {}\n", fp);
+  std::fclose(fp);
+  try {
+    load_schema(p);
+    FAIL() << "accepted a schema without dtype/units";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_schema.yaml"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_schema(testing::TempDir() + "/no_such_schema.yaml"), InputError);
+  std::remove(p.c_str());
 }
 
 TEST(Hdf5, NotASampleIsAClearError) {

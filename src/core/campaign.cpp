@@ -14,6 +14,7 @@
 
 #include "pcc_lab/app.hpp"
 #include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/schema.hpp"
 
 namespace fs = std::filesystem;
 
@@ -27,20 +28,22 @@ std::string CampaignCase::name() const {
 
 double campaign_default_confinement(const std::string& matrix) {
   if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
-  return 0.0;  // Section 4 states no confinement; see docs/model.md
+  return data_schema().matrix(matrix).default_confinement;  // table7: 0 (config/schema.yaml, docs/model.md)
 }
 
 std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed) {
   if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
   if (seeds < 1) throw InputError("campaign: --seeds must be >= 1");
+  const SchemaMatrix& m = data_schema().matrix(matrix);  // the matrix of config/schema.yaml
+  if (m.days.size() != 1) throw InputError("data schema: matrix " + matrix + " needs one immersion time");
   std::vector<CampaignCase> out;
-  for (const char* s : {"air", "pH3", "pH5", "pH7", "distilled_water"})
-    for (double b : {45.0, 75.0, 105.0})
+  for (const std::string& s : m.solutions)
+    for (double b : m.betas_deg)
       for (int k = 0; k < seeds; ++k) {
         CampaignCase c;
         c.solution = s;
         c.beta_deg = b;
-        c.days = std::string(s) == "air" ? 0.0 : 60.0;
+        c.days = s == "air" ? 0.0 : m.days[0];
         c.seed = first_seed + k;
         out.push_back(c);
       }
@@ -298,7 +301,7 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
         job.config.corrosion.solution = c.solution;
         job.config.corrosion.days = c.days;
         std::ostringstream lay;
-        lay << "two_flaw_beta" << static_cast<int>(std::lround(c.beta_deg));
+        lay << data_schema().matrix(matrix).flaw_layout << static_cast<int>(std::lround(c.beta_deg));
         job.flaw_layout = lay.str();
         job.result_file = stem + ".h5";
         auto j = run_biaxial_job(job);

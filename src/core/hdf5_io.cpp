@@ -1,12 +1,15 @@
 // pcc_lab core: HDF5 output/input with the HDF5 C API.
 #include "pcc_lab/hdf5_io.hpp"
 
+#include <algorithm>
+
 #include <hdf5.h>
 
 #include <sstream>
 #include <type_traits>
 #include <stdexcept>
 
+#include "pcc_lab/schema.hpp"
 #include "pcc_lab/version.hpp"
 
 namespace pcc {
@@ -248,6 +251,22 @@ void write_state(H5Writer& w, const Simulation& sim) {
   w.attr("/", "timestep", sim.dt);
 }
 
+// The columns, units and descriptions of /stress_strain and /cracks are those of the data schema
+// (config/schema.yaml), which the data logger writes by too; a schema column this writer does not know
+// is an error (schema and code must agree).
+namespace {
+template <class T>
+void schema_dataset(H5Writer& w, const std::string& table, const std::string& name, const std::vector<T>& v) {
+  const SchemaColumn& c = data_schema().column(table, name);
+  w.dataset("/" + table + "/" + name, v, c.units, c.description);
+}
+void check_schema_covered(const std::string& table, const std::vector<std::string>& written) {
+  for (const auto& c : data_schema().table(table))
+    if (c.source != "logger" && std::find(written.begin(), written.end(), c.name) == written.end())
+      throw std::logic_error("data schema: column " + table + "/" + c.name + " is not written by the C++ writer");
+}
+}  // namespace
+
 void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) {
   w.group("/stress_strain");
   std::vector<std::int64_t> step, tc, sc;
@@ -257,16 +276,19 @@ void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) {
     ev.push_back(r.volumetric_strain); sa.push_back(r.axial_stress); sl.push_back(r.lateral_stress);
     sd.push_back(r.deviatoric_stress); tc.push_back(r.tensile_cracks); sc.push_back(r.shear_cracks);
   }
-  w.dataset("/stress_strain/step", step, "-", "cycle number");
-  w.dataset("/stress_strain/time", t, "s", "simulated time");
-  w.dataset("/stress_strain/axial_strain", ea, "-", "(H0-H)/H0, compression positive");
-  w.dataset("/stress_strain/lateral_strain", el, "-", "(W0-W)/W0, compression positive");
-  w.dataset("/stress_strain/volumetric_strain", ev, "-", "1 - H*W/(H0*W0), compression positive");
-  w.dataset("/stress_strain/axial_stress", sa, "Pa", "mean platen stress, compression positive");
-  w.dataset("/stress_strain/lateral_stress", sl, "Pa", "mean lateral wall stress, compression positive");
-  w.dataset("/stress_strain/deviatoric_stress", sd, "Pa", "axial - lateral stress");
-  w.dataset("/stress_strain/tensile_cracks", tc, "-", "cumulative load-induced tensile cracks");
-  w.dataset("/stress_strain/shear_cracks", sc, "-", "cumulative load-induced shear cracks");
+  const std::string T = "stress_strain";
+  schema_dataset(w, T, "step", step);
+  schema_dataset(w, T, "time", t);
+  schema_dataset(w, T, "axial_strain", ea);
+  schema_dataset(w, T, "lateral_strain", el);
+  schema_dataset(w, T, "volumetric_strain", ev);
+  schema_dataset(w, T, "axial_stress", sa);
+  schema_dataset(w, T, "lateral_stress", sl);
+  schema_dataset(w, T, "deviatoric_stress", sd);
+  schema_dataset(w, T, "tensile_cracks", tc);
+  schema_dataset(w, T, "shear_cracks", sc);
+  check_schema_covered(T, {"step", "time", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress",
+                           "lateral_stress", "deviatoric_stress", "tensile_cracks", "shear_cracks"});
 }
 
 void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
@@ -279,17 +301,20 @@ void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
     sa.push_back(c.axial_stress); x.push_back(c.x); y.push_back(c.y); o.push_back(c.orientation);
     sz.push_back(c.size); mode.push_back(static_cast<std::int32_t>(c.mode)); cause.push_back(static_cast<std::int32_t>(c.cause));
   }
-  w.dataset("/cracks/step", step, "-", "cycle of the break");
-  w.dataset("/cracks/time", t, "s", "simulated time of the break");
-  w.dataset("/cracks/axial_strain", ea, "-", "axial strain at the break");
-  w.dataset("/cracks/axial_stress", sa, "Pa", "axial stress at the break");
-  w.dataset("/cracks/x", x, "m", "crack centre x (bond contact point)");
-  w.dataset("/cracks/y", y, "m", "crack centre y");
-  w.dataset("/cracks/orientation", o, "rad", "crack line direction from +x, [0, pi)");
-  w.dataset("/cracks/size", sz, "m", "crack length 2*Rbar");
-  w.dataset("/cracks/mode", mode, "-", "1 tensile, 2 shear");
-  w.dataset("/cracks/bond_id", bond, "-", "bond index (row in /bonds)");
-  w.dataset("/cracks/cause", cause, "-", "0 load, 1 corrosion");
+  const std::string T = "cracks";
+  schema_dataset(w, T, "step", step);
+  schema_dataset(w, T, "time", t);
+  schema_dataset(w, T, "axial_strain", ea);
+  schema_dataset(w, T, "axial_stress", sa);
+  schema_dataset(w, T, "x", x);
+  schema_dataset(w, T, "y", y);
+  schema_dataset(w, T, "orientation", o);
+  schema_dataset(w, T, "size", sz);
+  schema_dataset(w, T, "mode", mode);
+  schema_dataset(w, T, "bond_id", bond);
+  schema_dataset(w, T, "cause", cause);
+  check_schema_covered(T, {"step", "time", "axial_strain", "axial_stress", "x", "y", "orientation", "size", "mode",
+                           "bond_id", "cause"});
   w.attr("/cracks", "mode_names", std::string("1: tensile, 2: shear"));
   w.attr("/cracks", "cause_names", std::string("0: load, 1: corrosion"));
 }
