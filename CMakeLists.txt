@@ -133,6 +133,10 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/campaign_table7.py ${PCC_CLI})
   set_tests_properties(ros_campaign_table7 PROPERTIES LABELS ros TIMEOUT 600)
   # ROSTESTS-END
+  # no launch argument reaches a shell: the recorder with a hostile output_dir (command injection)
+  add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
+           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/recorder_injection.py)
+  set_tests_properties(ros_recorder_injection PROPERTIES LABELS ros TIMEOUT 600)
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
   add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
   # every path the README and docs/ name exists; none points outside the repository

@@ -65,9 +65,12 @@
     <param name="start_delay" type="double" value="$(eval 2.0 if record else 0.0)"/>
   </node>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="log"
-        launch-prefix="bash -c 'mkdir -p &quot;$0&quot; &amp;&amp; exec &quot;$@&quot;' '$(arg output_dir)'"
-        args="-O '$(arg output_dir)/$(arg test_name).bag' stress_strain cracks crack_counts lab_status test_info summary porosity porosity_fit load_frame/status load_frame/protocol"/>
+  <!-- rosbag through a node that execs it with an argument list: no launch arg ever goes into a shell line -->
+  <node if="$(arg record)" pkg="pcc_lab" type="bag_recorder.py" name="recorder" output="log">
+    <param name="output_dir" type="str" value="$(arg output_dir)"/>
+    <param name="test_name" type="str" value="$(arg test_name)"/>
+    <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, summary, porosity, porosity_fit, load_frame/status, load_frame/protocol]</rosparam>
+  </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
 </launch>
