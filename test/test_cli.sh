@@ -371,6 +371,21 @@ check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
     jq "$tmp/bench_gen.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
 bad_input bench_tile0 --tile bench --case "$gen_dir" --tile 0
 bad_input bench_badbackend simulation.backend bench --case "$gen_dir" --steps 10 --backend sse9
+# spoiled case files: each is exit 2 naming the file and the line (no crash, no run)
+spoil() {  # spoil NAME FILE SED-EXPR NEEDLE
+    local d="$tmp/spoil_$1"
+    rm -rf "$d"; cp -r "$gen_dir" "$d"
+    sed -i "$3" "$d/$2"
+    bad_input "bench_$1" "$4" bench --case "$d" --steps 10
+}
+spoil huge_index bonds.txt   '1s/^0 30 /0 2000000000 /' "bonds.txt line 1"
+spoil neg_index  bonds.txt   '1s/^0 30 /-3 30 /'        "bonds.txt line 1"
+spoil self_bond  bonds.txt   '1s/^0 30 /0 0 /'          "bonds.txt line 1"
+spoil dup_bond   bonds.txt   '1p'                       "duplicate bond"
+spoil nan_radius packing.txt '1s/ [0-9.]*$/ nan/'       "packing.txt line 1"
+spoil neg_radius packing.txt '1s/ [0-9.]*$/ -0.4/'      "packing.txt line 1"
+spoil garbage    packing.txt '3s/.*/garbage/'           "packing.txt line 3"
+spoil empty      packing.txt 'd'                        "no particle"
 case_dir="$SRC/../shared/bench/peer-2d-bonded/lammps"
 if [ -d "$case_dir" ]; then
     run bench bench --case "$case_dir" --threads 1 --steps 200

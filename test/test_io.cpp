@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 #include "pcc_lab/app.hpp"
+#include "pcc_lab/genesis.hpp"
 #include "pcc_lab/hdf5_io.hpp"
 #include "pcc_lab/schema.hpp"
 #include "small_sample.hpp"
@@ -116,6 +119,52 @@ TEST(Schema, ABrokenSchemaFileIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("bad_schema.yaml"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_schema(testing::TempDir() + "/no_such_schema.yaml"), InputError);
+  std::remove(p.c_str());
+}
+
+TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
+  // a result file records a test (its bonds broken by it): not a sample
+  BiaxialJob job;
+  job.config = pcc_test::small_config(1);
+  job.config.test.stop_at_fraction_of_peak = 0.95;
+  job.result_file = testing::TempDir() + "/pcc_not_a_sample.h5";
+  run_biaxial_job(job);
+  Simulation s(job.config);
+  try {
+    load_sample(job.result_file, s);
+    FAIL() << "a biaxial result loaded as a sample";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("biaxial_result"), std::string::npos) << e.what();
+  }
+  std::remove(job.result_file.c_str());
+  // a sample with one bad value: the error names the dataset and the row
+  Simulation g(job.config);
+  run_genesis(g);
+  const std::string p = testing::TempDir() + "/pcc_bad_sample.h5";
+  struct Case {
+    const char* what;
+    std::function<void(Simulation&)> spoil;
+  };
+  const std::vector<Case> cases = {
+      {"/particles/radius", [](Simulation& t) { t.particles.r[5] = std::nan(""); }},
+      {"/particles/radius", [](Simulation& t) { t.particles.r[5] = -1e-4; }},
+      {"outside the walls", [](Simulation& t) { t.particles.x[7] = 10.0; }},
+      {"joins a particle to itself", [](Simulation& t) { t.bonds.j[2] = t.bonds.i[2]; }},
+      {"/bonds/damage", [](Simulation& t) { t.bonds.damage[3] = std::nan(""); }},
+      {"/bonds/sigma_c", [](Simulation& t) { t.bonds.sigma_c[4] = -5.0; }},
+  };
+  for (const auto& c : cases) {
+    Simulation t = g;
+    c.spoil(t);
+    save_sample(p, t);
+    Simulation u(job.config);
+    try {
+      load_sample(p, u);
+      ADD_FAILURE() << "accepted a sample with a bad " << c.what;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
+    }
+  }
   std::remove(p.c_str());
 }
 

@@ -46,6 +46,10 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
 /// Load a sample file into sim (particles, bonds, walls, contact history, cracks). The config stored
 /// in the file is returned (its sample/material sections describe the sample).
 Config load_sample(const std::string& path, Simulation& sim);
+/// The same for a file of the given kind ("sample", "checkpoint"): refuses another kind (a biaxial result
+/// is not a sample) and checks every field (finite, positive where it must be, bonds between two existing
+/// particles, particles inside the walls), naming the dataset and row of the first bad value.
+Config load_state_file(const std::string& path, Simulation& sim, const std::string& want_kind);
 /// What a biaxial result file holds for the crack analysis.
 struct StoredTest {
   std::vector<StressStrainSample> record;

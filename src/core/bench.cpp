@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "pcc_lab/simulation.hpp"
@@ -42,22 +44,69 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   cfg.simulation.check_interval = 1000;
   Simulation sim(cfg);
   // the case's disks and bonds, tiled K x K (copy (a, b) shifted by a*Lx, b*H; no bonds across copies)
+  // the case files, read strictly: every line is the expected numbers, finite and in range; an error names
+  // the file, the line and the field
   std::vector<double> px, py, pr;
-  double x, y, r, rmin = 1e30, xlo = 1e300, xhi = -1e300;
-  while (fp >> x >> y >> r) {
+  double rmin = 1e30, xlo = 1e300, xhi = -1e300;
+  auto fields = [&](const std::string& file, std::istream& in, std::size_t want,
+                    const std::function<void(std::size_t, const std::vector<std::string>&)>& row) {
+    std::string line;
+    std::size_t ln = 0;
+    while (std::getline(in, line)) {
+      ++ln;
+      const auto h = line.find('#');
+      if (h != std::string::npos) line.resize(h);
+      std::istringstream ls(line);
+      std::vector<std::string> f;
+      for (std::string t; ls >> t;) f.push_back(t);
+      if (f.empty()) continue;
+      if (f.size() != want)
+        throw InputError("bench case: " + file + " line " + std::to_string(ln) + ": " + std::to_string(want) +
+                         " fields expected, got " + std::to_string(f.size()));
+      row(ln, f);
+    }
+  };
+  auto number = [&](const std::string& file, std::size_t ln, const char* field, const std::string& t) {
+    std::size_t used = 0;
+    double v = std::nan("");
+    try {
+      v = std::stod(t, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != t.size() || !std::isfinite(v))
+      throw InputError("bench case: " + file + " line " + std::to_string(ln) + ": " + field + " '" + t +
+                       "' is not a finite number");
+    return v;
+  };
+  fields("packing.txt", fp, 3, [&](std::size_t ln, const std::vector<std::string>& f) {
+    const double x = number("packing.txt", ln, "x", f[0]), y = number("packing.txt", ln, "y", f[1]);
+    const double r = number("packing.txt", ln, "r", f[2]);
+    if (!(r > 0)) throw InputError("bench case: packing.txt line " + std::to_string(ln) + ": radius must be > 0");
     px.push_back(x); py.push_back(y); pr.push_back(r);
     rmin = std::min(rmin, r);
     xlo = std::min(xlo, x - r);
     xhi = std::max(xhi, x + r);
-  }
+  });
+  if (px.empty()) throw InputError("bench case: packing.txt holds no particle");
+  if (px.size() > 5000000) throw InputError("bench case: packing.txt holds more than 5 000 000 particles");
   std::vector<std::array<double, 3>> bl;
-  int a, b;
-  double r0;
-  while (fb >> a >> b >> r0) {
-    if (a < 0 || b < 0 || a >= static_cast<int>(px.size()) || b >= static_cast<int>(px.size()))
-      throw InputError("bench case: bonds.txt names a particle outside packing.txt");
-    bl.push_back({double(a), double(b), r0});
-  }
+  std::set<std::pair<long long, long long>> seen;
+  fields("bonds.txt", fb, 3, [&](std::size_t ln, const std::vector<std::string>& f) {
+    const double da = number("bonds.txt", ln, "i", f[0]), db = number("bonds.txt", ln, "j", f[1]);
+    const double r0 = number("bonds.txt", ln, "r0", f[2]);
+    const double n = static_cast<double>(px.size());
+    if (da != std::floor(da) || db != std::floor(db) || da < 0 || db < 0 || da >= n || db >= n)
+      throw InputError("bench case: bonds.txt line " + std::to_string(ln) + ": particle indices must be integers in [0, " +
+                       std::to_string(px.size() - 1) + "]");
+    if (da == db) throw InputError("bench case: bonds.txt line " + std::to_string(ln) + ": a bond needs two particles");
+    if (!(r0 > 0)) throw InputError("bench case: bonds.txt line " + std::to_string(ln) + ": r0 must be > 0");
+    const auto key = std::make_pair(static_cast<long long>(std::min(da, db)), static_cast<long long>(std::max(da, db)));
+    if (!seen.insert(key).second)
+      throw InputError("bench case: bonds.txt line " + std::to_string(ln) + ": duplicate bond " + f[0] + " " + f[1]);
+    bl.push_back({da, db, r0});
+  });
+  if (!(H0 > 0) || !(ytop > ybot)) throw InputError("bench case: walls.in needs ytop0 > ybot and H0 > 0");
   const double Lx = xhi - xlo, H = ytop - ybot;
   const std::size_t n1 = px.size();
   const double pi = 3.14159265358979323846;

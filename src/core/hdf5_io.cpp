@@ -2,6 +2,7 @@
 #include "pcc_lab/hdf5_io.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <hdf5.h>
 
@@ -415,13 +416,68 @@ std::string read_config_text(const std::string& path) {
   return s;
 }
 
-Config load_sample(const std::string& path, Simulation& sim) {
+namespace {
+// Every field of a loaded state, checked before it reaches the engine: an error names the file, the
+// dataset and the first bad row (instead of a numerical blow-up later).
+void validate_state(const std::string& path, const Simulation& sim) {
+  const auto& P = sim.particles;
+  const std::size_t n = P.x.size();
+  auto bad = [&](const std::string& what, std::size_t k) {
+    throw InputError("sample file '" + path + "': " + what + " (row " + std::to_string(k) + ")");
+  };
+  for (const auto* v : {&P.y, &P.r, &P.vx, &P.vy, &P.w, &P.theta, &P.m, &P.I})
+    if (v->size() != n) throw InputError("sample file '" + path + "': /particles datasets differ in length");
+  if (P.id.size() != n) throw InputError("sample file '" + path + "': /particles/id differs in length");
+  if (n == 0) throw InputError("sample file '" + path + "': no particles");
+  const double xl = sim.walls[kLeft].pos, xr = sim.walls[kRight].pos, yb = sim.walls[kBottom].pos, yt = sim.walls[kTop].pos;
+  if (!(std::isfinite(xl) && std::isfinite(xr) && std::isfinite(yb) && std::isfinite(yt) && xr > xl && yt > yb))
+    throw InputError("sample file '" + path + "': /walls/position is not a box (left < right, bottom < top, finite)");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(std::isfinite(P.r[k]) && P.r[k] > 0)) bad("/particles/radius must be finite and > 0", k);
+    if (!(std::isfinite(P.x[k]) && std::isfinite(P.y[k]))) bad("/particles/x, y must be finite", k);
+    if (!(std::isfinite(P.vx[k]) && std::isfinite(P.vy[k]) && std::isfinite(P.w[k]) && std::isfinite(P.theta[k])))
+      bad("/particles/vx, vy, omega, theta must be finite", k);
+    if (!(std::isfinite(P.m[k]) && P.m[k] > 0 && std::isfinite(P.I[k]) && P.I[k] > 0))
+      bad("/particles/mass and inertia must be finite and > 0", k);
+    if (P.x[k] < xl - P.r[k] || P.x[k] > xr + P.r[k] || P.y[k] < yb - P.r[k] || P.y[k] > yt + P.r[k])
+      bad("/particles/x, y: the particle lies outside the walls", k);
+  }
+  const auto& B = sim.bonds;
+  const std::size_t nb = B.i.size();
+  for (const auto* v : {&B.rbar0, &B.damage, &B.rbar, &B.kn, &B.ks, &B.fn, &B.fs, &B.mom, &B.sigma_c, &B.tau_c})
+    if (v->size() != nb) throw InputError("sample file '" + path + "': /bonds datasets differ in length");
+  if (B.j.size() != nb || B.intact.size() != nb || B.mode.size() != nb)
+    throw InputError("sample file '" + path + "': /bonds datasets differ in length");
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
+      bad("/bonds/i, j: a bond refers to a missing particle", k);
+    if (B.i[k] == B.j[k]) bad("/bonds/i, j: a bond joins a particle to itself", k);
+    if (!(std::isfinite(B.damage[k]) && B.damage[k] >= 0 && B.damage[k] <= 1)) bad("/bonds/damage must be in [0, 1]", k);
+    if (!(std::isfinite(B.rbar[k]) && B.rbar[k] >= 0 && std::isfinite(B.rbar0[k]) && B.rbar0[k] > 0))
+      bad("/bonds/radius must be finite and >= 0, radius0 > 0", k);
+    if (!(std::isfinite(B.kn[k]) && B.kn[k] >= 0 && std::isfinite(B.ks[k]) && B.ks[k] >= 0))
+      bad("/bonds/kn, ks must be finite and >= 0", k);
+    if (!(std::isfinite(B.fn[k]) && std::isfinite(B.fs[k]) && std::isfinite(B.mom[k]))) bad("/bonds/fn, fs, moment must be finite", k);
+    if (!(B.sigma_c[k] > 0 && B.tau_c[k] > 0) || std::isnan(B.sigma_c[k]) || std::isnan(B.tau_c[k]))
+      bad("/bonds/sigma_c, tau_c must be > 0", k);
+  }
+}
+}  // namespace
+
+Config load_sample(const std::string& path, Simulation& sim) { return load_state_file(path, sim, "sample"); }
+
+Config load_state_file(const std::string& path, Simulation& sim, const std::string& want_kind) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw InputError("cannot open sample file '" + path + "'");
   try {
     if (!exists(f, "/particles") || !exists(f, "/bonds"))
       throw InputError("sample file '" + path + "' has no /particles or /bonds (not a pcc_lab sample)");
+    // a result or a checkpoint is not a sample (its bonds are broken by the test it records)
+    const std::string kind = read_str_attr(f, "/", "kind");
+    if (!kind.empty() && kind != want_kind)
+      throw InputError("'" + path + "' is a " + kind + " file, not a " + want_kind +
+                       (want_kind == "sample" ? " (use the sample a test started from: pcc_lab genesis --out, corrode --out)" : ""));
     Config stored = Config::from_yaml_string(read_str_attr(f, "/", "config"), path + ":/config");
     auto& P = sim.particles;
     P = Particles{};
@@ -519,10 +575,12 @@ Config load_sample(const std::string& path, Simulation& sim) {
     sim.time = read_num_attr<double>(f, "/", "time", H5T_NATIVE_DOUBLE, 0.0);
     sim.dt = read_num_attr<double>(f, "/", "timestep", H5T_NATIVE_DOUBLE, 0.0);
     H5Fclose(f);
+    f = -1;
+    validate_state(path, sim);
     sim.invalidate();
     return stored;
   } catch (...) {
-    H5Fclose(f);
+    if (f >= 0) H5Fclose(f);
     throw;
   }
 }
@@ -643,7 +701,7 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
   }
   if (kind != "checkpoint")
     throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint; write one with --checkpoint)");
-  cp.config = load_sample(path, sim);
+  cp.config = load_state_file(path, sim, "checkpoint");
   sim.config = cp.config;
   const StoredTest st = read_stored_test(path);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
