@@ -141,6 +141,11 @@ bad_input unknown_command  frobnicate            frobnicate
 bad_input unknown_option   --frobnicate          biaxial "${SMALL[@]}" "${QUIET[@]}" --frobnicate
 bad_input missing_config   "$missing_cfg"        biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$missing_cfg"
 bad_input set_without_eq   sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin
+# integer flags: no silent wrap or ignore
+bad_input threads_negative --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads -7
+bad_input threads_wrap     --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 4294967297
+bad_input seeds_wrap       --seeds            calibrate --seeds 4294967297
+bad_input workers_zero     --workers          campaign --matrix table7 --out "$tmp/never" --workers 0
 bad_input base_measured    --base-measured       calibrate "${SMALL[@]}" --base-measured 230,55
 bad_input calib_workers    --workers             calibrate "${SMALL[@]}" --workers 0
 

@@ -123,6 +123,20 @@ def main():
             diffs = [P[(s, "105", k)] - P[(s, "45", k)] for (s, b, k) in P if b == "45"]
             ok = abs(sum(diffs) / len(diffs) - float(allrow[0]["peak_diff_mean_mpa"])) < 2e-3
         check("beta_effect pooled 45 -> 105 difference matches the details", ok)
+        # a truncated run JSON is rerun on resume (not skipped, not silently dropped from the table)
+        jp = os.path.join(out, "runs", "pH5_beta75_seed1.json")
+        with open(jp, "w") as f:
+            f.write('{"particles": 12, "peak_ax')
+        cmd_r = [binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2"]
+        for s in TINY:
+            cmd_r += ["--set", s]
+        p = subprocess.run(cmd_r, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=200)
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        rep_r = json.loads(lines[-1]) if lines else {}
+        check("resume: a truncated run JSON is rerun (ran 1, skipped 29) and says so",
+              rep_r.get("ran") == 1 and rep_r.get("skipped") == 29 and "rerun pH5_beta75_seed1" in p.stderr,
+              str(rep_r) + p.stderr[-300:])
+        check("resume: the rerun JSON is whole again", "peak_axial_stress_mpa" in json.load(open(jp)))
         # resuming with another loading condition is refused; nothing recorded is touched
         cmd2 = [binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2", "--quiet", "--confinement", "10e6"]
         for s in TINY:

@@ -118,6 +118,14 @@ long long to_int(const std::string& flag, const std::string& v) {
   }
 }
 
+/// An integer flag within [lo, hi] (no silent wrap to int, no ignored negative values).
+int to_int_in(const std::string& flag, const std::string& v, long long lo, long long hi) {
+  const long long x = to_int(flag, v);
+  if (x < lo || x > hi)
+    throw pcc::InputError(flag + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v);
+  return static_cast<int>(x);
+}
+
 Args parse(int argc, char** argv) {
   Args a;
   if (argc < 2) throw pcc::InputError("missing command (biaxial, genesis, bench, config, keys)");
@@ -134,17 +142,17 @@ Args parse(int argc, char** argv) {
     else if (f == "--out") a.out = value();
     else if (f == "--sample") a.sample = value();
     else if (f == "--case") a.case_dir = value();
-    else if (f == "--threads") a.threads = static_cast<int>(to_int(f, value()));
+    else if (f == "--threads") a.threads = to_int_in(f, value(), 0, 1024);
     else if (f == "--steps") a.steps = to_int(f, value());
-    else if (f == "--tile") a.tile = static_cast<int>(to_int(f, value()));
+    else if (f == "--tile") a.tile = to_int_in(f, value(), 1, 64);
     else if (f == "--backend") a.backend = value();
     else if (f == "--checkpoint") a.checkpoint = value();
     else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
     else if (f == "--resume") a.resume = value();
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--solution") a.solution = value();
-    else if (f == "--seeds") { a.seeds = static_cast<int>(to_int(f, value())); a.has_seeds = true; }
-    else if (f == "--max-iter") a.max_iter = static_cast<int>(to_int(f, value()));
+    else if (f == "--seeds") { a.seeds = to_int_in(f, value(), 1, 100000); a.has_seeds = true; }
+    else if (f == "--max-iter") a.max_iter = to_int_in(f, value(), 1, 1000);
     else if (f == "--tolerance") {
       const std::string v = value();
       try {
@@ -161,14 +169,14 @@ Args parse(int argc, char** argv) {
     else if (f == "--flaws") a.flaws = value();
     else if (f == "--matrix") a.matrix = value();
     else if (f == "--confinement") { a.confinement = to_double(f, value()); a.has_confinement = true; }
-    else if (f == "--workers") { a.workers = static_cast<int>(to_int(f, value())); a.has_workers = true; }
+    else if (f == "--workers") { a.workers = to_int_in(f, value(), 1, 1024); a.has_workers = true; }
     else if (f == "--days") a.days = value();
     else if (f == "--result") a.result = value();
     else if (f == "--tip-distance") a.crack.tip_distance = to_double(f, value());
     else if (f == "--link-distance") a.crack.link_distance = to_double(f, value());
     else if (f == "--bridge-halfwidth") a.crack.bridge_halfwidth = to_double(f, value());
     else if (f == "--touch-distance") a.crack.touch_distance = to_double(f, value());
-    else if (f == "--early-cracks") a.crack.early_cracks = static_cast<int>(to_int(f, value()));
+    else if (f == "--early-cracks") a.crack.early_cracks = to_int_in(f, value(), 1, 100000);
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
   return a;

@@ -275,9 +275,20 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
       const auto& c = cases[k];
       const std::string stem = out_dir + "/runs/" + c.name();
       if (fs::exists(stem + ".json")) {  // resumable: a finished case has its JSON (written last)
-        ++skipped;
-        say("skip " + c.name() + " (done)");
-        continue;
+        bool whole = false;
+        try {
+          nlohmann::json jj;
+          std::ifstream(stem + ".json") >> jj;
+          whole = jj.is_object() && jj.contains("peak_axial_stress_mpa") && jj.value("case", std::string()) == c.name();
+        } catch (...) {
+        }
+        if (whole) {
+          ++skipped;
+          say("skip " + c.name() + " (done)");
+          continue;
+        }
+        say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
+        fs::remove(stem + ".json");
       }
       auto fail = [&](const std::string& why) {
         ++failed;

@@ -301,7 +301,8 @@ void Config::validate() const {
     throw InputError("config key 'simulation.timestep_safety' must be in (0, 1]");
   nonneg("simulation.timestep", simulation.timestep);
   positive("simulation.skin", simulation.skin);
-  if (simulation.threads < 0) throw InputError("config key 'simulation.threads' must be >= 0");
+  if (simulation.threads < 0 || simulation.threads > 1024)
+    throw InputError("config key 'simulation.threads' must be in [0, 1024] (0: all cores)");
   if (simulation.blocks < 0 || simulation.blocks > 1024)
     throw InputError("config key 'simulation.blocks' must be in [0, 1024] (0: automatic)");
   if (simulation.check_interval < 1) throw InputError("config key 'simulation.check_interval' must be >= 1");
