@@ -302,6 +302,16 @@ check "damage pH7 62 d: a warning (beyond the 60-day data, before the 64.1 d ver
 run oldkey config --set test.stop_peak_fraction=0.7
 check "config: the old key test.stop_peak_fraction sets test.stop_at_fraction_of_peak" grep -q "stop_at_fraction_of_peak: 0.7" "$tmp/oldkey.out"
 
+# ================================================================ 9b2. provenance of reused samples
+run prov_gen genesis "${SMALL[@]}" "${QUIET[@]}" --seed 7 --out "$tmp/s7.h5"
+run prov_cor corrode --sample "$tmp/s7.h5" --solution pH5 --days 40 "${SMALL[@]}" "${QUIET[@]}" --out "$tmp/s7c.h5"
+check "corrode --sample (seed 7): the corroded sample keeps seed 7" jq "$tmp/prov_cor.out" "d['seed'] == 7 and d['solution'] == 'pH5'"
+run prov_bx biaxial --sample "$tmp/s7c.h5" "${SMALL[@]}" "${QUIET[@]}"
+check "biaxial --sample of a corroded sample reports its seed and treatment (7, pH5, 40 d, D_p)" jq "$tmp/prov_bx.out" \
+    "d['seed'] == 7 and d['solution'] == 'pH5' and d['days'] == 40 and abs(d['bond_damage'] - $(jval "$tmp/prov_cor.out" bond_damage)) < 1e-12"
+bad_input prov_twice  "already corroded" corrode --sample "$tmp/s7c.h5" --solution pH3 --days 10 --out "$tmp/x.h5"
+bad_input prov_twice2 "already corroded" biaxial --sample "$tmp/s7c.h5" --solution pH3 --days 10 "${SMALL[@]}" "${QUIET[@]}"
+
 # ================================================================ 9c. checkpoint: killed and resumed = never interrupted
 # a slower platen (more cycles) so that the kill lands mid-test on a fast machine too
 CK=("${SMALL[@]}" --seed 2 --solution pH3 --days 40 --set test.axial_strain_rate=1)
@@ -339,6 +349,7 @@ import h5py, sys; f = h5py.File('$tmp/ck.h5', 'r'); g = f['checkpoint'].attrs
 sys.exit(0 if int(g['test_phase']) == 1 and len(f['stress_strain/step']) > 10 else 1)"
 bad_input resume_missing  no_such_checkpoint.h5  biaxial --resume "$tmp/no_such_checkpoint.h5"
 bad_input resume_notck    "not a pcc_lab checkpoint" biaxial --resume "$tmp/ck_ref.h5"
+bad_input prov_result     "biaxial_result"  biaxial --sample "$tmp/ck_ref.h5" "${SMALL[@]}" "${QUIET[@]}"
 bad_input resume_with_set --resume            biaxial --resume "$tmp/ck.h5" --set sample.rmin=1e-3
 bad_input ck_no_every     --checkpoint-every  biaxial "${SMALL[@]}" --checkpoint "$tmp/x.h5"
 

@@ -50,6 +50,16 @@ Config load_sample(const std::string& path, Simulation& sim);
 /// is not a sample) and checks every field (finite, positive where it must be, bonds between two existing
 /// particles, particles inside the walls), naming the dataset and row of the first bad value.
 Config load_state_file(const std::string& path, Simulation& sim, const std::string& want_kind);
+
+/// The treatment a saved sample has had (root attributes written by `pcc_lab corrode`): solution "air"
+/// and days 0 for an untreated one.
+struct SampleTreatment {
+  std::string solution = "air";
+  double days = 0, bond_damage = 0;
+  std::int64_t corrosion_cracks = 0;
+  bool treated() const { return solution != "air" && days > 0; }
+};
+SampleTreatment read_sample_treatment(const std::string& path);
 /// What a biaxial result file holds for the crack analysis.
 struct StoredTest {
   std::vector<StressStrainSample> record;

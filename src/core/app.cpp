@@ -168,15 +168,35 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
                                        const AppProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Simulation sim(cfg);
-  if (sample.empty()) run_genesis(sim);
-  else load_sample(sample, sim);
+  if (sample.empty()) {
+    run_genesis(sim);
+  } else {
+    // the sample keeps its identity: its seed and geometry are recorded, not the current config's
+    const Config stored = load_sample(sample, sim);
+    const SampleTreatment before = read_sample_treatment(sample);
+    if (before.treated())
+      throw InputError("corrode: '" + sample + "' is already corroded (" + before.solution + ", " +
+                       std::to_string(before.days) + " d); corroding a sample twice is not supported: start from the virgin sample");
+    sim.config.seed = stored.seed;
+    sim.config.sample = stored.sample;
+    sim.config.genesis = stored.genesis;
+  }
   sim.update_timestep();
   auto rep = run_corrosion(sim, cfg, [&](int k, double D) {
     std::ostringstream os;
     os << "increment " << k << "/" << cfg.corrosion.increments << ", D_p = " << D;
     if (progress) progress({"corroding", double(k) / cfg.corrosion.increments, sim.step_count, os.str(), false});
   });
-  save_sample(out, sim, {{"solution", rep.solution}, {"days", std::to_string(rep.days)}});
+  {
+    std::ostringstream d, c;
+    d.precision(17);
+    d << rep.bond_damage;
+    c << rep.corrosion_cracks;
+    std::ostringstream dd;
+    dd.precision(17);
+    dd << rep.days;
+    save_sample(out, sim, {{"solution", rep.solution}, {"days", dd.str()}, {"bond_damage", d.str()}, {"corrosion_cracks", c.str()}});
+  }
   nlohmann::ordered_json j;
   j["particles"] = sim.particles.size();
   j["bonds"] = sim.bonds.size();
@@ -186,7 +206,7 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
   j["bond_damage"] = rep.bond_damage;
   j["corrosion_cracks"] = rep.corrosion_cracks;
   j["steps"] = rep.steps;
-  j["seed"] = cfg.seed;
+  j["seed"] = sim.config.seed;
   j["warnings"] = rep.warnings;
   j["sample_file"] = out;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -281,6 +301,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   std::vector<Flaw> flaws;
   Config cfg = job.config;
   BiaxialTestState resume_state;
+  SampleTreatment sample_treatment;  // what a saved sample has been through (corrode --out)
   const bool resuming = !job.resume_file.empty();
   if (resuming) {
     Checkpoint cp;
@@ -313,7 +334,12 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     report(resume_state.phase == 0 ? "confining" : "loading", 0.0, os.str(), true);
   } else {
     if (!job.sample_file.empty()) {
-      load_sample(job.sample_file, sim);
+      const Config stored = load_sample(job.sample_file, sim);
+      sim.config.seed = stored.seed;  // the sample's identity, whatever --seed says
+      sample_treatment = read_sample_treatment(job.sample_file);
+      if (sample_treatment.treated() && job.config.corrosion.solution != "air" && job.config.corrosion.days > 0)
+        throw InputError("biaxial: '" + job.sample_file + "' is already corroded (" + sample_treatment.solution + ", " +
+                         std::to_string(sample_treatment.days) + " d); corroding it again is not supported");
       report("genesis", 1.0, "sample loaded from " + job.sample_file, true);
     } else {
       run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) { report(ph, f, d, false); });
@@ -355,6 +381,12 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
       n1p = m.porosity;
       dnmr = m.damage_vs_reference;
     } catch (const std::exception&) {
+    }
+    if (sample_treatment.treated() && !(corr.solution != "air" && corr.days > 0)) {  // corroded before, saved
+      corr.solution = sample_treatment.solution;
+      corr.days = sample_treatment.days;
+      corr.bond_damage = sample_treatment.bond_damage;
+      corr.corrosion_cracks = sample_treatment.corrosion_cracks;
     }
     pre["solution"] = corr.solution;
     pre["days"] = corr.days;

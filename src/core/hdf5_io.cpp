@@ -329,6 +329,28 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
   write_cracks(w, sim.cracks);
 }
 
+SampleTreatment read_sample_treatment(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  SampleTreatment t;
+  auto num = [&](const char* name, double def) {
+    const std::string v = read_str_attr(f, "/", name);
+    try {
+      return v.empty() ? def : std::stod(v);
+    } catch (...) {
+      return def;
+    }
+  };
+  const std::string sol = read_str_attr(f, "/", "solution");
+  if (!sol.empty()) t.solution = sol;
+  t.days = num("days", 0.0);
+  t.bond_damage = num("bond_damage", 0.0);
+  t.corrosion_cracks = static_cast<std::int64_t>(num("corrosion_cracks", 0.0));
+  H5Fclose(f);
+  return t;
+}
+
 StoredTest read_stored_test(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
