@@ -234,6 +234,9 @@ class SimNode {
     if (busy()) return reject(rs, "corrode: not while a test runs (phase " + phase() + ")");
     if (phase() == pcc_lab::LabStatus::DONE) return reject(rs, "corrode: the sample is already tested: generate or load a new one");
     if (rq.days < 0) return reject(rs, "corrode: days must be >= 0 (got " + std::to_string(rq.days) + ")");
+    if (corr_.solution != "air" && corr_.days > 0 && rq.solution != "air" && rq.days > 0)
+      return reject(rs, "corrode: the sample is already corroded (" + corr_.solution + ", " + std::to_string(corr_.days) +
+                            " d); corroding twice is not supported: generate or load the virgin sample");
     if (rq.under_load && rq.stress < 0) return reject(rs, "corrode: stress must be >= 0");
     std::string msg;
     const bool ok = run_on_worker([&]() -> std::string {
@@ -381,7 +384,14 @@ class SimNode {
       stored.test = base_.test;
       auto s2 = std::make_unique<pcc::Simulation>(stored);
       pcc::load_sample(rq.path, *s2);
+      const pcc::SampleTreatment t = pcc::read_sample_treatment(rq.path);
       adopt(std::move(s2), stored);
+      if (t.treated()) {  // a corroded sample reports its treatment, as through the CLI
+        corr_.solution = t.solution;
+        corr_.days = t.days;
+        corr_.bond_damage = t.bond_damage;
+        corr_.corrosion_cracks = t.corrosion_cracks;
+      }
       set_phase(pcc_lab::LabStatus::SAMPLE_READY, "loaded " + rq.path);
       return "loaded " + rq.path + ": " + std::to_string(sim_->particles.size()) + " particles";
     }, msg);

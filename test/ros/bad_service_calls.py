@@ -130,6 +130,11 @@ class BadServiceCalls(unittest.TestCase):
         por = self.good("measure_porosity", MeasurePorosity, MeasurePorosityRequest())
         self.assertEqual(por.measurement.bond_damage, 0.0, "a refused corrode damaged the bonds")
         self.assertEqual(por.measurement.solution, "air", "a refused corrode changed the solution")
+        # corroding twice is refused (the first treatment stays, as through the CLI)
+        self.good("corrode", Corrode, CorrodeRequest(solution="pH5", days=10.0, increments=1))
+        self.bad("corrode twice", "corrode", Corrode, CorrodeRequest(solution="pH3", days=20.0), r"already corroded")
+        por2 = self.good("measure_porosity", MeasurePorosity, MeasurePorosityRequest())
+        self.assertEqual(por2.measurement.solution, "pH5", "a refused second corrode changed the treatment")
 
         # ---- a test running (confining / held)
         self.good("set_confinement", SetConfinement, 10e6)
