@@ -353,6 +353,25 @@ bad_input prov_result     "biaxial_result"  biaxial --sample "$tmp/ck_ref.h5" "$
 bad_input resume_with_set --resume            biaxial --resume "$tmp/ck.h5" --set sample.rmin=1e-3
 bad_input ck_no_every     --checkpoint-every  biaxial "${SMALL[@]}" --checkpoint "$tmp/x.h5"
 
+# ================================================================ 9d. a full disk
+full="$tmp/full"
+mkdir -p "$full"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=200k tmpfs "$full" 2>/dev/null; then
+    echo "previous result" > "$full/r.h5"
+    run full_disk biaxial "${SMALL[@]}" "${QUIET[@]}" --out "$full/r.h5"
+    check "full disk: exit 1" rc_is full_disk 1
+    check "full disk: the message names the file and the cause" grep -q "No space left.*\|r.h5.*No space" "$tmp/full_disk.err"
+    check "full disk: no JSON on stdout" no_json full_disk
+    check "full disk: the earlier file at --out is kept" grep -qx "previous result" "$full/r.h5"
+    check "full disk: no partial file left" test ! -e "$full/r.h5.part"
+    umount "$full"
+else
+    echo "note - full-disk check skipped: cannot mount a small tmpfs here (needs root)"
+fi
+bad_input out_no_dir "does not exist" biaxial "${SMALL[@]}" "${QUIET[@]}" --out "$tmp/no_such_dir/r.h5"
+bad_input config_dir "is a folder"    biaxial --config "$tmp" "${QUIET[@]}"
+bad_input campaign_out_file "is a file" campaign --matrix table7 --out "$tmp/version.out"
+
 # ================================================================ 10. bench
 # The shared peer case (10 000 disks) when the workspace has it; every check also runs on a generated
 # 30 x 30 bonded square lattice, so a missing case never passes unchecked.

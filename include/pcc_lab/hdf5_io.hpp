@@ -13,10 +13,16 @@
 namespace pcc {
 
 /// Thin RAII handle over an HDF5 file, with typed writers used by the result and sample files.
+/// Writes an HDF5 file safely: the data go to `<path>.part`, and close() flushes, checks every error
+/// (a full disk, an I/O error) and only then renames it to `path`. A writer destroyed without close()
+/// (an exception on the way) removes its `.part` file: an existing file at `path` is never replaced by a
+/// broken one. Errors throw IoError naming the file and the cause.
 class H5Writer {
  public:
-  explicit H5Writer(const std::string& path);  ///< truncates
+  explicit H5Writer(const std::string& path);
   ~H5Writer();
+  /// Flush, close and move into place; throws IoError if anything did not reach the disk.
+  void close();
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
   void group(const std::string& path);
@@ -31,6 +37,12 @@ class H5Writer {
 
  private:
   long long file_ = -1;
+  std::string path_, part_;
+};
+
+/// A write that did not reach the disk (full file system, I/O error): CLI exit 1 with the message, no result.
+struct IoError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 /// Write the sample state (particles, bonds with their forces and damage, walls, contact history).

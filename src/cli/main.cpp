@@ -6,7 +6,10 @@
 //   pcc_lab config   [--config FILE] [--set k=v]...   (print the effective config as YAML)
 //   pcc_lab keys                                      (every config key with unit, default, doc)
 // The last stdout line of biaxial, genesis and bench is one JSON object.
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -70,7 +73,7 @@ const char* kUsage =
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
-    "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
+    "Exit codes: 0 ok, 1 internal or write error (full disk), 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
 
 struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
@@ -179,6 +182,25 @@ Args parse(int argc, char** argv) {
     else if (f == "--early-cracks") a.crack.early_cracks = to_int_in(f, value(), 1, 100000);
     else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
+  // the output is checked before any work: a run that cannot write its result does not start
+  if (!a.out.empty()) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path out(a.out);
+    if (a.cmd == "campaign") {
+      if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+        throw pcc::InputError("--out '" + a.out + "' is a file; campaign --out takes a folder");
+    } else {
+      if (fs::is_directory(out, ec)) throw pcc::InputError("--out '" + a.out + "' is a folder; give a file name");
+      const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+      if (!fs::is_directory(dir, ec))
+        throw pcc::InputError("--out '" + a.out + "': the folder '" + dir.string() + "' does not exist");
+      if (::access(dir.c_str(), W_OK) != 0)
+        throw pcc::InputError("--out '" + a.out + "': the folder '" + dir.string() + "' is not writable");
+    }
+  }
+  if (!a.config.empty() && std::filesystem::is_directory(a.config))
+    throw pcc::InputError("--config '" + a.config + "' is a folder, not a YAML file");
   return a;
 }
 
@@ -506,6 +528,9 @@ int main(int argc, char** argv) {
   } catch (const pcc::NumericalError& e) {
     std::fprintf(stderr, "pcc_lab: error: %s\n", e.what());
     return 3;
+  } catch (const pcc::IoError& e) {  // the result did not reach the disk: no JSON was printed
+    std::fprintf(stderr, "pcc_lab: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcc_lab: internal error: %s\n", e.what());
     return 1;

@@ -139,6 +139,7 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
     w.dataset("/flaws/length", len, "m", "flaw length");
     w.dataset("/flaws/angle", ang, "rad", "flaw direction from +x");
   }
+  w.close();
 }
 
 nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress) {

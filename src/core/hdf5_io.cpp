@@ -2,6 +2,10 @@
 #include "pcc_lab/hdf5_io.hpp"
 
 #include <algorithm>
+#include <unistd.h>
+#include <cstdio>
+#include <cstring>
+#include <cerrno>
 #include <cmath>
 
 #include <hdf5.h>
@@ -17,7 +21,7 @@ namespace pcc {
 namespace {
 
 void check(herr_t e, const std::string& what) {
-  if (e < 0) throw std::runtime_error("HDF5 error: " + what);
+  if (e < 0) throw IoError("HDF5 error: " + what + " (full file system or I/O error?)");
 }
 
 hid_t open_obj(hid_t file, const std::string& path) {
@@ -36,7 +40,7 @@ void write_ds(hid_t file, const std::string& path, const std::vector<T>& v, hid_
   H5Pset_chunk(dcpl, 1, chunk);
   if (v.size() > 4096) H5Pset_deflate(dcpl, 4);
   hid_t ds = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  if (ds < 0) throw std::runtime_error("HDF5: cannot create dataset " + path);
+  if (ds < 0) throw IoError("HDF5: cannot create dataset " + path + " (full file system or I/O error?)");
   if (!v.empty()) check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "write " + path);
   H5Dclose(ds);
   H5Pclose(dcpl);
@@ -106,12 +110,55 @@ T read_num_attr(hid_t file, const std::string& obj, const std::string& name, hid
 
 }  // namespace
 
-H5Writer::H5Writer(const std::string& path) {
-  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+// The file is built in memory (HDF5's core driver, no backing store) and written to disk by close() with
+// plain checked writes: a full disk or an I/O error is then an error message, never a crash inside the
+// HDF5 library or a file half written.
+H5Writer::H5Writer(const std::string& path) : path_(path), part_(path + ".part") {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  {  // the folder must take the file: checked now, before any work goes into it
+    std::FILE* probe = std::fopen(part_.c_str(), "wb");
+    if (!probe) throw InputError("cannot create HDF5 file '" + path + "' (is its folder there and writable?)");
+    std::fclose(probe);
+    std::remove(part_.c_str());
+  }
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_core(fapl, 1 << 20, 0);  // grow in 1 MiB steps, never touch the disk
+  file_ = H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (file_ < 0) throw InputError("cannot create HDF5 file '" + path + "'");
 }
 H5Writer::~H5Writer() {
-  if (file_ >= 0) H5Fclose(file_);
+  if (file_ >= 0) H5Fclose(file_);  // abandoned (an exception on the way): nothing was written
+}
+void H5Writer::close() {
+  if (file_ < 0) return;
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + path_);
+  const ssize_t n = H5Fget_file_image(file_, nullptr, 0);
+  std::vector<char> image(n > 0 ? static_cast<std::size_t>(n) : 0);
+  const ssize_t got = n > 0 ? H5Fget_file_image(file_, image.data(), image.size()) : -1;
+  H5Fclose(file_);
+  file_ = -1;
+  if (n <= 0 || got != n) throw IoError("cannot write '" + path_ + "': HDF5 could not produce the file image");
+  std::FILE* f = std::fopen(part_.c_str(), "wb");
+  if (!f) throw IoError("cannot write '" + path_ + "': cannot create " + part_ + ": " + std::strerror(errno));
+  const std::size_t w = std::fwrite(image.data(), 1, image.size(), f);
+  const int e1 = w == image.size() ? 0 : errno;
+  const int fl = std::fflush(f);
+  const int e2 = fl == 0 ? 0 : errno;
+  const int sy = fl == 0 ? ::fsync(::fileno(f)) : -1;
+  const int e3 = sy == 0 ? 0 : errno;
+  const int cl = std::fclose(f);
+  if (w != image.size() || fl != 0 || sy != 0 || cl != 0) {
+    std::remove(part_.c_str());
+    const int e = e1 ? e1 : e2 ? e2 : e3 ? e3 : errno;
+    throw IoError("cannot write '" + path_ + "': " + std::strerror(e) + " (" + std::to_string(image.size()) +
+                  " bytes; nothing was replaced)");
+  }
+  if (std::rename(part_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(part_.c_str());
+    throw IoError("cannot write '" + path_ + "': renaming " + part_ + " failed: " + std::strerror(e));
+  }
 }
 void H5Writer::group(const std::string& path) {
   if (exists(file_, path)) return;
@@ -327,6 +374,7 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
   write_header(w, sim.config, e);
   write_state(w, sim);
   write_cracks(w, sim.cracks);
+  w.close();
 }
 
 SampleTreatment read_sample_treatment(const std::string& path) {
@@ -701,7 +749,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const Biax
     w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
     w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
     w.attr(g, "job_json", job_json);
-    w.flush();
+    w.close();
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw InputError("cannot write checkpoint '" + path + "' (rename from " + tmp + " failed)");
