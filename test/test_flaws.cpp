@@ -220,7 +220,7 @@ TEST(Campaign, ResumesAfterBeingStopped) {
   std::ifstream f(out + "/table8.csv");
   std::string header, line;
   std::getline(f, header);
-  EXPECT_EQ(header, "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean");
+  EXPECT_EQ(header, "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa");
   int rows = 0;
   while (std::getline(f, line)) ++rows;
   EXPECT_EQ(rows, 15);

@@ -123,6 +123,13 @@ def main():
             diffs = [P[(s, "105", k)] - P[(s, "45", k)] for (s, b, k) in P if b == "45"]
             ok = abs(sum(diffs) / len(diffs) - float(allrow[0]["peak_diff_mean_mpa"])) < 2e-3
         check("beta_effect pooled 45 -> 105 difference matches the details", ok)
+        # --summary-only rebuilds the tables from the run JSONs, running nothing
+        os.remove(os.path.join(out, "table8.csv"))
+        p = subprocess.run([binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2", "--summary-only"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+        rows2 = list(csv.DictReader(open(os.path.join(out, "table8.csv"))))
+        check("--summary-only: exit 0, the same 15 rows, nothing run", p.returncode == 0 and len(rows2) == 15 and
+              rows2[0]["peak_mean_mpa"] == rows[0]["peak_mean_mpa"] and "campaign done" not in p.stderr, p.stderr[-300:])
         # a truncated run JSON is rerun on resume (not skipped, not silently dropped from the table)
         jp = os.path.join(out, "runs", "pH5_beta75_seed1.json")
         with open(jp, "w") as f:

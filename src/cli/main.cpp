@@ -60,7 +60,8 @@ const char* kUsage =
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
     "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confinement PA] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
-    "      per seed (DIR/samples/seed_N.h5); --confinement: confining stress in Pa (default 0: uniaxial, docs/model.md)\n"
+    "      per seed (DIR/samples/seed_N.h5); --confinement: confining stress in Pa (default 0: uniaxial, docs/model.md);\n"
+    "      --summary-only: the tables from the run JSONs already in DIR (a partial or running campaign), nothing run\n"
     "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
     "                 [--touch-distance M] [--early-cracks N]\n"
     "      re-analyse a stored biaxial result: n1 (Eq. 11), wing cracks per tip, rock-bridge coalescence (JSON)\n"
@@ -89,6 +90,7 @@ struct Args {
   bool has_seeds = false;
   double confinement = -1;  // campaign: confining stress [Pa] (< 0: the matrix default)
   bool has_confinement = false;
+  bool summary_only = false;  // campaign: tables from the run JSONs present, no run
   bool forward_check = false;
   std::vector<std::string> sets;
   bool has_seed = false, quiet = false;
@@ -153,6 +155,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
     else if (f == "--resume") a.resume = value();
     else if (f == "--quiet") a.quiet = true;
+    else if (f == "--summary-only") a.summary_only = true;
     else if (f == "--solution") a.solution = value();
     else if (f == "--seeds") { a.seeds = to_int_in(f, value(), 1, 100000); a.has_seeds = true; }
     else if (f == "--max-iter") a.max_iter = to_int_in(f, value(), 1, 1000);
@@ -386,6 +389,16 @@ int run(int argc, char** argv) {
     if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
     if (a.workers < 1) throw pcc::InputError("--workers must be >= 1");
     const bool quiet = !c.output.progress;
+    if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
+      if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
+      pcc::write_table8(a.out, pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed));
+      ordered_json j;
+      j["matrix"] = a.matrix;
+      j["table8_csv"] = a.out + "/table8.csv";
+      j["table8_md"] = a.out + "/table8.md";
+      std::cout << j.dump() << std::endl;
+      return 0;
+    }
     if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
       throw pcc::InputError("--confinement must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
     c.test.confining_stress = a.has_confinement ? a.confinement : pcc::campaign_default_confinement(a.matrix);
