@@ -137,6 +137,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/recorder_injection.py)
   set_tests_properties(ros_recorder_injection PROPERTIES LABELS ros TIMEOUT 600)
+  # the lab in a private network namespace (scripts/isolated.sh): unreachable from other machines
+  add_test(NAME ros_isolated_lab COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/isolated_lab.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(ros_isolated_lab PROPERTIES LABELS ros TIMEOUT 300)
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
   add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
   # every path the README and docs/ name exists; none points outside the repository

@@ -9,7 +9,7 @@ set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${PCC_BUILD_DIR:-$(dirname "$repo")/$(basename "$repo")_build}
 
-pkgs=(build-essential cmake pkg-config git
+pkgs=(build-essential cmake pkg-config git iproute2
       ros-core-dev rosbash python3-rospy python3-rosbag python3-roslaunch python3-rostest
       python3-rosservice python3-rostopic python3-visualization-msgs
       libeigen3-dev libhdf5-dev libyaml-cpp-dev nlohmann-json3-dev
