@@ -141,6 +141,11 @@ bad_input unknown_command  frobnicate            frobnicate
 bad_input unknown_option   --frobnicate          biaxial "${SMALL[@]}" "${QUIET[@]}" --frobnicate
 bad_input missing_config   "$missing_cfg"        biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$missing_cfg"
 bad_input set_without_eq   sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin
+# plausible nonsense refused before the run, naming the key and the limit
+bad_input skin_tiny      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=1e-9
+bad_input rate_absurd    "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e12
+bad_input strain_tiny    test.max_axial_strain    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.max_axial_strain=1e-9
+bad_input confine_absurd test.confining_stress    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.confining_stress=1e12
 # integer flags: no silent wrap or ignore
 bad_input threads_negative --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads -7
 bad_input threads_wrap     --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 4294967297

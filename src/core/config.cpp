@@ -301,12 +301,18 @@ void Config::validate() const {
     throw InputError("config key 'simulation.timestep_safety' must be in (0, 1]");
   nonneg("simulation.timestep", simulation.timestep);
   positive("simulation.skin", simulation.skin);
+  // a skin far below a percent of Rmin rebuilds the lists every cycle (a run that never ends); far above
+  // two radii lists every particle with its whole neighbourhood (memory without end)
+  if (!(simulation.skin >= 0.01 && simulation.skin <= 2.0))
+    throw InputError("config key 'simulation.skin' must be in [0.01, 2] (a fraction of sample.rmin; default 0.3)");
   if (simulation.threads < 0 || simulation.threads > 1024)
     throw InputError("config key 'simulation.threads' must be in [0, 1024] (0: all cores)");
   if (simulation.blocks < 0 || simulation.blocks > 1024)
     throw InputError("config key 'simulation.blocks' must be in [0, 1024] (0: automatic)");
   if (simulation.check_interval < 1) throw InputError("config key 'simulation.check_interval' must be >= 1");
   nonneg("test.confining_stress", test.confining_stress);
+  if (test.confining_stress > 1e9)
+    throw InputError("config key 'test.confining_stress' must be at most 1e9 Pa (1 GPa), got " + fmt_double(test.confining_stress));
   if (!(test.servo_gain > 0 && test.servo_gain <= 1))
     throw InputError("config key 'test.servo_gain' must be in (0, 1]");
   nonneg("test.servo_max_velocity", test.servo_max_velocity);
@@ -321,6 +327,27 @@ void Config::validate() const {
   if (!(test.max_axial_strain > 0 && test.max_axial_strain < 0.5))
     throw InputError("config key 'test.max_axial_strain' must be in (0, 0.5)");
   positive("test.record_strain_interval", test.record_strain_interval);
+  // the test must be able to record a curve: at least 10 rows before the strain limit
+  if (test.record_strain_interval > 0.1 * test.max_axial_strain)
+    throw InputError("config keys 'test.record_strain_interval' (" + fmt_double(test.record_strain_interval) +
+                     ") and 'test.max_axial_strain' (" + fmt_double(test.max_axial_strain) +
+                     "): the strain limit must hold at least 10 recorded rows");
+  if (test.max_axial_strain < 1e-4)
+    throw InputError("config key 'test.max_axial_strain' must be >= 1e-4 (the peak of rock lies near 1e-3)");
+  {
+    // quasi-static loading: the platens (rate*H/2 each) must move far slower than an elastic wave crosses
+    // the sample; the bound is 1 % of the wave speed sqrt(E/rho) (E: the contact modulus)
+    const double c = std::sqrt(material.contact_modulus / sample.density);
+    const double v = 0.5 * test.axial_strain_rate * sample.height;
+    if (std::isfinite(c) && v > 0.01 * c) {
+      std::ostringstream os;
+      os << "config key 'test.axial_strain_rate' = " << test.axial_strain_rate << " /s moves each platen at " << v
+         << " m/s, " << 100 * v / c << " % of the sample's wave speed " << c
+         << " m/s (sqrt(material.contact_modulus/sample.density)): not quasi-static; at most "
+         << 0.02 * c / sample.height << " /s (1 % of the wave speed)";
+      throw InputError(os.str());
+    }
+  }
   if (!(test.modulus_fraction > 0 && test.modulus_fraction < 1))
     throw InputError("config key 'test.modulus_fraction' must be in (0, 1)");
   if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))
