@@ -228,3 +228,21 @@ TEST(Campaign, ResumesAfterBeingStopped) {
   EXPECT_TRUE(fs::exists(out + "/runs/pH3_beta45_seed1.h5"));
   fs::remove_all(out);
 }
+
+TEST(Flaws, ANewFlawOverlappingOneAlreadyCutIsRefused) {
+  Config c = pcc_test::small_config(1);
+  Simulation sim(c);
+  run_genesis(sim);
+  const auto f = flaw_layout("two_flaw_beta45", sim);
+  const std::size_t n0 = sim.particles.size();
+  create_flaws(sim, f);
+  const std::size_t n1 = sim.particles.size();
+  try {
+    create_flaws(sim, f, f);
+    FAIL() << "cut the same flaws twice";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("already cut"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(n1, n0);
+  EXPECT_EQ(sim.particles.size(), n1);  // the refused cut removed nothing
+}

@@ -42,6 +42,7 @@ std::vector<Flaw> flaw_layout(const std::string& name, const Simulation& sim);
 /// Remove every particle the flaws cross (disk within aperture/2 of the centre segment; bonds to removed
 /// particles go with them). Throws InputError if a flaw leaves the sample or two flaws overlap.
 /// Returns the number of particles removed.
-std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws);
+/// `existing`: flaws already cut in this sample; a new flaw that overlaps one of them is an error too.
+std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws, const std::vector<Flaw>& existing = {});
 
 }  // namespace pcc

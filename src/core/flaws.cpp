@@ -98,7 +98,7 @@ std::vector<Flaw> flaw_layout(const std::string& name, const Simulation& sim) {
   return echelon_layout(sim, p);
 }
 
-std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws) {
+std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws, const std::vector<Flaw>& existing) {
   const double x0 = sim.walls[kLeft].pos, x1 = sim.walls[kRight].pos;
   const double y0 = sim.walls[kBottom].pos, y1 = sim.walls[kTop].pos;
   for (std::size_t k = 0; k < flaws.size(); ++k) {
@@ -117,6 +117,10 @@ std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws) {
     for (std::size_t j = 0; j < k; ++j)
       if (seg_seg_distance(f, flaws[j]) <= 0.5 * (f.aperture + flaws[j].aperture))
         throw InputError("flaw " + std::to_string(k) + " overlaps flaw " + std::to_string(j));
+    for (std::size_t j = 0; j < existing.size(); ++j)
+      if (seg_seg_distance(f, existing[j]) <= 0.5 * (f.aperture + existing[j].aperture))
+        throw InputError("flaw " + std::to_string(k) + " overlaps flaw " + std::to_string(j) +
+                         " already cut in this sample");
   }
   const auto& P = sim.particles;
   std::vector<char> keep(P.size(), 1);

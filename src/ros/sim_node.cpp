@@ -216,7 +216,7 @@ class SimNode {
       for (std::size_t k = 0; k < rq.x0.size(); ++k) f.push_back(pcc::Flaw::from_segment(rq.x0[k], rq.y0[k], rq.x1[k], rq.y1[k], rq.aperture));
       std::size_t removed = 0;
       try {
-        removed = pcc::create_flaws(*sim_, f);
+        removed = pcc::create_flaws(*sim_, f, flaws_);  // also against the flaws already cut
       } catch (const std::exception& e) {
         throw pcc::InputError(std::string("create_flaws failed: ") + e.what());
       }

@@ -135,6 +135,10 @@ class BadServiceCalls(unittest.TestCase):
         self.bad("corrode twice", "corrode", Corrode, CorrodeRequest(solution="pH3", days=20.0), r"already corroded")
         por2 = self.good("measure_porosity", MeasurePorosity, MeasurePorosityRequest())
         self.assertEqual(por2.measurement.solution, "pH5", "a refused second corrode changed the treatment")
+        # the same flaws twice: the second cut overlaps the first (refused, as the CLI refuses overlapping flaws)
+        self.good("create_flaws", CreateFlaws, CreateFlawsRequest(layout="two_flaw_beta45"))
+        self.bad("create_flaws the same layout twice", "create_flaws", CreateFlaws,
+                 CreateFlawsRequest(layout="two_flaw_beta45"), r"already cut")
 
         # ---- a test running (confining / held)
         self.good("set_confinement", SetConfinement, 10e6)
