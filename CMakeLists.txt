@@ -51,6 +51,7 @@ add_library(pcc_core
   src/core/hdf5_io.cpp
   src/core/bench.cpp
   src/core/app.cpp
+  src/core/lab.cpp
   src/core/corrosion.cpp
   src/core/nmr.cpp
   src/core/probe.cpp
@@ -82,7 +83,7 @@ set_target_properties(pcc_lab_cli PROPERTIES OUTPUT_NAME pcc_lab
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------- ROS nodes (thin wrappers)
-add_executable(pcc_sim_node src/ros/sim_node.cpp)
+add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(pcc_sim_node pcc_core ${catkin_LIBRARIES})
 add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
@@ -104,7 +105,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
-  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws)
+  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws lab)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -386,14 +386,8 @@ class LoadFrame:
             summary = json.loads(rs.json)
         except ValueError as e:
             raise TestFailed("get_summary: JSON does not parse: %s" % e)
-        # the pressure this test ran at (pcc_sim_node's summary reports its config's test.confining_stress,
-        # not the set_confinement pressure: see docs/ros.md, known issues)
+        # the pressure this test ran at (the summary's confining_stress_mpa reports the same, from pcc::Lab)
         self.record["applied_confining_stress_mpa"] = p["confining_pressure"] / 1e6
-        rep = summary.get("confining_stress_mpa")
-        if isinstance(rep, (int, float)) and \
-                abs(rep * 1e6 - p["confining_pressure"]) > 1e-6 * max(1.0, p["confining_pressure"]):
-            rospy.logwarn("load_frame: get_summary says confining_stress_mpa %g but the test ran at %g MPa "
-                          "(set_confinement); see applied_confining_stress_mpa", rep, p["confining_pressure"] / 1e6)
         self.record["test_seconds"] = round(time.monotonic() - t_test, 3)
         self.record["lab_seconds"] = round(time.monotonic() - t0, 3)
         if timed_out:

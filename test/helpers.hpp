@@ -1,6 +1,10 @@
 // Shared helpers for the core tests: small hand-built systems with analytic answers.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "pcc_lab/config.hpp"
 #include "pcc_lab/simulation.hpp"
@@ -48,6 +52,18 @@ inline void bond_them(pcc::Simulation& s, double sigma_c, double tau_c) {
   const double kn = m.bond_modulus / (R1 + R2);
   s.bonds.add(0, 1, rbar, kn, kn / m.bond_stiffness_ratio, sigma_c, tau_c, s.config.sample.thickness);
   s.invalidate();
+}
+
+/// The one error-expecting helper: `f` must throw pcc::InputError whose message contains every needle.
+template <class F>
+void expect_input_error(F&& f, const std::vector<std::string>& needles) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError thrown (expected one naming: " << (needles.empty() ? "" : needles[0]) << ")";
+  } catch (const pcc::InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+  }
 }
 
 }  // namespace pcc_test

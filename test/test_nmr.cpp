@@ -1,6 +1,8 @@
 // Tests of the NMR porosity damage (paper Section 2: Eq. 1, Table 2, Eq. 2).
 #include <gtest/gtest.h>
 
+#include "helpers.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -37,17 +39,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return path;
 }
 
-// Expects an InputError whose message contains every one of `needles`.
-template <class F>
-void expect_input_error(F&& f, const std::vector<std::string>& needles) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const auto& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
-  }
-}
+using pcc_test::expect_input_error;
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,11 @@ struct SampleTreatment {
   bool treated() const { return solution != "air" && days > 0; }
 };
 SampleTreatment read_sample_treatment(const std::string& path);
+/// The config a sample, result or checkpoint file was made with (root attribute `config`).
+Config read_stored_config(const std::string& path);
+/// The HDF5 library of Debian is not thread-safe: every access from threads that may run side by side (a
+/// campaign's workers) holds this lock.
+std::mutex& hdf5_mutex();
 /// What a biaxial result file holds for the crack analysis.
 struct StoredTest {
   std::vector<StressStrainSample> record;

@@ -10,6 +10,7 @@
 #include "pcc_lab/crack_analysis.hpp"
 #include <mutex>
 #include "pcc_lab/hdf5_io.hpp"
+#include "pcc_lab/lab.hpp"
 #include "pcc_lab/probe.hpp"
 #include "pcc_lab/version.hpp"
 
@@ -84,12 +85,6 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary&
   return j;
 }
 
-namespace {
-std::mutex& hdf5_mutex() {  // the HDF5 library of Debian is not thread-safe: campaigns write one at a time
-  static std::mutex m;
-  return m;
-}
-}  // namespace
 
 void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
                   const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws) {
@@ -144,11 +139,11 @@ void write_result(const std::string& path, const Simulation& sim, const BiaxialT
 
 nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  Simulation sim(cfg);
-  auto rep = run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) {
-    if (progress) progress({ph, f, sim.step_count, d, false});
-  });
-  save_sample(out, sim);
+  Lab lab(cfg);
+  lab.progress = progress;
+  const GenesisReport rep = lab.generate(cfg);
+  lab.save(out);
+  const auto& sim = lab.sim();
   nlohmann::ordered_json j;
   j["particles"] = rep.particles;
   j["bonds"] = rep.bonds;
@@ -168,44 +163,21 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
 nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
                                        const AppProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  Simulation sim(cfg);
-  if (sample.empty()) {
-    run_genesis(sim);
-  } else {
-    // the sample keeps its identity: its seed and geometry are recorded, not the current config's
-    const Config stored = load_sample(sample, sim);
-    const SampleTreatment before = read_sample_treatment(sample);
-    if (before.treated())
-      throw InputError("corrode: '" + sample + "' is already corroded (" + before.solution + ", " +
-                       std::to_string(before.days) + " d); corroding a sample twice is not supported: start from the virgin sample");
-    sim.config.seed = stored.seed;
-    sim.config.sample = stored.sample;
-    sim.config.genesis = stored.genesis;
-  }
-  sim.update_timestep();
-  auto rep = run_corrosion(sim, cfg, [&](int k, double D) {
-    std::ostringstream os;
-    os << "increment " << k << "/" << cfg.corrosion.increments << ", D_p = " << D;
-    if (progress) progress({"corroding", double(k) / cfg.corrosion.increments, sim.step_count, os.str(), false});
-  });
-  {
-    std::ostringstream d, c;
-    d.precision(17);
-    d << rep.bond_damage;
-    c << rep.corrosion_cracks;
-    std::ostringstream dd;
-    dd.precision(17);
-    dd << rep.days;
-    save_sample(out, sim, {{"solution", rep.solution}, {"days", dd.str()}, {"bond_damage", d.str()}, {"corrosion_cracks", c.str()}});
-  }
+  Lab lab(cfg);
+  lab.progress = progress;
+  if (sample.empty()) lab.generate(cfg);
+  else lab.load(sample);  // the sample keeps its identity: seed, geometry and material from the file
+  const CorrosionReport rep = lab.corrode(cfg.corrosion);
+  lab.save(out);
+  const auto& sim = lab.sim();
   nlohmann::ordered_json j;
   j["particles"] = sim.particles.size();
   j["bonds"] = sim.bonds.size();
   j["intact_bonds"] = sim.bonds.count_intact();
-  j["solution"] = rep.solution;
-  j["days"] = rep.days;
-  j["bond_damage"] = rep.bond_damage;
-  j["corrosion_cracks"] = rep.corrosion_cracks;
+  j["solution"] = lab.record().solution;
+  j["days"] = lab.record().days;
+  j["bond_damage"] = lab.record().bond_damage;
+  j["corrosion_cracks"] = lab.record().corrosion_cracks;
   j["steps"] = rep.steps;
   j["seed"] = sim.config.seed;
   j["warnings"] = rep.warnings;
@@ -286,189 +258,55 @@ nlohmann::ordered_json run_cracks_job(const std::string& result_file, const Crac
   return j;
 }
 
-namespace {
-double num_or_nan(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : std::nan(""); }
-}  // namespace
 
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Simulation sim(job.config);
-  auto report = [&](const std::string& ph, double f, const std::string& d, bool force) {
-    if (progress) progress({ph, f, sim.step_count, d, force});
-  };
-  // What the test needs from the stages before it (flaws, corrosion, probe readings), kept as JSON so a
-  // checkpoint carries it and a resumed run reports exactly what the uninterrupted one would.
-  nlohmann::ordered_json pre;
-  std::vector<Flaw> flaws;
-  Config cfg = job.config;
-  BiaxialTestState resume_state;
-  SampleTreatment sample_treatment;  // what a saved sample has been through (corrode --out)
-  const bool resuming = !job.resume_file.empty();
-  if (resuming) {
-    Checkpoint cp;
-    {
-      std::lock_guard<std::mutex> lock(hdf5_mutex());
-      cp = load_checkpoint(job.resume_file, sim);
-    }
-    cfg = cp.config;
-    cfg.simulation.threads = job.config.simulation.threads;  // the thread count does not change results
-    cfg.output = job.config.output;
-    sim.config.simulation.threads = cfg.simulation.threads;
-    sim.set_threads(cfg.simulation.threads);
-    resume_state = cp.test;
-    try {
-      pre = nlohmann::ordered_json::parse(cp.job_json);
-    } catch (const std::exception& e) {
-      throw InputError("checkpoint '" + job.resume_file + "': unreadable job record: " + e.what());
-    }
-    for (const auto& f : pre.value("flaws", nlohmann::ordered_json::array())) {
-      Flaw fl;
-      fl.cx = f.at("cx").get<double>();
-      fl.cy = f.at("cy").get<double>();
-      fl.length = f.at("length").get<double>();
-      fl.aperture = f.at("aperture").get<double>();
-      fl.angle = f.at("angle").get<double>();
-      flaws.push_back(fl);
-    }
-    std::ostringstream os;
-    os << "resumed from " << job.resume_file << " at step " << sim.step_count;
-    report(resume_state.phase == 0 ? "confining" : "loading", 0.0, os.str(), true);
+  // The lab procedure (pcc::Lab, lab.hpp), in the order of the paper's experiments: sample, flaws,
+  // immersion, confinement, axial loading.
+  Lab lab(job.config);
+  lab.progress = progress;
+  if (!job.resume_file.empty()) {
+    lab.resume(job.resume_file);
   } else {
-    if (!job.sample_file.empty()) {
-      const Config stored = load_sample(job.sample_file, sim);
-      sim.config.seed = stored.seed;  // the sample's identity, whatever --seed says
-      sample_treatment = read_sample_treatment(job.sample_file);
-      if (sample_treatment.treated() && job.config.corrosion.solution != "air" && job.config.corrosion.days > 0)
-        throw InputError("biaxial: '" + job.sample_file + "' is already corroded (" + sample_treatment.solution + ", " +
-                         std::to_string(sample_treatment.days) + " d); corroding it again is not supported");
-      report("genesis", 1.0, "sample loaded from " + job.sample_file, true);
-    } else {
-      run_genesis(sim, [&](const std::string& ph, double f, const std::string& d) { report(ph, f, d, false); });
-      std::ostringstream os;
-      os << sim.particles.size() << " particles, " << sim.bonds.size() << " bonds, porosity " << sim.porosity();
-      report("genesis", 1.0, os.str(), true);
-    }
-    // pre-existing flaws (Section 4), cut before corrosion and loading
-    flaws = job.flaws;
-    if (!job.flaw_layout.empty()) {
-      auto f = flaw_layout(job.flaw_layout, sim);
-      flaws.insert(flaws.end(), f.begin(), f.end());
-    }
-    if (!flaws.empty()) {
-      const auto removed = create_flaws(sim, flaws);
-      report("genesis", 1.0, std::to_string(flaws.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
-    }
-    // virtual NMR probe before corrosion (the uncorroded reference n0)
-    double n0 = std::nan(""), n1p = std::nan(""), dnmr = std::nan("");
-    try {
-      n0 = measure_porosity(sim, ProbeConfig{}).porosity;
-    } catch (const std::exception&) {
-    }
-    // chemical corrosion before loading (paper: immersion, then the triaxial test)
-    CorrosionReport corr;
-    corr.solution = job.config.corrosion.solution;
-    corr.days = job.config.corrosion.days;
-    if (corr.solution != "air" && corr.days > 0) {
-      report("corroding", 0.0, corr.solution + ", " + std::to_string(corr.days) + " d", true);
-      corr = run_corrosion(sim, job.config, [&](int k, double D) {
-        std::ostringstream os;
-        os << "increment " << k << "/" << job.config.corrosion.increments << ", D_p = " << D;
-        report("corroding", double(k) / job.config.corrosion.increments, os.str(), false);
-      });
-      for (const auto& w : corr.warnings) report("corroding", 1.0, "warning: " + w, true);
-    }
-    try {
-      auto m = measure_porosity(sim, ProbeConfig{}, n0);
-      n1p = m.porosity;
-      dnmr = m.damage_vs_reference;
-    } catch (const std::exception&) {
-    }
-    if (sample_treatment.treated() && !(corr.solution != "air" && corr.days > 0)) {  // corroded before, saved
-      corr.solution = sample_treatment.solution;
-      corr.days = sample_treatment.days;
-      corr.bond_damage = sample_treatment.bond_damage;
-      corr.corrosion_cracks = sample_treatment.corrosion_cracks;
-    }
-    pre["solution"] = corr.solution;
-    pre["days"] = corr.days;
-    pre["bond_damage"] = corr.bond_damage;
-    pre["corrosion_cracks"] = corr.corrosion_cracks;
-    pre["warnings"] = corr.warnings;
-    pre["probe_porosity_before"] = n0;
-    pre["probe_porosity_after"] = n1p;
-    pre["probe_damage_eq1"] = dnmr;
-    pre["flaws"] = nlohmann::ordered_json::array();
-    for (const auto& f : flaws)
-      pre["flaws"].push_back({{"cx", f.cx}, {"cy", f.cy}, {"length", f.length}, {"aperture", f.aperture}, {"angle", f.angle}});
-    sim.update_timestep();
+    if (!job.sample_file.empty()) lab.load(job.sample_file);
+    else lab.generate(job.config);
+    if (!job.flaw_layout.empty() || !job.flaws.empty()) lab.cut_flaws(job.flaw_layout, job.flaws);
+    lab.corrode(job.config.corrosion);
+    lab.confine(job.config.test.confining_stress);
+    lab.start_loading();
   }
-  const double ctx_strain = sim.context_axial_strain;
-  const CrackCause ctx_cause = sim.context_cause;
-  BiaxialTest test(sim, cfg.test);
-  if (resuming) {
-    test.restore(resume_state);
-    sim.context_axial_strain = ctx_strain;  // the test's constructor resets the cycle context
-    sim.context_cause = ctx_cause;
-  }
-  const double emax = test.test_config().max_axial_strain;
-  test.on_phase = [&](BiaxialTest::Phase p) {
-    if (p == BiaxialTest::Phase::loading) report("loading", 0.0, "confined, axial loading starts", true);
-  };
-  // checkpoints at fixed cycles (multiples of checkpoint_every), so a resumed run writes them where the
-  // uninterrupted one does; the job record travels with them
-  const std::string pre_text = pre.dump();
-  auto checkpoint = [&]() {
-    std::lock_guard<std::mutex> lock(hdf5_mutex());
-    write_checkpoint(job.checkpoint_file, sim, test, pre_text);
-  };
+  const double emax = lab.test().test_config().max_axial_strain;
+  const bool checkpoints = job.checkpoint_every > 0 && !job.checkpoint_file.empty();
   std::int64_t k = 0;
-  while (test.advance()) {
-    if (job.checkpoint_every > 0 && !job.checkpoint_file.empty() && sim.step_count % job.checkpoint_every == 0) {
-      checkpoint();
-      const bool conf = test.phase() == BiaxialTest::Phase::confining;
-      report(conf ? "confining" : "loading", conf ? 0.0 : std::min(1.0, test.current().axial_strain / emax),
-             "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false);
+  while (lab.advance()) {
+    const auto& sim = lab.sim();
+    const bool conf = lab.test().phase() == BiaxialTest::Phase::confining;
+    // checkpoints at fixed cycles (multiples of checkpoint_every), so a resumed run writes them where the
+    // uninterrupted one does
+    if (checkpoints && sim.step_count % job.checkpoint_every == 0) {
+      lab.checkpoint(job.checkpoint_file);
+      if (progress)
+        progress({conf ? "confining" : "loading", conf ? 0.0 : std::min(1.0, lab.test().current().axial_strain / emax),
+                  sim.step_count, "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false});
     }
     if (++k % 200 != 0 || !progress) continue;
-    auto cur = test.current();
+    const auto cur = lab.test().current();
     std::ostringstream os;
-    if (test.phase() == BiaxialTest::Phase::confining) {
+    if (conf) {
       os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
-      report("confining", 0.0, os.str(), false);
+      progress({"confining", 0.0, sim.step_count, os.str(), false});
     } else {
       os.setf(std::ios::fixed);
       os.precision(3);
       os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
          << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
-      report("loading", std::min(1.0, cur.axial_strain / emax), os.str(), false);
+      progress({"loading", std::min(1.0, cur.axial_strain / emax), sim.step_count, os.str(), false});
     }
   }
-  auto s = test.summarize();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto j = summary_json(sim, s, wall);
-  j["solution"] = pre.at("solution");
-  j["days"] = pre.at("days");
-  j["bond_damage"] = pre.at("bond_damage");
-  j["corrosion_cracks"] = pre.at("corrosion_cracks");
-  j["warnings"] = pre.at("warnings");
-  const double n0 = num_or_nan(pre.at("probe_porosity_before")), n1p = num_or_nan(pre.at("probe_porosity_after"));
-  j["probe_porosity_before"] = n0;
-  j["probe_porosity_after"] = n1p;
-  j["probe_damage_eq1"] = num_or_nan(pre.at("probe_damage_eq1"));
-  {  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain) and its Eq. 1 damage
-    const auto& pc = cfg.probe;
-    const double a = nmr_porosity(n0, pc.nmr_offset, pc.nmr_gain), b = nmr_porosity(n1p, pc.nmr_offset, pc.nmr_gain);
-    j["probe_nmr_porosity_before"] = a;
-    j["probe_nmr_porosity_after"] = b;
-    j["probe_nmr_damage_eq1"] = (b - a) / (1 - a);
-  }
-  add_crack_analysis(j, sim, test, flaws);
-  if (!job.sample_file.empty()) j["sample_file"] = job.sample_file;  // the saved sample the run started from
+  auto j = lab.summary();
   if (!job.result_file.empty()) {
-    write_result(job.result_file, sim, test, j, flaws);
+    write_result(job.result_file, lab.sim(), lab.test(), j, lab.record().flaws);
     j["result_file"] = job.result_file;
   }
-  report("done", 1.0, "stop: " + s.stop_reason, true);
   return j;
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <cerrno>
 #include <cmath>
+#include <mutex>
 
 #include <hdf5.h>
 
@@ -375,6 +376,26 @@ void save_sample(const std::string& path, const Simulation& sim, const std::map<
   write_state(w, sim);
   write_cracks(w, sim.cracks);
   w.close();
+}
+
+std::mutex& hdf5_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+Config read_stored_config(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  std::string text;
+  try {
+    text = read_str_attr(f, "/", "config");
+  } catch (...) {
+    text.clear();
+  }
+  H5Fclose(f);
+  if (text.empty()) throw InputError("'" + path + "' has no config attribute (not a pcc_lab sample, result or checkpoint)");
+  return Config::from_yaml_string(text, path + ":/config");
 }
 
 SampleTreatment read_sample_treatment(const std::string& path) {

@@ -1,0 +1,254 @@
+// pcc_sim_node: the lab's state as ROS messages (lab_msgs.hpp).
+#include "lab_msgs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "pcc_lab/app.hpp"
+
+namespace pcc_ros {
+
+pcc::Config node_config(ros::NodeHandle& pnh) {
+  std::string path;
+  pnh.param<std::string>("config", path, "");
+  pcc::Config c = path.empty() ? pcc::default_config() : pcc::Config::from_file(path);
+  // ~overrides: "key=value" assignments, as a list or one string separated by spaces, commas or ';'
+  std::vector<std::string> sets;
+  if (!pnh.getParam("overrides", sets)) {
+    std::string text;
+    pnh.param<std::string>("overrides", text, "");
+    for (char& ch : text)
+      if (ch == '[' || ch == ']' || ch == ',' || ch == ';' || ch == '\'' || ch == '"') ch = ' ';
+    std::istringstream is(text);
+    for (std::string tok; is >> tok;) sets.push_back(tok);
+  }
+  for (const auto& s : sets) c.set(s);
+  int seed = -1, threads = -1;
+  pnh.param("seed", seed, -1);
+  pnh.param("threads", threads, -1);
+  if (seed >= 0) c.seed = seed;
+  if (threads >= 0) c.simulation.threads = threads;
+  c.output.progress = false;
+  c.validate();
+  return c;
+}
+
+pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq, const std::string& frame) {
+  pcc_lab::StressStrain m;
+  m.header.stamp = ros::Time::now();
+  m.header.frame_id = frame;
+  m.seq_no = seq;
+  m.step = s.step;
+  m.time = s.time;
+  m.axial_strain = s.axial_strain;
+  m.lateral_strain = s.lateral_strain;
+  m.volumetric_strain = s.volumetric_strain;
+  m.axial_stress = s.axial_stress;
+  m.lateral_stress = s.lateral_stress;
+  m.deviatoric_stress = s.deviatoric_stress;
+  m.tensile_cracks = s.tensile_cracks;
+  m.shear_cracks = s.shear_cracks;
+  return m;
+}
+
+pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame) {
+  pcc_lab::CrackEvent m;
+  m.header.stamp = ros::Time::now();
+  m.header.frame_id = frame;
+  m.seq_no = seq;
+  m.step = e.step;
+  m.time = e.time;
+  m.axial_strain = e.axial_strain;
+  m.axial_stress = e.axial_stress;
+  m.x = e.x;
+  m.y = e.y;
+  m.orientation = e.orientation;
+  m.size = e.size;
+  m.mode = static_cast<uint8_t>(e.mode);
+  m.cause = static_cast<uint8_t>(e.cause);
+  m.bond_id = e.bond;
+  return m;
+}
+
+pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord& r, const std::string& frame) {
+  pcc_lab::Porosity o;
+  o.header.stamp = ros::Time::now();
+  o.header.frame_id = frame;
+  o.source = "dem";
+  o.solution = r.solution;
+  o.days = r.days;
+  o.porosity = m.porosity;
+  o.reference_porosity = m.reference_porosity;
+  o.damage = m.damage_vs_reference;
+  o.bond_damage = r.bond_damage;
+  o.pore_size_edges = m.pore_size_edges;
+  o.pore_size_counts = m.pore_size_counts;
+  o.t2_edges = m.t2_edges;
+  o.t2_amplitude = m.t2_amplitude;
+  return o;
+}
+
+std::string status_phase(pcc::LabPhase p, bool post_peak) {
+  using S = pcc_lab::LabStatus;
+  using P = pcc::LabPhase;
+  switch (p) {
+    case P::empty: case P::genesis: return S::IDLE;
+    case P::sampled: case P::flawed: case P::corroded: return S::SAMPLE_READY;
+    case P::corroding: return S::CORRODING;
+    case P::confining: return S::CONFINING;
+    case P::confined: return S::CONFINED;
+    case P::loading: return post_peak ? S::POST_PEAK : S::LOADING;
+    case P::done: return S::DONE;
+    case P::failed: return S::ERROR;
+  }
+  return S::ERROR;
+}
+
+pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack) {
+  pcc_lab::CrackCounts c;
+  c.header.stamp = ros::Time::now();
+  for (std::size_t k = 0; k < sim.cracks.size(); ++k) {
+    const auto& e = sim.cracks[k];
+    if (e.cause == pcc::CrackCause::corrosion) ++c.corrosion;
+    else if (k >= first_test_crack && e.mode == pcc::CrackMode::tensile) ++c.tensile;
+    else if (k >= first_test_crack && e.mode == pcc::CrackMode::shear) ++c.shear;
+  }
+  c.total = sim.cracks.size();
+  c.bonds = sim.bonds.size();
+  c.intact_bonds = sim.bonds.count_intact();
+  return c;
+}
+
+visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
+                                            const std::vector<double>& x_ref, const std::vector<double>& y_ref,
+                                            const std::string& color_field, const std::string& frame, const ros::Time& stamp) {
+  visualization_msgs::MarkerArray arr;
+  const auto& P = sim.particles;
+  auto base = [&](const std::string& ns, int id, int type) {
+    visualization_msgs::Marker m;
+    m.header.frame_id = frame;
+    m.header.stamp = stamp;
+    m.ns = ns;
+    m.id = id;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    return m;
+  };
+  // particles: SPHERE_LIST markers share one scale, so radii go in 4 bins (one marker each)
+  double rmin = 1e30, rmax = 0;
+  for (double R : P.r) { rmin = std::min(rmin, R); rmax = std::max(rmax, R); }
+  const double zb = 1.1 * rmax, zc = 1.2 * rmax, zf = 1.3 * rmax;  // above the spheres' tops
+  const int bins = 4;
+  std::vector<double> field(P.size(), 0.0);
+  double fmax = 1e-30;
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    if (color_field == "displacement" && k < x_ref.size()) field[k] = std::hypot(P.x[k] - x_ref[k], P.y[k] - y_ref[k]);
+    fmax = std::max(fmax, field[k]);
+  }
+  if (color_field != "displacement") {
+    // stress: mean |Fn|/A of a particle's bonds; damage: broken fraction of its bonds
+    std::vector<double> sum(P.size(), 0.0), cnt(P.size(), 0.0);
+    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
+      double v = color_field == "stress" ? (sim.bonds.intact[b] ? std::fabs(sim.bonds.fn[b]) / sim.bonds.area[b] : 0.0)
+                                          : (sim.bonds.intact[b] ? sim.bonds.damage[b] : 1.0);
+      for (int e : {sim.bonds.i[b], sim.bonds.j[b]}) { sum[e] += v; cnt[e] += 1; }
+    }
+    fmax = 1e-30;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      field[k] = cnt[k] > 0 ? sum[k] / cnt[k] : 0.0;
+      fmax = std::max(fmax, field[k]);
+    }
+    if (color_field == "damage") fmax = 1.0;
+  }
+  for (int b = 0; b < bins; ++b) {
+    auto m = base("particles", b, visualization_msgs::Marker::SPHERE_LIST);
+    const double lo = rmin + (rmax - rmin) * b / bins, hi = rmin + (rmax - rmin) * (b + 1) / bins;
+    const double d = 2 * 0.5 * (lo + hi);
+    m.scale.x = m.scale.y = m.scale.z = d;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      const int bk = rmax > rmin ? std::min(bins - 1, static_cast<int>((P.r[k] - rmin) / (rmax - rmin) * bins)) : 0;
+      if (bk != b) continue;
+      geometry_msgs::Point p;
+      p.x = P.x[k];
+      p.y = P.y[k];
+      m.points.push_back(p);
+      std_msgs::ColorRGBA c;
+      const double f = std::min(1.0, field[k] / fmax);
+      c.r = 0.55 + 0.45 * f;
+      c.g = 0.55 + 0.1 * f;
+      c.b = 0.6 - 0.5 * f;
+      c.a = 1.0;
+      m.colors.push_back(c);
+    }
+    arr.markers.push_back(m);
+  }
+  // bonds coloured by damage (green intact -> orange corroded)
+  {
+    auto m = base("bonds", 0, visualization_msgs::Marker::LINE_LIST);
+    m.scale.x = 0.3 * rmin;
+    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
+      if (!sim.bonds.intact[b]) continue;
+      geometry_msgs::Point p, q;
+      p.x = P.x[sim.bonds.i[b]]; p.y = P.y[sim.bonds.i[b]]; p.z = zb;
+      q.x = P.x[sim.bonds.j[b]]; q.y = P.y[sim.bonds.j[b]]; q.z = zb;
+      std_msgs::ColorRGBA c;
+      const double D = sim.bonds.damage[b];
+      c.r = 0.2 + 0.8 * D; c.g = 0.7 - 0.3 * D; c.b = 0.2; c.a = 0.6;
+      m.points.push_back(p); m.points.push_back(q);
+      m.colors.push_back(c); m.colors.push_back(c);
+    }
+    arr.markers.push_back(m);
+  }
+  // cracks: tensile red, shear black (as in the paper's figures)
+  {
+    auto m = base("cracks", 0, visualization_msgs::Marker::LINE_LIST);
+    m.scale.x = 0.4 * rmin;
+    for (const auto& e : sim.cracks) {
+      geometry_msgs::Point p, q;
+      const double dx = 0.5 * e.size * std::cos(e.orientation), dy = 0.5 * e.size * std::sin(e.orientation);
+      p.x = e.x - dx; p.y = e.y - dy; p.z = zc;
+      q.x = e.x + dx; q.y = e.y + dy; q.z = zc;
+      std_msgs::ColorRGBA c;
+      c.a = 1.0;
+      if (e.mode == pcc::CrackMode::tensile) c.r = 1.0;
+      m.points.push_back(p); m.points.push_back(q);
+      m.colors.push_back(c); m.colors.push_back(c);
+    }
+    if (m.points.empty()) m.action = visualization_msgs::Marker::DELETE;
+    arr.markers.push_back(m);
+  }
+  // walls and flaws
+  {
+    auto m = base("walls", 0, visualization_msgs::Marker::LINE_STRIP);
+    m.scale.x = 0.5 * rmin;
+    m.color.r = m.color.g = m.color.b = 0.2;
+    m.color.a = 1.0;
+    const double x0 = sim.walls[pcc::kLeft].pos, x1 = sim.walls[pcc::kRight].pos;
+    const double y0 = sim.walls[pcc::kBottom].pos, y1 = sim.walls[pcc::kTop].pos;
+    for (auto xy : std::vector<std::pair<double, double>>{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}) {
+      geometry_msgs::Point p;
+      p.x = xy.first;
+      p.y = xy.second;
+      m.points.push_back(p);
+    }
+    arr.markers.push_back(m);
+    auto f = base("flaws", 0, visualization_msgs::Marker::LINE_LIST);
+    f.scale.x = 0.6 * rmin;
+    f.color.b = 1.0;
+    f.color.a = 1.0;
+    for (const auto& fl : flaws) {
+      geometry_msgs::Point p, q;
+      fl.endpoints(p.x, p.y, q.x, q.y);
+      p.z = q.z = zf;
+      f.points.push_back(p);
+      f.points.push_back(q);
+    }
+    if (f.points.empty()) f.action = visualization_msgs::Marker::DELETE;
+    arr.markers.push_back(f);
+  }
+  return arr;
+}
+
+}  // namespace pcc_ros

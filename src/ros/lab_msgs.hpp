@@ -1,0 +1,43 @@
+// pcc_sim_node: the lab's state as ROS messages (stress-strain rows, crack events and counts, the rviz
+// picture) and the node's config from its parameters. Message assembly only; the state comes from the core.
+#pragma once
+#include <ros/ros.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "pcc_lab/CrackCounts.h"
+#include "pcc_lab/CrackEvent.h"
+#include "pcc_lab/LabStatus.h"
+#include "pcc_lab/Porosity.h"
+#include "pcc_lab/StressStrain.h"
+#include "pcc_lab/biaxial.hpp"
+#include "pcc_lab/config.hpp"
+#include "pcc_lab/lab.hpp"
+#include "pcc_lab/probe.hpp"
+
+#include <string>
+#include <vector>
+
+#include "pcc_lab/flaws.hpp"
+#include "pcc_lab/simulation.hpp"
+
+namespace pcc_ros {
+
+/// The node's config: ~config (a YAML file; '' the default config), ~overrides ("key=value" list or one
+/// string), ~seed and ~threads (< 0 keep), validated.
+pcc::Config node_config(ros::NodeHandle& pnh);
+pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq, const std::string& frame);
+pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame);
+/// A virtual NMR probe reading of the DEM sample (source "dem") with the sample's treatment.
+pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord& r, const std::string& frame);
+/// LabStatus.phase of a Lab phase (loading past 95 % of the peak on the way down: post_peak).
+std::string status_phase(pcc::LabPhase p, bool post_peak);
+/// Cumulative counts: corrosion cracks, and the test's tensile / shear cracks (events from `first_test_crack`).
+pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack);
+
+/// `field`: displacement (from x_ref, y_ref), stress (mean |Fn|/A of a particle's bonds) or damage (broken
+/// fraction of its bonds). Namespaces particles (4 radius bins), bonds, cracks, walls, flaws.
+visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
+                                            const std::vector<double>& x_ref, const std::vector<double>& y_ref,
+                                            const std::string& field, const std::string& frame, const ros::Time& stamp);
+
+}  // namespace pcc_ros
