@@ -52,6 +52,7 @@ add_library(pcc_core
   src/core/bench.cpp
   src/core/app.cpp
   src/core/lab.cpp
+  src/core/summary.cpp
   src/core/corrosion.cpp
   src/core/nmr.cpp
   src/core/probe.cpp

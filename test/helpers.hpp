@@ -32,7 +32,7 @@ inline pcc::Config quiet_config(int threads = 1) {
 /// Two disks of radius R on the x axis, touching (gap g), walls inactive.
 /// mass_factor > 1 makes them heavy so imposed velocities stay constant over a step.
 inline void two_disks(pcc::Simulation& s, double R1, double R2, double gap, double mass_factor = 1.0) {
-  const double rho = s.config.sample.density, t = s.config.sample.thickness;
+  const double rho = s.params.density, t = s.params.thickness;
   s.particles = pcc::Particles{};
   auto add = [&](double x, double R, int id) {
     const double m = rho * kPi * R * R * t * mass_factor;
@@ -44,13 +44,12 @@ inline void two_disks(pcc::Simulation& s, double R1, double R2, double gap, doub
   s.invalidate();
 }
 
-/// Parallel bond between particles 0 and 1 with the config's material (strengths given).
-inline void bond_them(pcc::Simulation& s, double sigma_c, double tau_c) {
-  const auto& m = s.config.material;
+/// Parallel bond between particles 0 and 1 with material `m` (strengths given).
+inline void bond_them(pcc::Simulation& s, double sigma_c, double tau_c, const pcc::MaterialConfig& m = quiet_config().material) {
   const double R1 = s.particles.r[0], R2 = s.particles.r[1];
   const double rbar = m.bond_radius_multiplier * std::fmin(R1, R2);
   const double kn = m.bond_modulus / (R1 + R2);
-  s.bonds.add(0, 1, rbar, kn, kn / m.bond_stiffness_ratio, sigma_c, tau_c, s.config.sample.thickness);
+  s.bonds.add(0, 1, rbar, kn, kn / m.bond_stiffness_ratio, sigma_c, tau_c, s.params.thickness);
   s.invalidate();
 }
 

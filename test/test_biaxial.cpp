@@ -24,8 +24,8 @@ nlohmann::ordered_json run_small(const Config& c) {
 
 TEST(Biaxial, ServoHoldsConfinementWithinOnePercent) {
   Config c = pcc_test::small_config();
-  Simulation sim(c);
-  run_genesis(sim);
+  Simulation sim(engine_params(c));
+  run_genesis(sim, c);
   sim.update_timestep();
   BiaxialTest test(sim, c.test);
   while (test.phase() == BiaxialTest::Phase::confining) test.advance();

@@ -31,7 +31,7 @@ TEST(ParallelBond, NormalShearBendingStiffnessMatchKAandKI) {
   for (double R2 : {R, 1.5 * R}) {
     // normal: impose a relative normal velocity v for one step -> Fn = -kbar_n*A*v*dt
     for (int mode = 0; mode < 3; ++mode) {
-      Simulation s(quiet_config());
+      Simulation s(engine_params(quiet_config()));
       two_disks(s, R, R2, 0.0, 1e12);
       bond_them(s, 1e30, 1e30);
       s.dt = 1e-8;
@@ -50,9 +50,9 @@ TEST(ParallelBond, NormalShearBendingStiffnessMatchKAandKI) {
 TEST(ParallelBond, ShearStiffnessFollowsRatio) {
   Config c = quiet_config();
   c.material.bond_stiffness_ratio = 2.5;
-  Simulation s(c);
+  Simulation s(engine_params(c));
   two_disks(s, R, R, 0.0, 1e12);
-  bond_them(s, 1e30, 1e30);
+  bond_them(s, 1e30, 1e30, c.material);
   s.dt = 1e-8;
   s.particles.vy[1] = 1e-3;
   s.step();
@@ -60,7 +60,7 @@ TEST(ParallelBond, ShearStiffnessFollowsRatio) {
 }
 
 TEST(ParallelBond, ForcesOnParticlesAreEqualAndOpposite) {
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   two_disks(s, R, 1.3 * R, 0.0, 1e12);
   bond_them(s, 1e30, 1e30);
   s.dt = 1e-8;
@@ -88,7 +88,7 @@ struct BreakResult {
 
 // Pull (normal) or slide (shear) particle 1 at constant speed until the bond breaks.
 BreakResult drive_to_break(bool shear, double sigma_c, double tau_c) {
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   two_disks(s, R, R, 0.0, 1e15);
   bond_them(s, sigma_c, tau_c);
   s.dt = 1e-8;
@@ -128,7 +128,7 @@ TEST(ParallelBond, ShearBreakAtTauC) {
 
 TEST(ParallelBond, BendingMomentCountsInTensileStress) {
   // pure relative rotation: sigma_max = |M|*Rbar/I reaches sigma_c -> tensile crack
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   two_disks(s, R, R, 0.0, 1e15);
   const double sc = 100e6;
   bond_them(s, sc, 1e30);
@@ -152,7 +152,7 @@ TEST(ParallelBond, BendingMomentCountsInTensileStress) {
 
 TEST(ParallelBond, BrokenAtFirstStepIsExactlyAnUnbondedContact) {
   auto run = [](bool bonded) {
-    Simulation s(quiet_config());
+    Simulation s(engine_params(quiet_config()));
     two_disks(s, R, 1.2 * R, -0.02 * R);  // slight overlap
     if (bonded) bond_them(s, 1e-3, 1e-3);  // breaks at its first step
     s.particles.vx[0] = 0.3;
@@ -176,7 +176,7 @@ TEST(ParallelBond, BrokenAtFirstStepIsExactlyAnUnbondedContact) {
 TEST(LinearContact, NormalStiffnessByDeformabilityMethod) {
   // kn = 2*min(R)*t*E*/(R1+R2); overlap d -> Fn = kn*d, no tension when apart
   const double R2 = 1.4 * R;
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   const double ov = 1e-6;
   two_disks(s, R, R2, -ov, 1e12);
   s.dt = 1e-9;
@@ -184,7 +184,7 @@ TEST(LinearContact, NormalStiffnessByDeformabilityMethod) {
   const double kn = 2 * R * t * E / (R + R2);
   EXPECT_NEAR(s.pairs.fn[0], kn * ov, 1e-6 * kn * ov);
   EXPECT_NEAR(s.particles.fx[1], kn * ov, 1e-6 * kn * ov);
-  Simulation g(quiet_config());
+  Simulation g(engine_params(quiet_config()));
   two_disks(g, R, R2, +1e-7, 1e12);
   g.dt = 1e-9;
   g.step();
@@ -192,7 +192,7 @@ TEST(LinearContact, NormalStiffnessByDeformabilityMethod) {
 }
 
 TEST(LinearContact, FrictionalSlipAtMuFn) {
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   const double ov = 1e-6;
   two_disks(s, R, R, -ov, 1e15);
   s.dt = 1e-8;

@@ -66,13 +66,13 @@ TEST(Kinetics, BadInputIsNamed) {
   Config d;
   d.corrosion.solution = "vinegar";
   EXPECT_NE(msg([&] { d.validate(); }).find("corrosion.solution"), std::string::npos);
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   EXPECT_NE(msg([&] { apply_bond_damage(s, 1.0); }).find("[0, 1)"), std::string::npos);
 }
 
 TEST(BondDamage, GeometryScalesExactly) {
   // Eq. 8: R_c = (1-D)R; consistent Eq. 10: A_c = (1-D)A, I_c = (1-D)^3 I
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   two_disks(s, 0.3e-3, 0.4e-3, 0.0);
   bond_them(s, 1e8, 1e8);
   const double R0 = s.bonds.rbar[0], A0 = s.bonds.area[0], I0 = s.bonds.inertia[0];
@@ -88,7 +88,7 @@ TEST(BondDamage, GeometryScalesExactly) {
 
 TEST(BondDamage, CorrodedBondBreaksAtOneMinusDTimesTheIntactForce) {
   auto break_force = [](double D) {
-    Simulation s(quiet_config());
+    Simulation s(engine_params(quiet_config()));
     const double R = 0.3e-3;
     two_disks(s, R, R, 0.0, 1e15);
     bond_them(s, 185e6, 1e30);
@@ -132,8 +132,8 @@ TEST(Corrosion, ProcessRecordsCorrosionCracksUnderLoad) {
   c.corrosion.days = 60;
   c.corrosion.confining_stress = 60e6;
   c.corrosion.increments = 5;
-  Simulation sim(c);
-  run_genesis(sim);
+  Simulation sim(engine_params(c));
+  run_genesis(sim, c);
   sim.update_timestep();
   auto rep = run_corrosion(sim, c);
   EXPECT_NEAR(rep.bond_damage, 0.465, 1e-9);

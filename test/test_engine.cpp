@@ -19,11 +19,11 @@ using namespace pcc_test;
 
 namespace {
 /// A bonded hexagonal-ish raft of n x n disks, unbreakable bonds, random initial velocities.
-void bonded_raft(Simulation& s, int n, double R, std::uint64_t seed) {
+void bonded_raft(Simulation& s, int n, double R, std::uint64_t seed, const MaterialConfig& mat = quiet_config().material) {
   s.particles = Particles{};
   s.bonds = Bonds{};
   Rng rng(seed);
-  const double rho = s.config.sample.density, t = s.config.sample.thickness;
+  const double rho = s.params.density, t = s.params.thickness;
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {
       const double x = 0.01 + 2 * R * a + (b % 2) * R, y = 0.01 + std::sqrt(3.0) * R * b;
@@ -31,7 +31,7 @@ void bonded_raft(Simulation& s, int n, double R, std::uint64_t seed) {
       s.particles.add(x, y, R, m, 0.5 * m * R * R, a * n + b);
     }
   for (auto& w : s.walls) w.active = false;
-  install_bonds(s, 1e-9, 7);
+  install_bonds(s, mat, 1e-9, 7);
   for (std::size_t k = 0; k < s.bonds.size(); ++k) {
     s.bonds.sigma_c[k] = 1e30;
     s.bonds.tau_c[k] = 1e30;
@@ -59,7 +59,7 @@ TEST(Energy, UndampedBondedSystemConservesEnergy) {
   c.material.friction = 0.0;  // Coulomb slip dissipates: keep the contacts elastic
   c.material.stiffness_ratio = c.material.bond_stiffness_ratio = ratio;
   const double bound = ratio == 1.0 ? 0.01 : 0.02;
-  Simulation s(c);
+  Simulation s(engine_params(c));
   bonded_raft(s, 8, 0.3e-3, 3);
   ASSERT_GT(s.bonds.size(), 100u);
   s.update_timestep();
@@ -81,7 +81,7 @@ TEST(Energy, UndampedBondedSystemConservesEnergy) {
 TEST(Energy, DampedSystemComesToRest) {
   Config c = quiet_config();
   c.simulation.damping = 0.7;
-  Simulation s(c);
+  Simulation s(engine_params(c));
   bonded_raft(s, 8, 0.3e-3, 3);
   s.update_timestep();
   s.run(5);
@@ -96,7 +96,7 @@ TEST(Energy, DampedSystemComesToRest) {
 // fuses multiply-adds). Guards every copy of the laws the engine runs.
 TEST(Law, EngineCycleEqualsTheCitedKernels) {
   Config c = quiet_config(1);
-  Simulation s(c);
+  Simulation s(engine_params(c));
   const double t = c.sample.thickness, rho = c.sample.density;
   const double Ri = 1.0e-3, Rj = 0.8e-3, d0 = 1.75e-3;  // overlap 0.05 mm
   const double ang = 0.3;                              // pair axis 17 degrees from +x
@@ -153,7 +153,7 @@ TEST(Determinism, SameResultForAnyThreadCountAndRun) {
     Config c = quiet_config(threads);
     c.simulation.damping = 0.7;
     c.simulation.blocks = 4;
-    Simulation s(c);
+    Simulation s(engine_params(c));
     bonded_raft(s, 12, 0.3e-3, 11);
     s.update_timestep();
     s.run(3000);
@@ -172,7 +172,7 @@ TEST(Determinism, SameResultForAnyThreadCountAndRun) {
   auto other = [](int blocks) {
     Config c = quiet_config(2);
     c.simulation.blocks = blocks;
-    Simulation s(c);
+    Simulation s(engine_params(c));
     bonded_raft(s, 12, 0.3e-3, 11);
     s.update_timestep();
     s.run(3000);
@@ -216,7 +216,7 @@ TEST(Backends, EveryBackendOfThisCpuGivesTheSameBits) {
     c.simulation.damping = 0.3;
     c.simulation.blocks = 4;
     c.simulation.backend = backend;
-    Simulation s(c);
+    Simulation s(engine_params(c));
     EXPECT_EQ(s.backend(), backend);
     bonded_raft(s, 12, 0.3e-3, 5);
     s.update_timestep();
@@ -288,7 +288,7 @@ TEST(Backends, UnknownOrMissingBackendIsAnInputError) {
   Config c = quiet_config(1);
   c.simulation.backend = "sse9";
   try {
-    Simulation s(c);
+    Simulation s(engine_params(c));
     FAIL() << "accepted an unknown backend";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("simulation.backend"), std::string::npos);
@@ -297,7 +297,7 @@ TEST(Backends, UnknownOrMissingBackendIsAnInputError) {
   for (const char* b : {"avx2", "avx512"})
     if (std::find(have.begin(), have.end(), b) == have.end()) {
       c.simulation.backend = b;
-      EXPECT_THROW(Simulation s(c), InputError) << b;
+      EXPECT_THROW(Simulation s(engine_params(c)), InputError) << b;
     }
 }
 
@@ -336,7 +336,7 @@ TEST(Neighbor, ShearHistorySurvivesRebuild) {
 TEST(Stability, ForcedTimeStepFarAboveCriticalIsDetected) {
   Config c = quiet_config();
   c.simulation.damping = 0.0;
-  Simulation s(c);
+  Simulation s(engine_params(c));
   bonded_raft(s, 8, 0.3e-3, 3);
   const double dtc = s.critical_timestep() / c.simulation.timestep_safety;
   s.dt = 20 * dtc;
@@ -353,25 +353,25 @@ TEST(Stability, ForcedTimeStepFarAboveCriticalIsDetected) {
 }
 
 TEST(Stability, CriticalTimeStepScalesWithSqrtMassOverStiffness) {
-  Simulation s(quiet_config());
+  Simulation s(engine_params(quiet_config()));
   two_disks(s, 0.3e-3, 0.3e-3, 0.0);
   bond_them(s, 1e30, 1e30);
   const double dt1 = s.critical_timestep();
   Config c2 = quiet_config();
   c2.material.bond_modulus *= 4;
   c2.material.contact_modulus *= 4;
-  Simulation s2(c2);
+  Simulation s2(engine_params(c2));
   two_disks(s2, 0.3e-3, 0.3e-3, 0.0);
-  bond_them(s2, 1e30, 1e30);
+  bond_them(s2, 1e30, 1e30, c2.material);
   EXPECT_NEAR(s2.critical_timestep() / dt1, 0.5, 1e-9);
 }
 
 TEST(Sort, SpatialSortKeepsThePhysics) {
   Config c = quiet_config();
   c.simulation.damping = 0.7;
-  Simulation a(c);
+  Simulation a(engine_params(c));
   bonded_raft(a, 10, 0.3e-3, 9);
-  Simulation b(c);
+  Simulation b(engine_params(c));
   bonded_raft(b, 10, 0.3e-3, 9);
   b.sort_spatially();
   a.update_timestep();

@@ -26,8 +26,8 @@ std::string err(const std::function<void()>& f) {
 }  // namespace
 
 TEST(Flaws, RemovesExactlyTheParticlesTheSegmentCrosses) {
-  Simulation s(pcc_test::small_config(1));
-  run_genesis(s);
+  Simulation s(engine_params(pcc_test::small_config(1)));
+  run_genesis(s, pcc_test::small_config(1));
   const Particles before = s.particles;
   Flaw f = Flaw::from_segment(0.006, 0.018, 0.012, 0.024, 0.3e-3);
   std::size_t expected = 0;
@@ -53,8 +53,8 @@ TEST(Flaws, RemovesExactlyTheParticlesTheSegmentCrosses) {
 }
 
 TEST(Flaws, LayoutGeometryAndValidation) {
-  Simulation s(pcc_test::small_config(1));
-  run_genesis(s);
+  Simulation s(engine_params(pcc_test::small_config(1)));
+  run_genesis(s, pcc_test::small_config(1));
   auto f = flaw_layout("two_flaw_beta75", s);
   ASSERT_EQ(f.size(), 2u);
   double a0, b0, a1, b1, c0, d0, c1, d1;
@@ -231,8 +231,8 @@ TEST(Campaign, ResumesAfterBeingStopped) {
 
 TEST(Flaws, ANewFlawOverlappingOneAlreadyCutIsRefused) {
   Config c = pcc_test::small_config(1);
-  Simulation sim(c);
-  run_genesis(sim);
+  Simulation sim(engine_params(c));
+  run_genesis(sim, c);
   const auto f = flaw_layout("two_flaw_beta45", sim);
   const std::size_t n0 = sim.particles.size();
   create_flaws(sim, f);

@@ -17,15 +17,16 @@ using namespace pcc;
 
 namespace {
 struct Built {
+  Config cfg;
   Simulation sim;
   GenesisReport rep;
-  explicit Built(const Config& c) : sim(c) { rep = run_genesis(sim); }
+  explicit Built(const Config& c) : cfg(c), sim(engine_params(c)) { rep = run_genesis(sim, cfg); }
 };
 }  // namespace
 
 TEST(Genesis, PorosityContactsAndBonds) {
   Built b(pcc_test::small_config());
-  const auto& c = b.sim.config;
+  const auto& c = b.cfg;
   EXPECT_GT(b.rep.particles, 600);
   EXPECT_LT(b.rep.particles, 900);
   EXPECT_GT(b.rep.porosity, 0.10);  // dense 2D polydisperse disks: ~0.15-0.18
@@ -69,12 +70,12 @@ TEST(Genesis, NoFloatersAndEveryContactBonded) {
   // no floaters: every particle has at least min_contacts bonds or wall neighbours. Bonds are installed on
   // neighbours within the bond gap; the relaxation that follows (genesis step 6, a 10x lower wall stress)
   // lets the walls back off by a fraction of the gap, so a wall neighbour counts within twice the gap.
-  const double wgap = 2 * s.config.genesis.bond_gap * s.config.sample.rmin;
+  const double wgap = 2 * b.cfg.genesis.bond_gap * b.cfg.sample.rmin;
   auto walls = s.contact_counts(true, wgap);
   auto balls = s.contact_counts(false, wgap);
   std::size_t floaters = 0;
   for (std::size_t q = 0; q < nb.size(); ++q)
-    if (nb[q] + (walls[q] - balls[q]) < s.config.genesis.min_contacts) ++floaters;
+    if (nb[q] + (walls[q] - balls[q]) < b.cfg.genesis.min_contacts) ++floaters;
   EXPECT_EQ(floaters, 0u);
   EXPECT_EQ(b.sim.intact_bonds(), b.sim.bonds.size());
 }
@@ -107,7 +108,7 @@ TEST(Genesis, StrengthsFollowTheTruncatedNormal) {
 TEST(Genesis, RadiiKeepTheConfiguredRatioAndTheSampleRecordsItsQuality) {
   for (int seed : {1, 2, 3}) {
     Built b(pcc_test::small_config(seed));
-    const auto& c = b.sim.config;
+    const auto& c = b.cfg;
     const auto& r = b.sim.particles.r;
     const double lo = *std::min_element(r.begin(), r.end()), hi = *std::max_element(r.begin(), r.end());
     EXPECT_LE(hi / lo, c.sample.radius_ratio * (1 + 1e-12)) << "seed " << seed;
@@ -128,8 +129,8 @@ TEST(Genesis, RadiiKeepTheConfiguredRatioAndTheSampleRecordsItsQuality) {
 TEST(Genesis, QualityRecordSurvivesSaveAndLoad) {
   Built b(pcc_test::small_config(2));
   const std::string path = ::testing::TempDir() + "genesis_quality.h5";
-  save_sample(path, b.sim);
-  Simulation s2(b.sim.config);
+  save_sample(path, b.sim, b.cfg);
+  Simulation s2(engine_params(b.cfg));
   load_sample(path, s2);
   EXPECT_TRUE(s2.genesis.known);
   EXPECT_EQ(s2.genesis.particles, b.sim.genesis.particles);
@@ -142,9 +143,9 @@ TEST(Genesis, QualityRecordSurvivesSaveAndLoad) {
 TEST(Genesis, IsotropicStressNotReachedIsAnError) {
   Config c = pcc_test::small_config(1);
   c.genesis.max_steps = 20;  // far too few cycles to install the isotropic stress
-  Simulation sim(c);
+  Simulation sim(engine_params(c));
   try {
-    run_genesis(sim);
+    run_genesis(sim, c);
     FAIL() << "genesis accepted an unconverged isotropic stress";
   } catch (const GenesisError& e) {
     EXPECT_NE(std::string(e.what()).find("genesis.max_steps"), std::string::npos) << e.what();
@@ -156,7 +157,7 @@ TEST(Genesis, QualityCheckNamesTheMissedTolerance) {
   GenesisReport r = b.rep;
   r.radius_max = r.radius_min * 2.3;  // the old floater growth: ratio 2.3 instead of 1.66
   try {
-    check_genesis_quality(r, b.sim.config);
+    check_genesis_quality(r, b.cfg);
     FAIL() << "ratio 2.3 accepted";
   } catch (const GenesisError& e) {
     EXPECT_NE(std::string(e.what()).find("radius ratio"), std::string::npos) << e.what();
@@ -177,9 +178,9 @@ TEST(GenesisSeeds, DefaultResolutionSeeds1To20MeetTheTolerances) {
       c.seed = s + 1;
       c.simulation.threads = 1;
       c.output.progress = false;
-      Simulation sim(c);
+      Simulation sim(engine_params(c));
       try {
-        reps[s] = run_genesis(sim);
+        reps[s] = run_genesis(sim, c);
         check_genesis_quality(reps[s], c);
         nmr[s] = nmr_porosity(measure_porosity(sim).porosity, c.probe.nmr_offset, c.probe.nmr_gain);
       } catch (const std::exception& e) {

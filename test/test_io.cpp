@@ -17,11 +17,11 @@ using namespace pcc;
 
 TEST(Hdf5, SampleRoundTripAndRestart) {
   Config c = pcc_test::small_config(2);
-  Simulation a(c);
-  run_genesis(a);
+  Simulation a(engine_params(c));
+  run_genesis(a, c);
   const std::string path = testing::TempDir() + "/pcc_sample_rt.h5";
-  save_sample(path, a);
-  Simulation b(c);
+  save_sample(path, a, c);
+  Simulation b(engine_params(c));
   Config stored = load_sample(path, b);
   EXPECT_EQ(stored.to_yaml(), c.to_yaml());
   EXPECT_EQ(a.particles.x, b.particles.x);
@@ -129,7 +129,7 @@ TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
   job.config.test.stop_at_fraction_of_peak = 0.95;
   job.result_file = testing::TempDir() + "/pcc_not_a_sample.h5";
   run_biaxial_job(job);
-  Simulation s(job.config);
+  Simulation s(engine_params(job.config));
   try {
     load_sample(job.result_file, s);
     FAIL() << "a biaxial result loaded as a sample";
@@ -138,8 +138,8 @@ TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
   }
   std::remove(job.result_file.c_str());
   // a sample with one bad value: the error names the dataset and the row
-  Simulation g(job.config);
-  run_genesis(g);
+  Simulation g(engine_params(job.config));
+  run_genesis(g, job.config);
   const std::string p = testing::TempDir() + "/pcc_bad_sample.h5";
   struct Case {
     const char* what;
@@ -156,8 +156,8 @@ TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
   for (const auto& c : cases) {
     Simulation t = g;
     c.spoil(t);
-    save_sample(p, t);
-    Simulation u(job.config);
+    save_sample(p, t, job.config);
+    Simulation u(engine_params(job.config));
     try {
       load_sample(p, u);
       ADD_FAILURE() << "accepted a sample with a bad " << c.what;
@@ -171,7 +171,7 @@ TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
 TEST(Hdf5, NotASampleIsAClearError) {
   bool thrown = false;
   try {
-    Simulation s(pcc_test::small_config());
+    Simulation s(engine_params(pcc_test::small_config()));
     load_sample("/nonexistent/sample.h5", s);
   } catch (const InputError& e) {
     thrown = true;

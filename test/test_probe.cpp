@@ -58,7 +58,7 @@ std::vector<int> square_packing(pcc::Simulation& s, int n) {
 
 void bond(pcc::Simulation& s, int a, int b, double lambda = 1.0) {
   const double rbar = lambda * std::fmin(s.particles.r[a], s.particles.r[b]);
-  s.bonds.add(a, b, rbar, 1e13, 1e13, 1e8, 1e8, s.config.sample.thickness);
+  s.bonds.add(a, b, rbar, 1e13, 1e13, 1e8, 1e8, s.params.thickness);
 }
 
 /// Horizontal bonds between all row neighbours. Their bands (2R x 2R) do not overlap each other:
@@ -101,7 +101,7 @@ std::string error_of(const std::function<void()>& f) {
 
 // 1. Lattices without bonds: the porosity of the infinite packing.
 TEST(Probe, SquarePackingPorosity) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   square_packing(s, 12);
   const auto m = pcc::measure_porosity(s, fine_pixels());
   const double n_exact = 1.0 - kPi / 4.0;
@@ -128,7 +128,7 @@ TEST(Probe, SquarePackingPorosity) {
 TEST(Probe, RandomPackingDefaultPixel) {
   // random non-overlapping disks, radii in [R, 1.66 R], away from the walls: at the default pixel
   // (Rmin/8) the grain area matches sum(pi R^2)
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const double W = 0.03, H = 0.03;
   std::uint64_t st = 12345;
   auto u = [&] {
@@ -157,7 +157,7 @@ TEST(Probe, RandomPackingDefaultPixel) {
 TEST(Probe, HexagonalPackingPorosity) {
   // rectangular unit cell 2R x 2*sqrt(3)R holds two disks; the box is a whole number of cells and the
   // disks crossing the walls are clipped, so the box porosity is the lattice's 1 - pi/(2 sqrt 3)
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const int cx = 10, cy = 6;
   const double a = 2 * kR, hrow = std::sqrt(3.0) * kR;
   for (int j = -1; j <= 2 * cy + 1; ++j)
@@ -170,7 +170,7 @@ TEST(Probe, HexagonalPackingPorosity) {
 
 // 2. Intact bonds, lambda = 1, touching equal disks: each band adds 4R^2 - pi R^2 of cement.
 TEST(Probe, IntactBondsCementArea) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const int n = 12;
   const auto idx = square_packing(s, n);
   const auto bare = pcc::measure_porosity(s, fine_pixels());
@@ -186,7 +186,7 @@ TEST(Probe, IntactBondsCementArea) {
 
   // lambda = 0.5 on every row and column neighbour: the bands only overlap inside the disks, each
   // adds 2R^2 - 2 * int_{-R/2}^{R/2} sqrt(R^2 - y^2) dy = R^2 (2 - sqrt(3)/2 - pi/3)
-  pcc::Simulation h(probe_config());
+  pcc::Simulation h(engine_params(probe_config()));
   const auto id2 = square_packing(h, n);
   int nb2 = bond_rows(h, id2, n, 0.5);
   for (int j = 0; j + 1 < n; ++j)
@@ -198,14 +198,14 @@ TEST(Probe, IntactBondsCementArea) {
 
 // 3. Corrosion damage D_p = 0.5 on all bonds: porosity up, Eq. 1 against the intact state.
 TEST(Probe, CorrodedBondsDamage) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const int n = 12;
   const auto idx = square_packing(s, n);
   const int nb = bond_rows(s, idx, n);
   const auto intact = pcc::measure_porosity(s, fine_pixels());
   for (std::size_t k = 0; k < s.bonds.size(); ++k) {
     s.bonds.damage[k] = 0.5;
-    s.bonds.update_geometry(k, s.config.sample.thickness);
+    s.bonds.update_geometry(k, s.params.thickness);
   }
   const auto m = pcc::measure_porosity(s, fine_pixels(), intact.porosity);
   EXPECT_GT(m.porosity, intact.porosity);
@@ -221,21 +221,21 @@ TEST(Probe, CorrodedBondsDamage) {
   // fully dissolved cement (D_p = 1) gives the bare packing back
   for (std::size_t k = 0; k < s.bonds.size(); ++k) {
     s.bonds.damage[k] = 1.0;
-    s.bonds.update_geometry(k, s.config.sample.thickness);
+    s.bonds.update_geometry(k, s.params.thickness);
   }
-  pcc::Simulation bare(probe_config());
+  pcc::Simulation bare(engine_params(probe_config()));
   square_packing(bare, n);
   EXPECT_DOUBLE_EQ(pcc::measure_porosity(s, {}).porosity, pcc::measure_porosity(bare, {}).porosity);
 }
 
 TEST(Probe, BrokenBondsChoice) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const int n = 8;
   const auto idx = square_packing(s, n);
   bond_rows(s, idx, n);
   const auto intact = pcc::measure_porosity(s, {});
   for (auto& v : s.bonds.intact) v = 0;
-  pcc::Simulation bare(probe_config());
+  pcc::Simulation bare(engine_params(probe_config()));
   square_packing(bare, n);
   // default: a broken bond's cement is pore (the bare packing); as an option it stays solid
   EXPECT_DOUBLE_EQ(pcc::measure_porosity(s, {}).porosity, pcc::measure_porosity(bare, {}).porosity);
@@ -251,7 +251,7 @@ TEST(Probe, PoreSizeHistogramAndHole) {
   // along the side walls; only the four corner gaps (R^2 - pi R^2/4 each) remain. Removing the
   // m x m block of disks at sites [p, p+m) leaves exactly the square [2Rp, 2R(p+m)]^2 empty.
   const int n = 14, p = 4, mm = 5;
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   auto inside = [&](int i, int j) { return i >= p && i < p + mm && j >= p && j < p + mm; };
   const auto idx = square_packing(s, n, inside);
   bond_rows(s, idx, n);
@@ -289,7 +289,7 @@ TEST(Probe, PoreSizeHistogramAndHole) {
 
 // 5. T2 from 1/T2 = rho2 * P/A.
 TEST(Probe, T2Distribution) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   square_packing(s, 12);
   pcc::ProbeConfig lo = fine_pixels(), hi = fine_pixels();
   lo.surface_relaxivity = 5e-6;
@@ -344,7 +344,7 @@ TEST(Probe, PerimeterCorrectionAndT2OfKnownPores) {
   // one disk in an empty box: the pore is the box minus the disk. Its pixel perimeter is the box edge
   // (exact) plus the disk's staircase (8R: the digitised disk's bounding box); the pi/4 correction
   // turns the staircase into the circumference 2 pi R and leaves the box edge alone
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   const double R = 5 * kR, L = 20 * kR;
   add_disk(s, 0.37 * L, 0.52 * L, R);
   set_box(s, 0, 0, L, L);
@@ -363,7 +363,7 @@ TEST(Probe, PerimeterCorrectionAndT2OfKnownPores) {
 
 TEST(Probe, DisksClippedToTheBox) {
   // one disk centred on the bottom-left corner: a quarter of it lies in the box
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   add_disk(s, 0, 0, 4 * kR);
   set_box(s, 0, 0, 8 * kR, 8 * kR);
   pcc::ProbeConfig fine;
@@ -376,7 +376,7 @@ TEST(Probe, DisksClippedToTheBox) {
 
 // 6. Bad input names the field.
 TEST(Probe, BadInput) {
-  pcc::Simulation s(probe_config());
+  pcc::Simulation s(engine_params(probe_config()));
   square_packing(s, 4);
   auto with = [&](auto setter) {
     pcc::ProbeConfig c;
@@ -400,9 +400,9 @@ TEST(Probe, BadInput) {
   EXPECT_NE(error_of([&] { pcc::measure_porosity(s, {}, 1.5); }).find("reference_porosity"), std::string::npos);
   EXPECT_EQ(error_of([&] { pcc::measure_porosity(s, {}); }), "<no InputError>");
 
-  pcc::Simulation empty(probe_config());
+  pcc::Simulation empty(engine_params(probe_config()));
   EXPECT_NE(error_of([&] { pcc::measure_porosity(empty, {}); }).find("particles"), std::string::npos);
-  pcc::Simulation flat(probe_config());
+  pcc::Simulation flat(engine_params(probe_config()));
   square_packing(flat, 4);
   flat.walls[pcc::kTop].pos = flat.walls[pcc::kBottom].pos;
   EXPECT_NE(error_of([&] { pcc::measure_porosity(flat, {}); }).find("walls"), std::string::npos);

@@ -12,6 +12,7 @@
 #include "pcc_lab/flaws.hpp"
 #include "pcc_lab/genesis.hpp"
 #include "pcc_lab/simulation.hpp"
+#include "pcc_lab/summary.hpp"
 
 namespace pcc {
 
@@ -48,24 +49,8 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
 nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
                                        const AppProgress& progress = {});
 
-/// The sample's genesis quality as the JSON object `genesis` (null for samples saved without it).
-nlohmann::ordered_json genesis_json(const GenesisQuality& q);
-/// Summary JSON of a finished test (shared by CLI and ROS).
-nlohmann::ordered_json summary_json(const Simulation& sim, const BiaxialSummary& s, double wall_seconds);
-/// The crack analysis of a finished test (paper Section 4: sigma_i, n1 of Eq. 11, wing cracks per flaw tip,
-/// rock-bridge coalescence, stages) added to a summary: the same keys from the CLI and from the ROS lab.
-void add_crack_analysis(nlohmann::ordered_json& j, const Simulation& sim, const BiaxialTest& test,
-                        const std::vector<Flaw>& flaws);
-/// The crack-analysis keys of a result JSON (n1, first_crack_mode, tips, coalescence, ..., stages).
-void crack_analysis_json(nlohmann::ordered_json& j, const CrackAnalysis& ca, std::size_t nflaws);
-/// Mean particle diameter [m] (sets the crack analysis' default distances).
-double mean_diameter(const std::vector<double>& radii);
 /// `pcc_lab cracks`: re-analyse the cracks of a stored biaxial result file (HDF5 of `pcc_lab biaxial --out`,
 /// the campaign's runs, or the ROS data logger's files if they hold /flaws) with the given parameters.
 nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params);
-
-/// Write a complete biaxial result file.
-void write_result(const std::string& path, const Simulation& sim, const BiaxialTest& test,
-                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws = {});
 
 }  // namespace pcc

@@ -44,7 +44,7 @@ std::uint64_t mix_seed(std::int64_t seed, std::uint64_t stream);
 /// Build a bonded sample in `sim` (replaces its particles and bonds) and record its quality in
 /// sim.genesis. Throws GenesisError (CLI exit 3) if the isotropic stress did not converge or the sample
 /// misses the tolerances (check_genesis_quality).
-GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress = {});
+GenesisReport run_genesis(Simulation& sim, const Config& cfg, const ProgressFn& progress = {});
 
 /// Throws GenesisError naming the first tolerance the sample misses.
 void check_genesis_quality(const GenesisReport& rep, const Config& cfg, const GenesisTolerances& tol = {});
@@ -54,6 +54,6 @@ double max_bond_stress_ratio(const Simulation& sim);
 
 /// Install parallel bonds on all pairs with gap <= max_gap (contacts), drawing strengths from the
 /// config's distributions with the given RNG stream. Returns the number of bonds added.
-std::size_t install_bonds(Simulation& sim, double max_gap, std::uint64_t rng_seed);
+std::size_t install_bonds(Simulation& sim, const MaterialConfig& mat, double max_gap, std::uint64_t rng_seed);
 
 }  // namespace pcc

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -55,7 +56,8 @@ void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks);
 void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, std::string>& extra = {});
 
 /// A complete sample file (for `pcc_lab genesis --out` and later reuse).
-void save_sample(const std::string& path, const Simulation& sim, const std::map<std::string, std::string>& extra = {});
+void save_sample(const std::string& path, const Simulation& sim, const Config& cfg,
+                 const std::map<std::string, std::string>& extra = {});
 /// Load a sample file into sim (particles, bonds, walls, contact history, cracks). The config stored
 /// in the file is returned (its sample/material sections describe the sample).
 Config load_sample(const std::string& path, Simulation& sim);
@@ -95,7 +97,7 @@ StoredTest read_stored_test(const std::string& path);
 /// their shear history, the engine's Verlet reference state (EngineState), the contact parameters, the
 /// cycle context, the test's state (BiaxialTestState) and the job's pre-test results (`job_json`).
 /// Written to PATH.tmp, then renamed: a kill never leaves a half-written checkpoint.
-void write_checkpoint(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+void write_checkpoint(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
                       const std::string& job_json);
 struct Checkpoint {
   Config config;            ///< the run's full config
@@ -107,5 +109,10 @@ struct Checkpoint {
 Checkpoint load_checkpoint(const std::string& path, Simulation& sim);
 /// Read the YAML config stored in a file's root attribute `config`.
 std::string read_config_text(const std::string& path);
+
+/// Write a complete biaxial result file (kind biaxial_result): header with `cfg`, the stress-strain record,
+/// cracks, the final state, the summary as attributes and the flaws.
+void write_result(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
+                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws = {});
 
 }  // namespace pcc

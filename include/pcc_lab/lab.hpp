@@ -58,6 +58,10 @@ class Lab {
   /// `base`: the lab's settings (material and sample for genesis, simulation, test, corrosion, probe).
   explicit Lab(const Config& base);
   ~Lab();
+  /// A copy of the lab's sample and record, to test one prepared sample several times (the inverse
+  /// analysis). Not while a test runs; the callbacks are not copied.
+  Lab(const Lab& o);
+  Lab& operator=(const Lab&) = delete;
 
   // ---------------------------------------------------------------- the sample
   /// Grow a new sample by genesis (Potyondy & Cundall 2004, Section 3) with `cfg` (validated). Refused while

@@ -63,6 +63,19 @@ struct ContactParams {
   double damping = 0.7;          ///< local damping alpha
 };
 
+/// Everything the engine reads from the lab's configuration (engine_params() builds it from a Config): the
+/// contact laws' parameters, the run settings, and the few sample and servo figures the engine needs. The
+/// engine never sees the whole Config; the lab layer keeps that.
+struct EngineParams : ContactParams {
+  SimulationConfig simulation;    ///< time step, damping, skin, blocks, checks, backend, threads (config.hpp)
+  double density = 2700;          ///< grain density [kg/m^3] (sample.density: the time-step estimate)
+  double rmin = 0.27e-3;          ///< minimum radius [m] (sample.rmin: skin, time-step estimate, blow-up check)
+  double width = 0.05, height = 0.1;  ///< initial wall box [m] (sample.width, sample.height)
+  double servo_gain = 0.5;        ///< wall servo gain [-] (test.servo_gain)
+  double servo_max_velocity = 0;  ///< wall servo speed limit [m/s] (test.servo_max_velocity; 0: 0.5 m/s)
+};
+EngineParams engine_params(const Config& cfg);
+
 /// Macroscopic measurement from the walls.
 struct Measurement {
   double width = 0, height = 0;          ///< wall gaps [m]
@@ -98,7 +111,7 @@ class EngineListsPtr {
 
 class Simulation {
  public:
-  explicit Simulation(const Config& cfg);
+  explicit Simulation(const EngineParams& p);
 
   // ---- state ----
   Particles particles;
@@ -106,8 +119,7 @@ class Simulation {
   std::array<Wall, 4> walls;
   PairList pairs;
   std::vector<CrackEvent> cracks;
-  ContactParams params;
-  Config config;
+  EngineParams params;
 
   std::int64_t step_count = 0;
   double time = 0;   ///< [s]

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "pcc_lab/app.hpp"
+#include "pcc_lab/lab.hpp"
 #include "pcc_lab/bench.hpp"
 #include "pcc_lab/calibrate.hpp"
 #include "pcc_lab/campaign.hpp"
@@ -321,20 +322,14 @@ int run(int argc, char** argv) {
     // virtual NMR probe on a saved sample (optionally against an uncorroded reference sample)
     if (a.sample.empty()) throw pcc::InputError("probe needs --sample SAMPLE.h5 [--targets REFERENCE.h5]");
     pcc::Config c = load_config(a);
-    auto measure = [&](const std::string& path) {
-      pcc::Simulation sim(c);
-      pcc::Config stored = pcc::load_sample(path, sim);
-      pcc::Simulation s2(stored);
-      pcc::load_sample(path, s2);
-      return pcc::measure_porosity(s2, pcc::ProbeConfig{});
+    auto measure = [&](const std::string& path, double reference) {
+      pcc::Lab lab(c);
+      lab.load(path);  // the sample's own geometry and material
+      return pcc::measure_porosity(lab.sim(), pcc::ProbeConfig{}, reference);
     };
     double ref = std::nan("");
-    if (!a.targets.empty()) ref = measure(a.targets).porosity;
-    pcc::Simulation sim(c);
-    pcc::Config stored = pcc::load_sample(a.sample, sim);
-    pcc::Simulation s2(stored);
-    pcc::load_sample(a.sample, s2);
-    auto m = pcc::measure_porosity(s2, pcc::ProbeConfig{}, ref);
+    if (!a.targets.empty()) ref = measure(a.targets, std::nan("")).porosity;
+    auto m = measure(a.sample, ref);
     ordered_json j;
     j["sample_file"] = a.sample;
     j["porosity"] = m.porosity;

@@ -42,7 +42,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   cfg.simulation.backend = backend;
   cfg.simulation.timestep = dt;
   cfg.simulation.check_interval = 1000;
-  Simulation sim(cfg);
+  Simulation sim(engine_params(cfg));
   // the case's disks and bonds, tiled K x K (copy (a, b) shifted by a*Lx, b*H; no bonds across copies)
   // the case files, read strictly: every line is the expected numbers, finite and in range; an error names
   // the file, the line and the field
@@ -127,7 +127,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
       const double area = 2.0 * rbar;
       sim.bonds.add(i, j, rbar, kn / area, kn / area, 1e300, 1e300, 1.0);
     }
-  sim.config.sample.rmin = rmin;
+  sim.params.rmin = rmin;
   sim.params.friction = mu;
   sim.params.wall_friction = mu;
   sim.params.damping = 0.7;

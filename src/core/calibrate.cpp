@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "pcc_lab/app.hpp"
+#include "pcc_lab/lab.hpp"
 #include "pcc_lab/biaxial.hpp"
 #include "pcc_lab/corrosion.hpp"
 #include "pcc_lab/genesis.hpp"
@@ -29,13 +30,6 @@ void mean_std(const std::vector<double>& v, double& m, double& s) {
   s = v.size() > 1 ? std::sqrt(s / (v.size() - 1)) : 0.0;
 }
 
-/// Biaxial test on a copy of a prepared sample; returns the summary.
-BiaxialSummary test_sample(Simulation sim, const Config& cfg) {
-  sim.update_timestep();
-  BiaxialTest t(sim, cfg.test);
-  t.run();
-  return t.summarize();
-}
 }  // namespace
 
 MacroProps measure_macro(const Config& cfg, int seeds, int workers) {
@@ -172,7 +166,7 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
 // ---------------------------------------------------------------- inverse analysis
 struct ForwardModel::Impl {
   Config cfg;
-  std::vector<std::unique_ptr<Simulation>> samples;
+  std::vector<std::unique_ptr<Lab>> samples;  // the virgin samples, one per seed
 };
 
 ForwardModel::ForwardModel(const Config& base, int seeds) : impl_(new Impl) {
@@ -181,9 +175,9 @@ ForwardModel::ForwardModel(const Config& base, int seeds) : impl_(new Impl) {
   for (int s = 0; s < seeds; ++s) {
     Config c = impl_->cfg;
     c.seed = base.seed + s;
-    auto sim = std::make_unique<Simulation>(c);
-    run_genesis(*sim);
-    impl_->samples.push_back(std::move(sim));
+    auto lab = std::make_unique<Lab>(c);
+    lab->generate(c);
+    impl_->samples.push_back(std::move(lab));
   }
 }
 ForwardModel::~ForwardModel() { delete impl_; }
@@ -191,18 +185,21 @@ ForwardModel::~ForwardModel() { delete impl_; }
 double ForwardModel::peak(double damage) {
   double sum = 0;
   for (auto& s : impl_->samples) {
-    Simulation sim = *s;  // fresh copy of the uncorroded sample
+    Lab lab(*s);  // a fresh copy of the uncorroded sample, through the lab procedure
     if (damage > 0) {
-      Config c = sim.config;
-      c.corrosion.solution = "custom";
-      c.corrosion.custom_b1 = 0;
-      c.corrosion.custom_b2 = 0;
-      c.corrosion.custom_c = damage;  // D_p(t) = damage
-      c.corrosion.days = 1.0;
-      sim.update_timestep();
-      run_corrosion(sim, c);
+      CorrosionConfig cc = impl_->cfg.corrosion;
+      cc.solution = "custom";
+      cc.custom_b1 = 0;
+      cc.custom_b2 = 0;
+      cc.custom_c = damage;  // D_p(t) = damage
+      cc.days = 1.0;
+      lab.corrode(cc);
     }
-    sum += test_sample(sim, impl_->cfg).peak_axial_stress;
+    lab.confine(impl_->cfg.test.confining_stress);
+    lab.start_loading();
+    while (lab.advance()) {
+    }
+    sum += lab.test().summarize().peak_axial_stress;
   }
   ++evals_;
   return sum / impl_->samples.size();

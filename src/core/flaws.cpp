@@ -71,7 +71,7 @@ std::vector<Flaw> echelon_layout(const Simulation& sim, const FlawLayoutParams& 
   my /= p.count;
   const double cx = 0.5 * (sim.walls[kLeft].pos + sim.walls[kRight].pos);
   const double cy = 0.5 * (sim.walls[kBottom].pos + sim.walls[kTop].pos);
-  const double ap = p.aperture > 0 ? p.aperture : sim.config.sample.rmin;
+  const double ap = p.aperture > 0 ? p.aperture : sim.params.rmin;
   for (auto& s : starts) {
     Flaw f;
     f.cx = s.first + 0.5 * p.length * ux - mx + cx;

@@ -13,8 +13,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 /// Random sequential addition of disks (radius r*factor) into [0,W]x[0,H] without overlap.
-void place_random(Simulation& sim, const std::vector<double>& radii, double factor, Rng& rng) {
-  const auto& cfg = sim.config;
+void place_random(Simulation& sim, const Config& cfg, const std::vector<double>& radii, double factor, Rng& rng) {
   const double W = cfg.sample.width, H = cfg.sample.height;
   double rmax = 0;
   for (double R : radii) rmax = std::max(rmax, R * factor);
@@ -64,8 +63,7 @@ std::uint64_t mix_seed(std::int64_t seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
-std::size_t install_bonds(Simulation& sim, double max_gap, std::uint64_t rng_seed) {
-  const auto& mat = sim.config.material;
+std::size_t install_bonds(Simulation& sim, const MaterialConfig& mat, double max_gap, std::uint64_t rng_seed) {
   const double t = sim.params.thickness;
   Rng rng(rng_seed);
   sim.update_lists();
@@ -89,8 +87,7 @@ std::size_t install_bonds(Simulation& sim, double max_gap, std::uint64_t rng_see
   return added;
 }
 
-GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
-  const Config& cfg = sim.config;
+GenesisReport run_genesis(Simulation& sim, const Config& cfg, const ProgressFn& progress) {
   const auto& g = cfg.genesis;
   GenesisReport rep;
   const double W = cfg.sample.width, H = cfg.sample.height;
@@ -108,7 +105,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   sim.pairs = PairList{};
   sim.walls[kBottom].pos = 0; sim.walls[kTop].pos = H; sim.walls[kLeft].pos = 0; sim.walls[kRight].pos = W;
   for (auto& w : sim.walls) { w.vel = 0; w.active = true; w.cand.clear(); w.cand_fs.clear(); }
-  place_random(sim, radii, g.initial_radius_factor, geo);
+  place_random(sim, cfg, radii, g.initial_radius_factor, geo);
   rep.placed = static_cast<std::int64_t>(n);
   sim.sort_spatially();
   std::vector<double> rfull(sim.particles.size());
@@ -253,7 +250,7 @@ GenesisReport run_genesis(Simulation& sim, const ProgressFn& progress) {
   rep.radius_scale = scale;
   sim.set_masses_from_radii();
   // 5. bonds on every contact
-  rep.bonds = static_cast<std::int64_t>(install_bonds(sim, gap, mix_seed(cfg.seed, 1)));
+  rep.bonds = static_cast<std::int64_t>(install_bonds(sim, cfg.material, gap, mix_seed(cfg.seed, 1)));
   if (progress) progress("genesis", 0.75, "bonds installed");
   // 6. relax with the material friction under a small wall stress
   sim.params.friction = saved_mu;

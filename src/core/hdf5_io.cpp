@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include <hdf5.h>
+#include <nlohmann/json.hpp>
 
 #include <sstream>
 #include <type_traits>
@@ -368,11 +369,11 @@ void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
   w.attr("/cracks", "cause_names", std::string("0: load, 1: corrosion"));
 }
 
-void save_sample(const std::string& path, const Simulation& sim, const std::map<std::string, std::string>& extra) {
+void save_sample(const std::string& path, const Simulation& sim, const Config& cfg, const std::map<std::string, std::string>& extra) {
   H5Writer w(path);
   auto e = extra;
   e["kind"] = "sample";
-  write_header(w, sim.config, e);
+  write_header(w, cfg, e);
   write_state(w, sim);
   write_cracks(w, sim.cracks);
   w.close();
@@ -723,12 +724,12 @@ void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& 
 }
 }  // namespace
 
-void write_checkpoint(const std::string& path, const Simulation& sim, const BiaxialTest& test,
+void write_checkpoint(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
                       const std::string& job_json) {
   const std::string tmp = path + ".tmp";
   {
     H5Writer w(tmp);
-    write_header(w, sim.config, {{"kind", "checkpoint"}});
+    write_header(w, cfg, {{"kind", "checkpoint"}});
     write_state(w, sim);
     write_cracks(w, sim.cracks);
     write_record(w, test.record());
@@ -793,7 +794,6 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
   if (kind != "checkpoint")
     throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint; write one with --checkpoint)");
   cp.config = load_state_file(path, sim, "checkpoint");
-  sim.config = cp.config;
   const StoredTest st = read_stored_test(path);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   try {
@@ -857,6 +857,57 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
     throw;
   }
   return cp;
+}
+
+void write_result(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
+                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws) {
+  std::lock_guard<std::mutex> lock(hdf5_mutex());
+  H5Writer w(path);
+  std::map<std::string, std::string> extra{{"kind", "biaxial_result"}};
+  if (summary.contains("solution")) extra["solution"] = summary["solution"].get<std::string>();
+  if (summary.contains("days")) {
+    std::ostringstream os;
+    os << summary["days"].get<double>();
+    extra["days"] = os.str();
+    extra["label"] = extra["solution"] + (extra["solution"] == "air" ? "" : ", " + os.str() + " d");
+  }
+  write_header(w, cfg, extra);
+  write_record(w, test.record());
+  write_cracks(w, sim.cracks);
+  w.attr("/cracks", "first_loading_crack", static_cast<std::int64_t>(test.first_loading_crack()));
+  write_state(w, sim);
+  w.group("/summary");
+  for (const auto& kv : summary.items()) {
+    if (kv.value().is_number_integer()) w.attr("/summary", kv.key(), static_cast<std::int64_t>(kv.value().get<long long>()));
+    else if (kv.value().is_number()) w.attr("/summary", kv.key(), kv.value().get<double>());
+    else if (kv.value().is_null()) w.attr("/summary", kv.key(), std::nan(""));
+    else if (kv.value().is_string()) w.attr("/summary", kv.key(), kv.value().get<std::string>());
+    else if (kv.value().is_array()) w.attr("/summary", kv.key(), kv.value().dump());
+  }
+  w.attr("/summary", "summary_json", summary.dump());
+  if (!flaws.empty()) {
+    w.group("/flaws");
+    std::vector<double> x0, y0, x1, y1, ap;
+    for (const auto& f : flaws) {
+      double a, b, c, d;
+      f.endpoints(a, b, c, d);
+      x0.push_back(a); y0.push_back(b); x1.push_back(c); y1.push_back(d); ap.push_back(f.aperture);
+    }
+    w.dataset("/flaws/x0", x0, "m", "flaw start x");
+    w.dataset("/flaws/y0", y0, "m", "flaw start y");
+    w.dataset("/flaws/x1", x1, "m", "flaw end x");
+    w.dataset("/flaws/y1", y1, "m", "flaw end y");
+    w.dataset("/flaws/aperture", ap, "m", "flaw opening");
+    std::vector<double> cx, cy, len, ang;
+    for (const auto& f : flaws) {
+      cx.push_back(f.cx); cy.push_back(f.cy); len.push_back(f.length); ang.push_back(f.angle);
+    }
+    w.dataset("/flaws/cx", cx, "m", "flaw centre x");
+    w.dataset("/flaws/cy", cy, "m", "flaw centre y");
+    w.dataset("/flaws/length", len, "m", "flaw length");
+    w.dataset("/flaws/angle", ang, "rad", "flaw direction from +x");
+  }
+  w.close();
 }
 
 }  // namespace pcc

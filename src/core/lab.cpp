@@ -77,6 +77,13 @@ LabRecord LabRecord::from_json(const nlohmann::ordered_json& j) {
 Lab::Lab(const Config& base) : base_(base), cfg_(base), t0_(std::chrono::steady_clock::now()) {}
 Lab::~Lab() = default;
 
+Lab::Lab(const Lab& o)
+    : base_(o.base_), cfg_(o.cfg_), sim_(o.sim_ ? std::make_unique<Simulation>(*o.sim_) : nullptr), record_(o.record_),
+      genesis_(o.genesis_), corrosion_(o.corrosion_), summary_(o.summary_), reference_porosity_(o.reference_porosity_),
+      phase_(o.phase()), t0_(o.t0_) {
+  if (o.test_running()) throw InputError("lab: cannot copy a lab while its test runs");
+}
+
 void Lab::report(const std::string& ph, double f, const std::string& d, bool force) const {
   if (progress) progress({ph, f, sim_ ? sim_->step_count : 0, d, force});
 }
@@ -175,11 +182,11 @@ const GenesisReport& Lab::generate(const Config& cfg) {
   cfg.validate();
   cancel_.store(false);
   t0_ = std::chrono::steady_clock::now();
-  auto sim = std::make_unique<Simulation>(cfg);
+  auto sim = std::make_unique<Simulation>(engine_params(cfg));
   const LabPhase before = p;
   set_phase(LabPhase::genesis);
   try {
-    genesis_ = run_genesis(*sim, [&](const std::string& ph, double f, const std::string& d) {
+    genesis_ = run_genesis(*sim, cfg, [&](const std::string& ph, double f, const std::string& d) {
       check_cancel("generate_sample");
       if (progress) progress({ph, f, sim->step_count, d, false});
     });
@@ -206,9 +213,8 @@ void Lab::load(const std::string& path) {
   c.material = stored.material;
   c.validate();
   t0_ = std::chrono::steady_clock::now();
-  auto sim = std::make_unique<Simulation>(c);
+  auto sim = std::make_unique<Simulation>(engine_params(c));
   load_sample(path, *sim);
-  sim->config = c;
   const SampleTreatment t = read_sample_treatment(path);
   lock.unlock();
   adopt(std::move(sim), c);
@@ -306,7 +312,7 @@ void Lab::save(const std::string& path) const {
              {"corrosion_cracks", std::to_string(record_.corrosion_cracks)}};
   }
   std::lock_guard<std::mutex> lock(hdf5_mutex());
-  save_sample(path, *sim_, extra);
+  save_sample(path, *sim_, cfg_, extra);
 }
 
 void Lab::reset() {
@@ -340,7 +346,6 @@ void Lab::confine(double confining_stress) {
   if (!(confining_stress >= 0) || confining_stress > 1e9)
     throw InputError("set_confinement: pressure must be in [0, 1e9] Pa (got " + std::to_string(confining_stress) + ")");
   cfg_.test.confining_stress = confining_stress;
-  sim_->config.test = cfg_.test;  // the summary reports the applied confinement
   // the virtual NMR probe at the start of the test, and Eq. 1's damage against the reading before corrosion
   try {
     if (std::isnan(record_.probe_porosity_before))
@@ -400,7 +405,7 @@ void Lab::stop(const std::string& why) {
 void Lab::finish() {
   const auto s = test_->summarize();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-  auto j = summary_json(*sim_, s, wall);
+  auto j = summary_json(*sim_, cfg_, s, wall);
   const auto rec = record_.to_json();
   for (const char* k : {"solution", "days", "bond_damage", "corrosion_cracks", "warnings", "probe_porosity_before",
                         "probe_porosity_after", "probe_damage_eq1"})
@@ -423,7 +428,7 @@ void Lab::finish() {
 void Lab::checkpoint(const std::string& path) const {
   if (!test_running()) throw InputError("checkpoint: no test running");
   std::lock_guard<std::mutex> lock(hdf5_mutex());
-  write_checkpoint(path, *sim_, *test_, record_.to_json().dump());
+  write_checkpoint(path, *sim_, cfg_, *test_, record_.to_json().dump());
 }
 
 void Lab::resume(const std::string& file) {
@@ -433,10 +438,9 @@ void Lab::resume(const std::string& file) {
   c.simulation.threads = base_.simulation.threads;  // the thread count does not change results
   c.output = base_.output;
   t0_ = std::chrono::steady_clock::now();
-  auto sim = std::make_unique<Simulation>(c);
+  auto sim = std::make_unique<Simulation>(engine_params(c));
   Checkpoint cp = load_checkpoint(file, *sim);
   lock.unlock();
-  sim->config = c;
   nlohmann::ordered_json rec;
   try {
     rec = nlohmann::ordered_json::parse(cp.job_json);

@@ -32,20 +32,32 @@ EngineListsPtr& EngineListsPtr::operator=(const EngineListsPtr& o) {
 }
 }  // namespace detail
 
-Simulation::Simulation(const Config& cfg) : config(cfg), backend_(&detail::select_backend(cfg.simulation.backend)) {
-  params.thickness = cfg.sample.thickness;
-  params.contact_modulus = cfg.material.contact_modulus;
-  params.stiffness_ratio = cfg.material.stiffness_ratio;
-  params.friction = cfg.material.friction;
-  params.wall_modulus = cfg.material.wall_modulus;
-  params.wall_friction = cfg.material.wall_friction;
-  params.damping = cfg.simulation.damping;
+EngineParams engine_params(const Config& cfg) {
+  EngineParams p;
+  p.thickness = cfg.sample.thickness;
+  p.contact_modulus = cfg.material.contact_modulus;
+  p.stiffness_ratio = cfg.material.stiffness_ratio;
+  p.friction = cfg.material.friction;
+  p.wall_modulus = cfg.material.wall_modulus;
+  p.wall_friction = cfg.material.wall_friction;
+  p.damping = cfg.simulation.damping;
+  p.simulation = cfg.simulation;
+  p.density = cfg.sample.density;
+  p.rmin = cfg.sample.rmin;
+  p.width = cfg.sample.width;
+  p.height = cfg.sample.height;
+  p.servo_gain = cfg.test.servo_gain;
+  p.servo_max_velocity = cfg.test.servo_max_velocity;
+  return p;
+}
+
+Simulation::Simulation(const EngineParams& p) : params(p), backend_(&detail::select_backend(p.simulation.backend)) {
   // walls: bottom (y = 0, normal +y), top (y = H, -y), left (x = 0, +x), right (x = W, -x)
   walls[kBottom].axis = 1; walls[kBottom].normal = +1; walls[kBottom].pos = 0;
-  walls[kTop].axis = 1;    walls[kTop].normal = -1;    walls[kTop].pos = cfg.sample.height;
+  walls[kTop].axis = 1;    walls[kTop].normal = -1;    walls[kTop].pos = p.height;
   walls[kLeft].axis = 0;   walls[kLeft].normal = +1;   walls[kLeft].pos = 0;
-  walls[kRight].axis = 0;  walls[kRight].normal = -1;  walls[kRight].pos = cfg.sample.width;
-  set_threads(cfg.simulation.threads);
+  walls[kRight].axis = 0;  walls[kRight].normal = -1;  walls[kRight].pos = p.width;
+  set_threads(p.simulation.threads);
 }
 
 void Simulation::set_threads(int n) {
@@ -62,11 +74,11 @@ std::string Simulation::backend() const { return backend_->name; }
 
 void Simulation::set_backend(const std::string& name) {
   backend_ = &detail::select_backend(name);
-  config.simulation.backend = name;
+  params.simulation.backend = name;
 }
 
 void Simulation::set_masses_from_radii() {
-  const double rho = config.sample.density, t = params.thickness;
+  const double rho = params.density, t = params.thickness;
   for (std::size_t k = 0; k < particles.size(); ++k) {
     const double R = particles.r[k];
     particles.m[k] = rho * kPi * R * R * t;
@@ -183,19 +195,19 @@ double Simulation::critical_timestep() {
     if (kr[k] > 0) dtc = std::min(dtc, std::sqrt(particles.I[k] / kr[k]));
   }
   if (dtc == 1e30) {  // nothing touches anything: use a single contact's stiffness
-    const double k = contact_kn(config.sample.rmin, config.sample.rmin, params.thickness, params.contact_modulus);
-    const double m = config.sample.density * kPi * config.sample.rmin * config.sample.rmin * params.thickness;
+    const double k = contact_kn(params.rmin, params.rmin, params.thickness, params.contact_modulus);
+    const double m = params.density * kPi * params.rmin * params.rmin * params.thickness;
     dtc = std::sqrt(m / (2 * k));
   }
-  return config.simulation.timestep_safety * dtc;
+  return params.simulation.timestep_safety * dtc;
 }
 
 void Simulation::update_timestep() {
-  if (config.simulation.density_scaling) {
+  if (params.simulation.density_scaling) {
     // every particle gets the mass that makes its own critical step equal to dt/safety
     if (need_rebuild_ || !search_.valid(particles.size())) rebuild_lists();
-    const double target = config.simulation.timestep > 0 ? config.simulation.timestep : critical_timestep() * 4.0;
-    const double s = target / config.simulation.timestep_safety;
+    const double target = params.simulation.timestep > 0 ? params.simulation.timestep : critical_timestep() * 4.0;
+    const double s = target / params.simulation.timestep_safety;
     // scale each mass up to at least 2*k*s^2 (only ever increases masses)
     const std::size_t n = particles.size();
     std::vector<double> kt(n, 0.0);
@@ -221,7 +233,7 @@ void Simulation::update_timestep() {
     need_rebuild_ = true;
     return;
   }
-  dt = config.simulation.timestep > 0 ? config.simulation.timestep : critical_timestep();
+  dt = params.simulation.timestep > 0 ? params.simulation.timestep : critical_timestep();
 }
 
 // ---------------------------------------------------------------- lists
@@ -256,7 +268,7 @@ void partition_items(const std::vector<std::int32_t>& ii, const std::vector<std:
 }  // namespace
 
 void Simulation::rebuild_lists() {
-  const double skin = config.simulation.skin * config.sample.rmin;
+  const double skin = params.simulation.skin * params.rmin;
   search_.rebuild(particles, skin, pairs);
   const std::size_t np = pairs.size();
   pairs.kn.resize(np);
@@ -295,7 +307,7 @@ void Simulation::derive_lists() {
   // function of the particle count (or simulation.blocks), never of the thread count: the threads share
   // the blocks, and every particle sums its forces in the same order on 1 or N threads.
   const std::int64_t n = static_cast<std::int64_t>(particles.size());
-  nblk_ = block_count(n, config.simulation.blocks);
+  nblk_ = block_count(n, params.simulation.blocks);
   block_start_.assign(nblk_ + 1, 0);
   for (int b = 0; b <= nblk_; ++b) block_start_[b] = n * b / nblk_;
   block_events_.assign(nblk_ + 1, {});
@@ -350,7 +362,7 @@ void Simulation::restore_engine_state(const EngineState& st) {
 // ---------------------------------------------------------------- the cycle
 void Simulation::step() {
   if (bond_adj_dirty_ || !search_.valid(particles.size()) ||
-      block_start_.size() != static_cast<std::size_t>(block_count(particles.size(), config.simulation.blocks) + 1) ||
+      block_start_.size() != static_cast<std::size_t>(block_count(particles.size(), params.simulation.blocks) + 1) ||
       block_start_.back() != static_cast<std::int64_t>(particles.size()))
     need_rebuild_ = true;
   stage_neighbors();       // 1. neighbour search (Verlet list rebuild when a particle moved skin/2)
@@ -798,17 +810,17 @@ void Simulation::stage_move_walls() {
 
 void Simulation::check_blowup() {
   const bool bad = !(max_v2_ < 1e299);
-  const bool periodic = step_count % config.simulation.check_interval == 0;
+  const bool periodic = step_count % params.simulation.check_interval == 0;
   if (!bad && !periodic) return;
   // a particle that moves more than Rmin/2 in one step is never quasi-static: the run has gone unstable
   const double step_move = std::sqrt(max_v2_) * dt;
-  if (bad || step_move > 0.5 * config.sample.rmin) {
+  if (bad || step_move > 0.5 * params.rmin) {
     std::ostringstream os;
     os << "numerical blow-up at step " << step_count << " (t = " << time << " s): ";
     if (bad) os << "non-finite particle velocity";
-    else os << "a particle moved " << step_move << " m in one step (> Rmin/2 = " << 0.5 * config.sample.rmin << " m)";
+    else os << "a particle moved " << step_move << " m in one step (> Rmin/2 = " << 0.5 * params.rmin << " m)";
     os << "; time step " << dt << " s";
-    if (config.simulation.timestep > 0) os << " was forced by simulation.timestep";
+    if (params.simulation.timestep > 0) os << " was forced by simulation.timestep";
     os << ". Reduce simulation.timestep or simulation.timestep_safety.";
     throw NumericalError(os.str());
   }
@@ -916,12 +928,12 @@ void Simulation::servo_walls(double axial_stress, double lateral_stress, double 
 double Simulation::servo_velocity(int w, double target_force, double vmax_in) const {
   const Wall& wl = walls[w];
   const double K = wl.stiffness > 0 ? wl.stiffness : wall_kn(params.thickness, params.wall_modulus);
-  const double G = config.test.servo_gain / (K * dt);
+  const double G = params.servo_gain / (K * dt);
   // positive error (too little force) moves the wall into the sample, along its normal
   double v = wl.normal * G * (target_force - wl.force);
   // default limit (confinement, corrosion, relaxation): test.servo_max_velocity, 0.5 m/s when automatic
   // (the loading's lateral servo passes its own, rate-proportional limit: BiaxialTest::lateral_vmax)
-  const double vmax = vmax_in > 0 ? vmax_in : (config.test.servo_max_velocity > 0 ? config.test.servo_max_velocity : 0.5);
+  const double vmax = vmax_in > 0 ? vmax_in : (params.servo_max_velocity > 0 ? params.servo_max_velocity : 0.5);
   return std::max(-vmax, std::min(vmax, v));
 }
 
