@@ -41,32 +41,33 @@ file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION} $
 
 # ---------------------------------------------------------------- ROS-free core library (all physics)
 add_library(pcc_core
-  src/core/config.cpp
-  src/core/model.cpp
-  src/core/neighbor.cpp
-  src/core/simulation.cpp
-  src/core/backend_scalar.cpp
-  src/core/genesis.cpp
-  src/core/biaxial.cpp
-  src/core/hdf5_io.cpp
-  src/core/bench.cpp
-  src/core/app.cpp
-  src/core/lab.cpp
-  src/core/summary.cpp
-  src/core/corrosion.cpp
-  src/core/nmr.cpp
-  src/core/probe.cpp
-  src/core/calibrate.cpp
-  src/core/flaws.cpp
-  src/core/crack_analysis.cpp
-  src/core/campaign.cpp
-  src/core/schema.cpp
+  # layers, lowest first: an include only points down (test/check_layers.py)
+  src/core/base/config.cpp
+  src/core/base/schema.cpp
+  src/core/engine/model.cpp
+  src/core/engine/neighbor.cpp
+  src/core/engine/simulation.cpp
+  src/core/engine/backend_scalar.cpp
+  src/core/pcc/corrosion.cpp
+  src/core/pcc/nmr.cpp
+  src/core/pcc/probe.cpp
+  src/core/lab/genesis.cpp
+  src/core/lab/biaxial.cpp
+  src/core/lab/flaws.cpp
+  src/core/lab/crack_analysis.cpp
+  src/core/lab/summary.cpp
+  src/core/io/hdf5_io.cpp
+  src/core/jobs/lab.cpp
+  src/core/jobs/app.cpp
+  src/core/jobs/calibrate.cpp
+  src/core/jobs/campaign.cpp
+  src/core/jobs/bench.cpp
 )
 # engine backends: one translation unit per instruction set, compiled with its target flags
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  target_sources(pcc_core PRIVATE src/core/backend_avx2.cpp src/core/backend_avx512.cpp)
-  set_source_files_properties(src/core/backend_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(src/core/backend_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  target_sources(pcc_core PRIVATE src/core/engine/backend_avx2.cpp src/core/engine/backend_avx512.cpp)
+  set_source_files_properties(src/core/engine/backend_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(src/core/engine/backend_avx512.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mbmi2")
   target_compile_definitions(pcc_core PRIVATE PCC_X86_BACKENDS=1)
 endif()
@@ -146,4 +147,5 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
   # every path the README and docs/ name exists; none points outside the repository
   add_test(NAME doc_paths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_doc_paths.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME layers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_layers.py ${PROJECT_SOURCE_DIR})
 endif()

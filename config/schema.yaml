@@ -1,4 +1,4 @@
-# pcc_lab data schema: written once, read by the C++ core (src/core/schema.cpp: the HDF5 writer, the
+# pcc_lab data schema: written once, read by the C++ core (src/core/base/schema.cpp: the HDF5 writer, the
 # campaigns) and by the Python side (nodes/data_logger_node.py, scripts/run_campaign.py) through
 # nodes/pcc_schema.py. Units are SI (REP 103); days only where the paper counts immersion in days.
 #

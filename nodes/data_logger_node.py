@@ -3,8 +3,8 @@
 
 Subscribes to everything the lab publishes (stress_strain, cracks, crack_counts, lab_status, test_info,
 summary, porosity, load_frame/status, load_frame/protocol) and writes one HDF5 file per test with h5py,
-laid out like the CLI's biaxial result file (src/core/hdf5_io.cpp write_header / write_record /
-write_cracks, src/core/app.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
+laid out like the CLI's biaxial result file (src/core/io/hdf5_io.cpp write_header / write_record /
+write_cracks, src/core/jobs/app.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
 /porosity, /status, /crack_counts, /load_frame and /gaps. docs/logger_and_probe.md describes the layout.
 
 Private parameters:

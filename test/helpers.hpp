@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "pcc_lab/config.hpp"
-#include "pcc_lab/simulation.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/engine/simulation.hpp"
 
 namespace pcc_test {
 

@@ -3,7 +3,7 @@
 // halving 5 /s changes its peak by ~1 %: ctest -L slow). The CLI, ROS and figure tests use the same
 // overrides (test/test_cli.sh SMALL, test/ros/rostest_helpers.py SMALL_OVERRIDES).
 #pragma once
-#include "pcc_lab/config.hpp"
+#include "pcc_lab/base/config.hpp"
 
 namespace pcc_test {
 inline pcc::Config small_config(std::int64_t seed = 1) {

@@ -7,7 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "pcc_lab/app.hpp"
+#include "pcc_lab/jobs/app.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "pcc_lab/calibrate.hpp"
-#include "pcc_lab/corrosion.hpp"
+#include "pcc_lab/jobs/calibrate.hpp"
+#include "pcc_lab/pcc/corrosion.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

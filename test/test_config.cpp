@@ -7,7 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "pcc_lab/config.hpp"
+#include "pcc_lab/base/config.hpp"
 
 using namespace pcc;
 

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "helpers.hpp"
-#include "pcc_lab/contact_law.hpp"
+#include "pcc_lab/engine/contact_law.hpp"
 
 using namespace pcc;
 using namespace pcc_test;

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "helpers.hpp"
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/corrosion.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/pcc/corrosion.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

@@ -7,12 +7,12 @@
 #include <cstring>
 
 #include "helpers.hpp"
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/contact_law.hpp"
-#include "pcc_lab/genesis.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/engine/contact_law.hpp"
+#include "pcc_lab/lab/genesis.hpp"
 #include "small_sample.hpp"
-#include "pcc_lab/neighbor.hpp"
-#include "pcc_lab/rng.hpp"
+#include "pcc_lab/engine/neighbor.hpp"
+#include "pcc_lab/base/rng.hpp"
 
 using namespace pcc;
 using namespace pcc_test;

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/campaign.hpp"
-#include "pcc_lab/crack_analysis.hpp"
-#include "pcc_lab/flaws.hpp"
-#include "pcc_lab/genesis.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/jobs/campaign.hpp"
+#include "pcc_lab/lab/crack_analysis.hpp"
+#include "pcc_lab/lab/flaws.hpp"
+#include "pcc_lab/lab/genesis.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

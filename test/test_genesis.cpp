@@ -6,11 +6,11 @@
 #include <set>
 #include <thread>
 
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/hdf5_io.hpp"
-#include "pcc_lab/probe.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/pcc/probe.hpp"
 
-#include "pcc_lab/genesis.hpp"
+#include "pcc_lab/lab/genesis.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

@@ -7,10 +7,10 @@
 #include <functional>
 #include <string>
 
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/genesis.hpp"
-#include "pcc_lab/hdf5_io.hpp"
-#include "pcc_lab/schema.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/lab/genesis.hpp"
+#include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/base/schema.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "helpers.hpp"
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/lab.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/jobs/lab.hpp"
 #include "small_sample.hpp"
 
 using namespace pcc;

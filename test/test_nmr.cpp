@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "pcc_lab/nmr.hpp"
+#include "pcc_lab/pcc/nmr.hpp"
 
 using namespace pcc;
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "pcc_lab/config.hpp"
-#include "pcc_lab/probe.hpp"
-#include "pcc_lab/simulation.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/pcc/probe.hpp"
+#include "pcc_lab/engine/simulation.hpp"
 
 namespace {
 

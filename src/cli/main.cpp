@@ -18,21 +18,21 @@
 #include <string>
 #include <vector>
 
-#include "pcc_lab/app.hpp"
-#include "pcc_lab/lab.hpp"
-#include "pcc_lab/bench.hpp"
-#include "pcc_lab/calibrate.hpp"
-#include "pcc_lab/campaign.hpp"
-#include "pcc_lab/corrosion.hpp"
-#include "pcc_lab/crack_analysis.hpp"
-#include "pcc_lab/nmr.hpp"
-#include "pcc_lab/hdf5_io.hpp"
-#include "pcc_lab/probe.hpp"
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/jobs/bench.hpp"
+#include "pcc_lab/jobs/calibrate.hpp"
+#include "pcc_lab/jobs/campaign.hpp"
+#include "pcc_lab/pcc/corrosion.hpp"
+#include "pcc_lab/lab/crack_analysis.hpp"
+#include "pcc_lab/pcc/nmr.hpp"
+#include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/pcc/probe.hpp"
 #include <fstream>
 #include <sstream>
-#include "pcc_lab/config.hpp"
-#include "pcc_lab/simulation.hpp"
-#include "pcc_lab/version.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/engine/simulation.hpp"
+#include "pcc_lab/base/version.hpp"
 
 using nlohmann::ordered_json;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "pcc_lab/app.hpp"
+#include "pcc_lab/jobs/app.hpp"
 
 namespace pcc_ros {
 

@@ -9,16 +9,16 @@
 #include "pcc_lab/LabStatus.h"
 #include "pcc_lab/Porosity.h"
 #include "pcc_lab/StressStrain.h"
-#include "pcc_lab/biaxial.hpp"
-#include "pcc_lab/config.hpp"
-#include "pcc_lab/lab.hpp"
-#include "pcc_lab/probe.hpp"
+#include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/pcc/probe.hpp"
 
 #include <string>
 #include <vector>
 
-#include "pcc_lab/flaws.hpp"
-#include "pcc_lab/simulation.hpp"
+#include "pcc_lab/lab/flaws.hpp"
+#include "pcc_lab/engine/simulation.hpp"
 
 namespace pcc_ros {
 

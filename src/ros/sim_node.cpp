@@ -26,8 +26,8 @@
 #include "pcc_lab/SampleFile.h"
 #include "pcc_lab/SetConfinement.h"
 #include "pcc_lab/StartLoading.h"
-#include "pcc_lab/lab.hpp"
-#include "pcc_lab/version.hpp"
+#include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/base/version.hpp"
 
 namespace {
 

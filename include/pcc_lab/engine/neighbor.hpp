@@ -1,0 +1,61 @@
+// pcc_lab core: neighbour search. A cell grid (cell size = largest diameter + skin) gives, in O(N),
+// the Verlet list of every pair closer than Ri + Rj + skin. The list carries the pairs' contact history
+// (shear force) across rebuilds and is rebuilt when a particle moved, or a radius grew, by skin/2.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "pcc_lab/engine/model.hpp"
+
+namespace pcc {
+
+struct PairList {
+  std::vector<std::int32_t> i, j;  ///< i < j, sorted by (i, j)
+  std::vector<double> fs;          ///< contact shear force history [N]
+  std::vector<double> fn;          ///< last normal force [N] (output)
+  std::vector<double> kn, ks;      ///< contact stiffnesses [N/m]
+  std::size_t size() const { return i.size(); }
+};
+
+/// Compressed adjacency: for particle p, entries [start[p], start[p+1]) of `ref` encode
+/// 2*k + side (side 0: p is the pair's i, side 1: p is j). Fixed order -> deterministic sums.
+struct Adjacency {
+  std::vector<std::int32_t> start, ref;
+  void build(std::size_t n, const std::vector<std::int32_t>& i, const std::vector<std::int32_t>& j,
+             const std::vector<std::uint8_t>* active = nullptr);
+};
+
+class NeighborSearch {
+ public:
+  /// Rebuild `pairs` for the particles (pairs within cutoff = Ri + Rj + skin), keeping shear history
+  /// of pairs that persist. Stores the reference state for needs_rebuild().
+  void rebuild(const Particles& p, double skin, PairList& pairs);
+  /// Largest move since the last rebuild plus largest radius growth, compared with skin/2.
+  double skin() const { return skin_; }
+  const std::vector<double>& x0() const { return x0_; }
+  const std::vector<double>& y0() const { return y0_; }
+  const std::vector<double>& r0() const { return r0_; }
+  std::int64_t builds() const { return builds_; }
+  void invalidate() { x0_.clear(); }
+  /// Restore the reference state of a checkpoint (the list itself is the caller's PairList).
+  void restore(double skin, std::vector<double> x0, std::vector<double> y0, std::vector<double> r0, std::int64_t builds) {
+    skin_ = skin;
+    x0_ = std::move(x0);
+    y0_ = std::move(y0);
+    r0_ = std::move(r0);
+    builds_ = builds;
+  }
+  bool valid(std::size_t n) const { return x0_.size() == n; }
+
+ private:
+  double skin_ = 0;
+  std::vector<double> x0_, y0_, r0_;
+  std::vector<std::int32_t> cell_start_, cell_items_;
+  std::int64_t builds_ = 0;
+};
+
+/// Spatial order of particles (cells in rows, bottom to top) for cache locality: returns a permutation
+/// perm with perm[new] = old.
+std::vector<int> spatial_order(const Particles& p, double cell);
+
+}  // namespace pcc

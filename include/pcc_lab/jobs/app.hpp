@@ -1,0 +1,56 @@
+// pcc_lab core: the jobs behind the CLI commands and the ROS services (same code path, so the same
+// config and seed give the same numbers through both).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/lab/crack_analysis.hpp"
+#include "pcc_lab/lab/flaws.hpp"
+#include "pcc_lab/lab/genesis.hpp"
+#include "pcc_lab/engine/simulation.hpp"
+#include "pcc_lab/lab/summary.hpp"
+
+namespace pcc {
+
+struct AppStatus {
+  std::string phase;  ///< genesis, confining, loading, done
+  double fraction = 0;
+  std::int64_t step = 0;
+  std::string detail;
+  bool force = false;  ///< print regardless of throttling (phase changes)
+};
+using AppProgress = std::function<void(const AppStatus&)>;
+
+/// The shipped config/default.yaml if present (path fixed at build time), else built-in defaults.
+Config default_config();
+std::string default_config_path();
+
+struct BiaxialJob {
+  Config config;
+  std::string flaw_layout;  ///< named flaw layout (flaws.hpp), applied after genesis (optional)
+  std::vector<Flaw> flaws;  ///< explicit flaws, applied after genesis (optional)
+  std::string sample_file;  ///< reuse a saved sample instead of genesis (optional)
+  std::string result_file;  ///< HDF5 result (optional)
+  std::string checkpoint_file;        ///< checkpoint written during the test (optional)
+  std::int64_t checkpoint_every = 0;  ///< ... at every cycle that is a multiple of this (0: never)
+  std::string resume_file;  ///< continue the test of this checkpoint (config, sample and stages from it)
+};
+
+/// Genesis -> confinement -> loading -> analysis; returns the result JSON (keys documented in README).
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress = {});
+/// Genesis only; writes the sample file; returns a JSON summary.
+nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress = {});
+
+/// Corrode a saved sample (or a fresh genesis when `sample` is empty) and save it to `out`.
+nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
+                                       const AppProgress& progress = {});
+
+/// `pcc_lab cracks`: re-analyse the cracks of a stored biaxial result file (HDF5 of `pcc_lab biaxial --out`,
+/// the campaign's runs, or the ROS data logger's files if they hold /flaws) with the given parameters.
+nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params);
+
+}  // namespace pcc

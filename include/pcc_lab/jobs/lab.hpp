@@ -1,0 +1,154 @@
+// pcc_lab core: pcc::Lab, one virtual rock-testing lab. It owns the sample, the phase state machine
+// (empty -> sampled -> flawed / corroded -> confining -> confined -> loading -> done), the preconditions of
+// every lab action (an action out of order is an InputError naming the phase), the test lifecycle and the
+// summary. The CLI's biaxial job is a short sequence of Lab calls; the ROS node maps its services onto the
+// same calls, so the CLI and the ROS lab give the same numbers for the same config and seed.
+//
+// A Lab is not thread-safe: call it from one thread (the ROS node's worker thread). phase() alone may be
+// read from any thread.
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/base/config.hpp"
+#include "pcc_lab/pcc/corrosion.hpp"
+#include "pcc_lab/lab/flaws.hpp"
+#include "pcc_lab/lab/genesis.hpp"
+#include "pcc_lab/pcc/probe.hpp"
+#include "pcc_lab/engine/simulation.hpp"
+
+namespace pcc {
+
+enum class LabPhase { empty, genesis, sampled, flawed, corroding, corroded, confining, confined, loading, done, failed };
+/// The lab's actions, for its preconditions (Lab::require).
+enum class LabAction { generate, load, cut_flaws, corrode, measure_porosity, save, confine, start_loading, stop, summary };
+/// "empty", "genesis", "sampled", ... (the enum's names).
+const char* phase_name(LabPhase p);
+
+/// What the sample has been through before its test (treatment, flaws, NMR probe readings): the test's
+/// provenance. It goes into the summary and travels with a checkpoint (as JSON).
+struct LabRecord {
+  std::string solution = "air";
+  double days = 0, bond_damage = 0;
+  std::int64_t corrosion_cracks = 0;
+  std::vector<std::string> warnings;
+  std::vector<Flaw> flaws;
+  /// Virtual NMR probe (probe.hpp, default ProbeConfig): porosity before the corrosion (after the flaws) and
+  /// at the start of the test, and Eq. 1's damage between them [-]; NaN where the probe could not measure.
+  double probe_porosity_before = std::numeric_limits<double>::quiet_NaN();
+  double probe_porosity_after = std::numeric_limits<double>::quiet_NaN();
+  double probe_damage_eq1 = std::numeric_limits<double>::quiet_NaN();
+  std::string sample_file;  ///< the saved sample the lab started from ('' after genesis)
+  bool treated() const { return solution != "air" && days > 0; }
+  nlohmann::ordered_json to_json() const;
+  static LabRecord from_json(const nlohmann::ordered_json& j);  ///< throws InputError on a malformed record
+};
+
+class Lab {
+ public:
+  /// `base`: the lab's settings (material and sample for genesis, simulation, test, corrosion, probe).
+  explicit Lab(const Config& base);
+  ~Lab();
+  /// A copy of the lab's sample and record, to test one prepared sample several times (the inverse
+  /// analysis). Not while a test runs; the callbacks are not copied.
+  Lab(const Lab& o);
+  Lab& operator=(const Lab&) = delete;
+
+  // ---------------------------------------------------------------- the sample
+  /// Grow a new sample by genesis (Potyondy & Cundall 2004, Section 3) with `cfg` (validated). Refused while
+  /// a corrosion or a test runs; replaces the sample otherwise.
+  const GenesisReport& generate(const Config& cfg);
+  /// Load a saved sample (pcc_lab genesis/corrode --out, save_sample). It keeps its identity: seed, sample
+  /// geometry, genesis settings, material and treatment come from the file; simulation, test, corrosion and
+  /// probe settings from the lab's config. The file is read once.
+  void load(const std::string& path);
+  /// Cut flaws (Section 4): a named layout (flaws.hpp; '' for none) and explicit segments, checked against
+  /// each other and the flaws already cut. Returns the particles removed. Only before the test.
+  std::size_t cut_flaws(const std::string& layout, const std::vector<Flaw>& extra = {});
+  /// Immerse the sample (paper Eq. 3-8; corrosion.hpp) in `c.solution` for `c.days`. Only once per sample
+  /// (a saved corroded sample counts), only before the test. solution "air" or days 0: no change.
+  const CorrosionReport& corrode(const CorrosionConfig& c);
+  /// The virtual NMR probe now; damage relative to the sample's porosity when it was made or loaded.
+  PorosityMeasurement measure_porosity(const ProbeConfig& pc) const;
+  /// Save the sample with its provenance (seed, config, treatment). Not while a test runs.
+  void save(const std::string& path) const;
+  /// Forget the sample (and a test in progress).
+  void reset();
+
+  // ---------------------------------------------------------------- the test
+  /// Start the biaxial test: servo the walls to `confining_stress` [Pa] (0: uniaxial, release ramp) and
+  /// hold there until start_loading(). Only once per sample.
+  void confine(double confining_stress);
+  /// Start (or arm) the axial loading; 0 keeps the config's value. Only while confining or confined.
+  void start_loading(double strain_rate = 0, double stop_peak_fraction = 0, double max_axial_strain = 0);
+  /// One cycle of the test (none while held at the confinement); false once the test is done, when the
+  /// summary is ready. Only while a test runs.
+  bool advance();
+  /// Ask the test to stop at its next cycle (operator stop); a held test takes that cycle.
+  void stop(const std::string& why = "operator_stop");
+  /// Continue the test of a checkpoint (sample, config, record and test state from it).
+  void resume(const std::string& checkpoint_file);
+  /// Write a checkpoint of the running test.
+  void checkpoint(const std::string& path) const;
+
+  // ---------------------------------------------------------------- state
+  /// The preconditions of every action, in one place: throws InputError naming the action and the phase
+  /// when `a` is not allowed in phase `p`. A function of the phase alone, so it may be asked from any
+  /// thread (the ROS node answers a call out of order at once, without waiting for the worker).
+  static void require(LabAction a, LabPhase p);
+  void require(LabAction a) const { require(a, phase()); }
+  /// Cancel a genesis or corrosion in progress (any thread): it throws InputError("... cancelled") at its
+  /// next progress point and the lab keeps its previous state.
+  void cancel() { cancel_.store(true); }
+  LabPhase phase() const { return phase_.load(); }
+  bool has_sample() const { return sim_ != nullptr; }
+  bool test_running() const;
+  bool holding() const { return test_ && test_->holding(); }
+  Simulation& sim();
+  const Simulation& sim() const;
+  const BiaxialTest& test() const;
+  const LabRecord& record() const { return record_; }
+  const Config& config() const { return cfg_; }  ///< the config of the current sample and test
+  /// The summary of the finished test (summary_json, the record, probe, crack analysis): the keys the CLI
+  /// prints and the ROS lab publishes. Throws InputError before a test has finished.
+  const nlohmann::ordered_json& summary() const;
+  bool has_summary() const { return !summary_.is_null(); }
+
+  /// Progress of genesis, corrosion and the test (throttled by the caller).
+  AppProgress progress;
+  /// Every recorded stress-strain row of the test.
+  std::function<void(const StressStrainSample&)> on_sample;
+  /// Checked between genesis and corrosion steps (cancel a long action: throw from it, e.g. on reset).
+  std::function<void()> interrupt;
+
+ private:
+  void check_cancel(const char* what);
+  void adopt(std::unique_ptr<Simulation> sim, const Config& cfg);
+  void make_test(const TestConfig& tc);
+  void finish();
+  void set_phase(LabPhase p) { phase_.store(p); }
+  void report(const std::string& ph, double f, const std::string& d, bool force) const;
+
+  Config base_, cfg_;
+  std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<BiaxialTest> test_;
+  LabRecord record_;
+  GenesisReport genesis_;
+  CorrosionReport corrosion_;
+  nlohmann::ordered_json summary_;
+  double reference_porosity_ = std::numeric_limits<double>::quiet_NaN();
+  std::atomic<LabPhase> phase_{LabPhase::empty};
+  std::atomic<bool> cancel_{false};
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace pcc

@@ -1,0 +1,125 @@
+// pcc_lab core: the biaxial ("triaxial" in 2D) compression test and its analysis.
+//   confining: all four walls servo-controlled to the confining stress;
+//   loading:   platens at constant velocity (strain control), lateral walls servo-held at the
+//              confining stress, until the axial stress falls below stop_peak_fraction of its peak or
+//              the strain limit is reached.
+// Strains are measured from the wall gaps at the start of loading, compression positive.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcc_lab/engine/simulation.hpp"
+
+namespace pcc {
+
+struct StressStrainSample {
+  std::int64_t step = 0;
+  double time = 0;               ///< [s]
+  double axial_strain = 0;       ///< (H0 - H)/H0 [-]
+  double lateral_strain = 0;     ///< (W0 - W)/W0 [-] (negative when the sample bulges)
+  double volumetric_strain = 0;  ///< 1 - H*W/(H0*W0) (area strain in 2D) [-]
+  double axial_stress = 0;       ///< [Pa]
+  double lateral_stress = 0;     ///< [Pa]
+  double deviatoric_stress = 0;  ///< axial - lateral [Pa]
+  std::int64_t tensile_cracks = 0, shear_cracks = 0;  ///< cumulative, load-induced
+};
+
+struct BiaxialSummary {
+  double peak_axial_stress = 0;       ///< [Pa]
+  double peak_deviatoric_stress = 0;  ///< [Pa]
+  double strain_at_peak = 0;          ///< axial strain at peak deviatoric stress [-]
+  double youngs_modulus = 0;          ///< d(sigma_dev)/d(eps_a) around modulus_fraction of peak [Pa]
+  double poisson_ratio = 0;           ///< -d(eps_lat)/d(eps_a) in the same window [-]
+  double crack_initiation_stress = 0; ///< axial stress at the first load-induced bond break [Pa] (NaN: none)
+  std::int64_t tensile_cracks = 0, shear_cracks = 0;
+  std::int64_t loading_steps = 0, confining_steps = 0;
+  std::string stop_reason;
+  std::int64_t cracks_before_loading = 0;  ///< bonds broken in the confinement phase (load cause, before loading)
+  double residual_stress = 0;         ///< mean axial stress over the last 2e-4 strain before the stop, post-peak [Pa] (NaN: none)
+  double strain_at_stop = 0;          ///< axial strain of the last recorded row [-]
+  double confinement_error_max = 0;   ///< max |lateral stress - confining stress| over the recorded loading rows [Pa]
+  double confinement_error_step_max = 0;  ///< the same over every loading cycle (single-cycle spikes included) [Pa]
+};
+
+/// Everything a BiaxialTest carries between cycles (checkpoint/resume).
+struct BiaxialTestState {
+  int phase = 0;  ///< BiaxialTest::Phase
+  std::vector<StressStrainSample> record;
+  std::int64_t start_step = 0, loading_start_step = 0;
+  double H0 = 0, W0 = 0, next_record = 0;
+  double peak_axial = 0, confinement_error_max = 0, confinement_error_step_max = 0;
+  double servo_integral[2] = {0, 0};
+  int held = 0;
+  bool hold = false, confined = false;
+  std::int64_t first_crack = 0;
+  std::string stop_reason;
+  double axial_strain_rate = 0, stop_at_fraction_of_peak = 0, max_axial_strain = 0;  ///< set_loading()
+  double release_from = 0;  ///< mean wall stress at the start of the test [Pa] (release ramp)
+};
+
+/// Steppable test (used by the CLI loop and by the ROS node's worker thread).
+class BiaxialTest {
+ public:
+  enum class Phase { confining, loading, done };
+  BiaxialTest(Simulation& sim, const TestConfig& tc);
+
+  /// One cycle of the current phase; returns false once the test is done.
+  bool advance();
+  /// Run to the end.
+  void run();
+  /// Ask the test to stop at the next cycle (operator stop).
+  void request_stop(const std::string& why) { stop_request_ = why; }
+  /// Operator console (ROS load frame): hold the confinement once reached instead of starting the axial
+  /// loading at once; release_hold() starts it. While held the sample is frozen (advance() takes no cycle),
+  /// so a test held and released gives exactly the numbers of one run straight through (the CLI).
+  void set_hold(bool hold) { hold_ = hold; }
+  void release_hold() { hold_ = false; }
+  bool holding() const { return phase_ == Phase::confining && confined_ && hold_; }
+  /// Loading parameters may change until loading starts (0 keeps a value).
+  void set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain);
+  const TestConfig& test_config() const { return tc_; }
+  double peak_axial_stress() const { return peak_axial_; }
+
+  Phase phase() const { return phase_; }
+  const std::vector<StressStrainSample>& record() const { return record_; }
+  /// Current sample (not necessarily recorded).
+  StressStrainSample current() const;
+  BiaxialSummary summarize() const;
+  /// Index of the first crack event that belongs to the loading phase.
+  std::size_t first_loading_crack() const { return first_crack_; }
+
+  /// The test's state, and a test continued from one (the simulation restored to the same cycle).
+  BiaxialTestState state() const;
+  void restore(const BiaxialTestState& st);
+
+  std::function<void(const StressStrainSample&)> on_sample;  ///< every recorded sample
+  std::function<void(Phase)> on_phase;                       ///< phase changes
+
+ private:
+  void start_loading();
+  void servo_lateral();
+  double lateral_vmax() const;
+  void take_sample();
+
+  Simulation& sim_;
+  TestConfig tc_;
+  Phase phase_ = Phase::confining;
+  std::vector<StressStrainSample> record_;
+  std::int64_t start_step_ = 0, loading_start_step_ = 0;
+  double H0_ = 0, W0_ = 0, next_record_ = 0;
+  double peak_axial_ = 0, confinement_error_max_ = 0, confinement_error_step_max_ = 0;
+  double servo_integral_[2] = {0, 0};  ///< integral terms of the left / right wall servo [m/s]
+  double release_from_ = 0;  ///< mean wall stress when the test started [Pa]
+  int held_ = 0;
+  bool hold_ = false, confined_ = false;
+  std::size_t first_crack_ = 0;
+  std::string stop_reason_, stop_request_;
+};
+
+/// Fit E and nu from a record (exposed for tests): least squares over pre-peak samples whose
+/// deviatoric stress lies in [(f - w), (f + w)] * peak.
+void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu);
+
+}  // namespace pcc

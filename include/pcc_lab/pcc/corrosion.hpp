@@ -1,0 +1,53 @@
+// pcc_lab core: the PCC chemical-corrosion model (paper Section 3.3).
+//   Kinetics, Eq. 9:        D_p(t) = b1*t^2 + b2*t + c   (t in days), per solution (Table 6, corrected);
+//   Bond damage, Eq. 7-8:   R_c = (1 - D_p)*Rbar;
+//   Geometry, Eq. 10 in the form consistent with Eq. 5 and 8 (the printed A*D_p, I*D_p^3 is an erratum,
+//   model-notes Sec. 4): A_c = (1 - D_p)*A, I_c = (1 - D_p)^3*I. Bond stiffness kbar*A and force capacity
+//   follow the area; the strength criteria use A_c, I_c, R_c.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "pcc_lab/engine/simulation.hpp"
+
+namespace pcc {
+
+struct CorrosionKinetics {
+  std::string solution;        ///< preset name or "custom"
+  double b1 = 0, b2 = 0, c = 0;  ///< Eq. 9 coefficients [1/d^2, 1/d, -]
+  /// Damage ratio at t days (Eq. 9), held at its maximum beyond the quadratic's vertex (damage does not
+  /// heal). Throws InputError for t < 0 or a result outside [0, 1). `warnings` gets a line when the fit
+  /// is extrapolated (beyond the 60-day data or the vertex).
+  double damage(double days, std::vector<std::string>* warnings = nullptr) const;
+  /// Vertex of the quadratic (days), +inf when b1 >= 0.
+  double vertex() const;
+};
+
+/// Presets: "pH3", "pH5", "pH7", "distilled_water" (Table 6 as corrected in model-notes), "air" (none).
+/// Throws InputError naming an unknown solution.
+CorrosionKinetics kinetics_for(const std::string& solution, double b1 = 0, double b2 = 0, double c = 0);
+/// From the config's corrosion section.
+CorrosionKinetics kinetics_from_config(const Config& cfg);
+std::vector<std::string> solution_names();
+
+/// Set every bond's damage ratio to D (Eq. 7-8; never lowers an existing damage) and update its
+/// geometry (consistent Eq. 10). Throws InputError unless 0 <= D < 1.
+void apply_bond_damage(Simulation& sim, double D);
+
+struct CorrosionReport {
+  std::string solution;
+  double days = 0;
+  double bond_damage = 0;          ///< D_p reached
+  std::size_t corrosion_cracks = 0;  ///< bonds broken during corrosion (load redistribution)
+  std::int64_t steps = 0;
+  std::vector<std::string> warnings;
+};
+
+/// Corrosion as a process: `increments` steps of damage from D_p(0) to D_p(days); after each the
+/// assembly re-equilibrates for relax_steps cycles, stress-free or with the walls servo-held at
+/// corrosion.confining_stress. Bonds that break are recorded with cause = corrosion.
+/// `on_increment(k, D)` is called after each increment (progress, NMR probe).
+CorrosionReport run_corrosion(Simulation& sim, const Config& cfg,
+                              const std::function<void(int, double)>& on_increment = {});
+
+}  // namespace pcc

@@ -1,0 +1,370 @@
+// pcc_lab core: configuration registry, YAML loading, overrides and validation.
+#include "pcc_lab/base/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace pcc {
+namespace {
+
+struct Entry {
+  ConfigKeyInfo info;
+  std::function<void(Config&, const std::string&)> set;
+  std::function<std::string(const Config&)> get;
+};
+
+std::string fmt_double(double v) {
+  // shortest text that reads back to the same double; exponents get a mantissa dot ("5.0e+06") so that
+  // YAML 1.1 readers (PyYAML) also see a number
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::ostringstream os;
+    os << std::setprecision(prec) << v;
+    std::string t = os.str();
+    if (std::stod(t) != v) continue;
+    auto e = t.find('e');
+    if (e != std::string::npos && t.find('.') == std::string::npos) t.insert(e, ".0");
+    return t;
+  }
+  return std::to_string(v);
+}
+std::string to_text(double v) { return fmt_double(v); }
+std::string to_text(int v) { return std::to_string(v); }
+std::string to_text(std::int64_t v) { return std::to_string(v); }
+std::string to_text(bool v) { return v ? "true" : "false"; }
+std::string to_text(const std::string& v) { return v; }
+
+std::string trim(const std::string& s) {
+  auto b = s.find_first_not_of(" \t\r\n");
+  auto e = s.find_last_not_of(" \t\r\n");
+  return b == std::string::npos ? "" : s.substr(b, e - b + 1);
+}
+
+void parse(const std::string& key, const std::string& raw, double& out) {
+  std::string s = trim(raw);
+  try {
+    size_t pos = 0;
+    out = std::stod(s, &pos);
+    if (pos != s.size()) throw std::invalid_argument(s);
+  } catch (const std::exception&) {
+    throw InputError("config key '" + key + "': expected a number, got '" + s + "'");
+  }
+  if (!std::isfinite(out)) throw InputError("config key '" + key + "': value must be finite");
+}
+void parse(const std::string& key, const std::string& raw, std::int64_t& out) {
+  std::string s = trim(raw);
+  try {
+    size_t pos = 0;
+    out = std::stoll(s, &pos);
+    if (pos != s.size()) throw std::invalid_argument(s);
+  } catch (const std::exception&) {
+    throw InputError("config key '" + key + "': expected an integer, got '" + s + "'");
+  }
+}
+void parse(const std::string& key, const std::string& raw, int& out) {
+  std::int64_t v;
+  parse(key, raw, v);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    throw InputError("config key '" + key + "': integer out of range");
+  out = static_cast<int>(v);
+}
+void parse(const std::string& key, const std::string& raw, std::string& out) {
+  out = trim(raw);
+  if (out.empty()) throw InputError("config key '" + key + "': empty value");
+}
+void parse(const std::string& key, const std::string& raw, bool& out) {
+  std::string s = trim(raw);
+  if (s == "true" || s == "True" || s == "1" || s == "yes") out = true;
+  else if (s == "false" || s == "False" || s == "0" || s == "no") out = false;
+  else throw InputError("config key '" + key + "': expected true or false, got '" + s + "'");
+}
+
+template <class T, class Acc>
+Entry make_entry(const std::string& key, const char* type, const char* unit, const char* doc, Acc acc) {
+  Entry e;
+  Config defaults;
+  e.info = {key, type, unit, doc, to_text(acc(defaults))};
+  e.set = [key, acc](Config& c, const std::string& v) { parse(key, v, acc(c)); };
+  e.get = [acc](const Config& c) { return to_text(acc(const_cast<Config&>(c))); };
+  return e;
+}
+
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> entries = [] {
+    std::vector<Entry> v;
+    v.push_back(make_entry<std::int64_t>("seed", "int", "-", "random seed (sample, bond strengths)",
+                                         [](Config& c) -> std::int64_t& { return c.seed; }));
+#define PCC_REG(section, type, name, def, unit, doc)                                        \
+  v.push_back(make_entry<type>(#section "." #name, #type, unit, doc,                         \
+                               [](Config& c) -> type& { return c.section.name; }));
+#define PCC_REG_SAMPLE(type, name, def, unit, doc) PCC_REG(sample, type, name, def, unit, doc)
+#define PCC_REG_MATERIAL(type, name, def, unit, doc) PCC_REG(material, type, name, def, unit, doc)
+#define PCC_REG_GENESIS(type, name, def, unit, doc) PCC_REG(genesis, type, name, def, unit, doc)
+#define PCC_REG_SIMULATION(type, name, def, unit, doc) PCC_REG(simulation, type, name, def, unit, doc)
+#define PCC_REG_TEST(type, name, def, unit, doc) PCC_REG(test, type, name, def, unit, doc)
+#define PCC_REG_CORROSION(type, name, def, unit, doc) PCC_REG(corrosion, type, name, def, unit, doc)
+#define PCC_REG_PROBE(type, name, def, unit, doc) PCC_REG(probe, type, name, def, unit, doc)
+#define PCC_REG_OUTPUT(type, name, def, unit, doc) PCC_REG(output, type, name, def, unit, doc)
+    PCC_SAMPLE_KEYS(PCC_REG_SAMPLE)
+    PCC_MATERIAL_KEYS(PCC_REG_MATERIAL)
+    PCC_GENESIS_KEYS(PCC_REG_GENESIS)
+    PCC_SIMULATION_KEYS(PCC_REG_SIMULATION)
+    PCC_TEST_KEYS(PCC_REG_TEST)
+    PCC_CORROSION_KEYS(PCC_REG_CORROSION)
+    PCC_PROBE_KEYS(PCC_REG_PROBE)
+    PCC_OUTPUT_KEYS(PCC_REG_OUTPUT)
+    return v;
+  }();
+  return entries;
+}
+
+// Keys renamed since earlier releases: old configs still load (same meaning, new name).
+const std::map<std::string, std::string>& renamed_keys() {
+  static const std::map<std::string, std::string> m{{"test.stop_peak_fraction", "test.stop_at_fraction_of_peak"}};
+  return m;
+}
+
+const Entry& find(const std::string& key_in) {
+  auto r = renamed_keys().find(key_in);
+  const std::string& key = r == renamed_keys().end() ? key_in : r->second;
+  for (const auto& e : registry())
+    if (e.info.key == key) return e;
+  throw InputError("unknown config key '" + key + "'");
+}
+
+void walk(Config& c, const YAML::Node& node, const std::string& prefix) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      std::string k = kv.first.as<std::string>();
+      walk(c, kv.second, prefix.empty() ? k : prefix + "." + k);
+    }
+  } else if (node.IsScalar()) {
+    find(prefix).set(c, node.Scalar());
+  } else if (node.IsNull()) {
+    if (!prefix.empty()) throw InputError("config key '" + prefix + "': missing value");
+  } else {
+    throw InputError("config key '" + prefix + "': expected a scalar value");
+  }
+}
+
+}  // namespace
+
+const std::vector<ConfigKeyInfo>& config_keys() {
+  static const std::vector<ConfigKeyInfo> keys = [] {
+    std::vector<ConfigKeyInfo> k;
+    for (const auto& e : registry()) k.push_back(e.info);
+    return k;
+  }();
+  return keys;
+}
+
+Config Config::from_yaml_string(const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& ex) {
+    throw InputError("malformed YAML in " + origin + ": " + ex.what());
+  }
+  Config c;
+  if (!root.IsNull() && !root.IsMap())
+    throw InputError("malformed config " + origin + ": top level must be a mapping of sections");
+  walk(c, root, "");
+  return c;
+}
+
+Config Config::from_file(const std::string& path) {
+  Config c;
+  c.merge_file(path);
+  return c;
+}
+
+void Config::merge_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError("cannot read config file '" + path + "'");
+  } catch (const YAML::Exception& ex) {
+    throw InputError("malformed YAML in '" + path + "': " + ex.what());
+  }
+  if (!root.IsNull() && !root.IsMap())
+    throw InputError("malformed config '" + path + "': top level must be a mapping of sections");
+  Config c = *this;
+  walk(c, root, "");
+  *this = c;
+}
+
+void Config::set(const std::string& key, const std::string& value) { find(trim(key)).set(*this, value); }
+
+void Config::set(const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set expects key=value, got '" + assignment + "'");
+  set(assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::string Config::get(const std::string& key) const { return find(key).get(*this); }
+
+std::string Config::to_yaml() const {
+  std::ostringstream os;
+  std::string section;
+  for (const auto& e : registry()) {
+    const auto& k = e.info.key;
+    auto dot = k.find('.');
+    if (dot == std::string::npos) {
+      os << k << ": " << e.get(*this) << "\n";
+      continue;
+    }
+    std::string s = k.substr(0, dot);
+    if (s != section) {
+      os << s << ":\n";
+      section = s;
+    }
+    os << "  " << k.substr(dot + 1) << ": " << e.get(*this) << "\n";
+  }
+  return os.str();
+}
+
+std::string Config::to_commented_yaml() const {
+  std::ostringstream os;
+  std::string section;
+  for (const auto& e : registry()) {
+    const auto& k = e.info.key;
+    auto dot = k.find('.');
+    std::string name = dot == std::string::npos ? k : k.substr(dot + 1);
+    std::string s = dot == std::string::npos ? "" : k.substr(0, dot);
+    if (s != section) {
+      os << "\n" << s << ":\n";
+      section = s;
+    }
+    std::string indent = s.empty() ? "" : "  ";
+    std::string line = indent + name + ": " + e.get(*this);
+    if (line.size() < 34) line.append(34 - line.size(), ' ');
+    os << line << " # [" << e.info.unit << "] " << e.info.doc << " (default " << e.info.default_value << ")\n";
+  }
+  return os.str();
+}
+
+void Config::validate() const {
+  auto positive = [](const char* key, double v) {
+    if (!(v > 0)) throw InputError("config key '" + std::string(key) + "' must be > 0 (got " + fmt_double(v) + ")");
+  };
+  auto nonneg = [](const char* key, double v) {
+    if (!(v >= 0)) throw InputError("config key '" + std::string(key) + "' must be >= 0 (got " + fmt_double(v) + ")");
+  };
+  auto unit_interval = [](const char* key, double v, bool closed_top) {
+    if (!(v >= 0 && (closed_top ? v <= 1 : v < 1)))
+      throw InputError("config key '" + std::string(key) + "' must be in [0, 1" + (closed_top ? "]" : ")") +
+                       " (got " + fmt_double(v) + ")");
+  };
+  positive("sample.width", sample.width);
+  positive("sample.height", sample.height);
+  positive("sample.thickness", sample.thickness);
+  positive("sample.rmin", sample.rmin);
+  if (!(sample.radius_ratio >= 1.0))
+    throw InputError("config key 'sample.radius_ratio' must be >= 1 (got " + fmt_double(sample.radius_ratio) + ")");
+  positive("sample.density", sample.density);
+  if (sample.rmin * sample.radius_ratio * 4 > std::min(sample.width, sample.height))
+    throw InputError("config key 'sample.rmin' is too large for the sample size");
+  positive("material.contact_modulus", material.contact_modulus);
+  positive("material.stiffness_ratio", material.stiffness_ratio);
+  nonneg("material.friction", material.friction);
+  positive("material.wall_modulus", material.wall_modulus);
+  nonneg("material.wall_friction", material.wall_friction);
+  positive("material.bond_radius_multiplier", material.bond_radius_multiplier);
+  positive("material.bond_modulus", material.bond_modulus);
+  positive("material.bond_stiffness_ratio", material.bond_stiffness_ratio);
+  positive("material.bond_normal_strength_mean", material.bond_normal_strength_mean);
+  nonneg("material.bond_normal_strength_std", material.bond_normal_strength_std);
+  positive("material.bond_shear_strength_mean", material.bond_shear_strength_mean);
+  nonneg("material.bond_shear_strength_std", material.bond_shear_strength_std);
+  if (!(genesis.target_porosity > 0.05 && genesis.target_porosity < 0.6))
+    throw InputError("config key 'genesis.target_porosity' must be in (0.05, 0.6)");
+  if (!(genesis.initial_radius_factor > 0.1 && genesis.initial_radius_factor <= 1.0))
+    throw InputError("config key 'genesis.initial_radius_factor' must be in (0.1, 1]");
+  if (genesis.expansion_steps < 1) throw InputError("config key 'genesis.expansion_steps' must be >= 1");
+  positive("genesis.isotropic_stress", genesis.isotropic_stress);
+  positive("genesis.wall_velocity", genesis.wall_velocity);
+  positive("genesis.stress_tolerance", genesis.stress_tolerance);
+  if (genesis.max_steps < 1) throw InputError("config key 'genesis.max_steps' must be >= 1");
+  nonneg("genesis.friction", genesis.friction);
+  if (genesis.min_contacts < 0) throw InputError("config key 'genesis.min_contacts' must be >= 0");
+  nonneg("genesis.bond_gap", genesis.bond_gap);
+  nonneg("genesis.relax_stress", genesis.relax_stress);
+  if (genesis.relax_steps < 0) throw InputError("config key 'genesis.relax_steps' must be >= 0");
+  unit_interval("simulation.damping", simulation.damping, false);
+  if (!(simulation.timestep_safety > 0 && simulation.timestep_safety <= 1))
+    throw InputError("config key 'simulation.timestep_safety' must be in (0, 1]");
+  nonneg("simulation.timestep", simulation.timestep);
+  positive("simulation.skin", simulation.skin);
+  // a skin far below a percent of Rmin rebuilds the lists every cycle (a run that never ends); far above
+  // two radii lists every particle with its whole neighbourhood (memory without end)
+  if (!(simulation.skin >= 0.01 && simulation.skin <= 2.0))
+    throw InputError("config key 'simulation.skin' must be in [0.01, 2] (a fraction of sample.rmin; default 0.3)");
+  if (simulation.threads < 0 || simulation.threads > 1024)
+    throw InputError("config key 'simulation.threads' must be in [0, 1024] (0: all cores)");
+  if (simulation.blocks < 0 || simulation.blocks > 1024)
+    throw InputError("config key 'simulation.blocks' must be in [0, 1024] (0: automatic)");
+  if (simulation.check_interval < 1) throw InputError("config key 'simulation.check_interval' must be >= 1");
+  nonneg("test.confining_stress", test.confining_stress);
+  if (test.confining_stress > 1e9)
+    throw InputError("config key 'test.confining_stress' must be at most 1e9 Pa (1 GPa), got " + fmt_double(test.confining_stress));
+  if (!(test.servo_gain > 0 && test.servo_gain <= 1))
+    throw InputError("config key 'test.servo_gain' must be in (0, 1]");
+  nonneg("test.servo_max_velocity", test.servo_max_velocity);
+  positive("test.servo_speed_factor", test.servo_speed_factor);
+  if (!(test.servo_integral >= 0 && test.servo_integral <= 0.5))
+    throw InputError("config key 'test.servo_integral' must be in [0, 0.5]");
+  positive("test.confine_tolerance", test.confine_tolerance);
+  if (test.confine_max_steps < 1) throw InputError("config key 'test.confine_max_steps' must be >= 1");
+  positive("test.axial_strain_rate", test.axial_strain_rate);
+  if (!(test.stop_at_fraction_of_peak > 0 && test.stop_at_fraction_of_peak < 1))
+    throw InputError("config key 'test.stop_at_fraction_of_peak' must be in (0, 1)");
+  if (!(test.max_axial_strain > 0 && test.max_axial_strain < 0.5))
+    throw InputError("config key 'test.max_axial_strain' must be in (0, 0.5)");
+  positive("test.record_strain_interval", test.record_strain_interval);
+  // the test must be able to record a curve: at least 10 rows before the strain limit
+  if (test.record_strain_interval > 0.1 * test.max_axial_strain)
+    throw InputError("config keys 'test.record_strain_interval' (" + fmt_double(test.record_strain_interval) +
+                     ") and 'test.max_axial_strain' (" + fmt_double(test.max_axial_strain) +
+                     "): the strain limit must hold at least 10 recorded rows");
+  if (test.max_axial_strain < 1e-4)
+    throw InputError("config key 'test.max_axial_strain' must be >= 1e-4 (the peak of rock lies near 1e-3)");
+  {
+    // quasi-static loading: the platens (rate*H/2 each) must move far slower than an elastic wave crosses
+    // the sample; the bound is 1 % of the wave speed sqrt(E/rho) (E: the contact modulus)
+    const double c = std::sqrt(material.contact_modulus / sample.density);
+    const double v = 0.5 * test.axial_strain_rate * sample.height;
+    if (std::isfinite(c) && v > 0.01 * c) {
+      std::ostringstream os;
+      os << "config key 'test.axial_strain_rate' = " << test.axial_strain_rate << " /s moves each platen at " << v
+         << " m/s, " << 100 * v / c << " % of the sample's wave speed " << c
+         << " m/s (sqrt(material.contact_modulus/sample.density)): not quasi-static; at most "
+         << 0.02 * c / sample.height << " /s (1 % of the wave speed)";
+      throw InputError(os.str());
+    }
+  }
+  if (!(test.modulus_fraction > 0 && test.modulus_fraction < 1))
+    throw InputError("config key 'test.modulus_fraction' must be in (0, 1)");
+  if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))
+    throw InputError("config key 'test.modulus_window' must be in (0, test.modulus_fraction)");
+  positive("output.progress_seconds", output.progress_seconds);
+  if (!(probe.nmr_offset > -1 && probe.nmr_offset < 1)) throw InputError("config key 'probe.nmr_offset' must be in (-1, 1)");
+  positive("probe.nmr_gain", probe.nmr_gain);
+  {
+    const auto& s = corrosion.solution;
+    if (s != "air" && s != "pH3" && s != "pH5" && s != "pH7" && s != "distilled_water" && s != "custom")
+      throw InputError("config key 'corrosion.solution': unknown solution '" + s +
+                       "' (air, pH3, pH5, pH7, distilled_water, custom)");
+  }
+  if (!(corrosion.days >= 0)) throw InputError("config key 'corrosion.days' must be >= 0 (got " + fmt_double(corrosion.days) + ")");
+  if (corrosion.increments < 1) throw InputError("config key 'corrosion.increments' must be >= 1");
+  if (corrosion.relax_steps < 0) throw InputError("config key 'corrosion.relax_steps' must be >= 0");
+  nonneg("corrosion.confining_stress", corrosion.confining_stress);
+}
+
+}  // namespace pcc

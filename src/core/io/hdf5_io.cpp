@@ -1,0 +1,913 @@
+// pcc_lab core: HDF5 output/input with the HDF5 C API.
+#include "pcc_lab/io/hdf5_io.hpp"
+
+#include <algorithm>
+#include <unistd.h>
+#include <cstdio>
+#include <cstring>
+#include <cerrno>
+#include <cmath>
+#include <mutex>
+
+#include <hdf5.h>
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+#include <type_traits>
+#include <stdexcept>
+
+#include "pcc_lab/base/schema.hpp"
+#include "pcc_lab/base/version.hpp"
+
+namespace pcc {
+namespace {
+
+void check(herr_t e, const std::string& what) {
+  if (e < 0) throw IoError("HDF5 error: " + what + " (full file system or I/O error?)");
+}
+
+hid_t open_obj(hid_t file, const std::string& path) {
+  hid_t o = H5Oopen(file, path.c_str(), H5P_DEFAULT);
+  if (o < 0) throw std::runtime_error("HDF5: no object " + path);
+  return o;
+}
+
+template <class T>
+void write_ds(hid_t file, const std::string& path, const std::vector<T>& v, hid_t type) {
+  hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
+  hsize_t maxdims[1] = {H5S_UNLIMITED};
+  hid_t space = H5Screate_simple(1, dims, maxdims);
+  hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  hsize_t chunk[1] = {std::max<hsize_t>(1, std::min<hsize_t>(v.size(), 4096))};
+  H5Pset_chunk(dcpl, 1, chunk);
+  if (v.size() > 4096) H5Pset_deflate(dcpl, 4);
+  hid_t ds = H5Dcreate2(file, path.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  if (ds < 0) throw IoError("HDF5: cannot create dataset " + path + " (full file system or I/O error?)");
+  if (!v.empty()) check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "write " + path);
+  H5Dclose(ds);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+}
+
+template <class T>
+std::vector<T> read_ds(hid_t file, const std::string& path, hid_t type) {
+  hid_t ds = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  if (ds < 0) throw InputError("sample file: missing dataset " + path);
+  hid_t space = H5Dget_space(ds);
+  hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n > 0) check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read " + path);
+  H5Sclose(space);
+  H5Dclose(ds);
+  return v;
+}
+
+bool exists(hid_t file, const std::string& path) {
+  return H5Lexists(file, path.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::string read_str_attr(hid_t file, const std::string& obj, const std::string& name) {
+  hid_t o = open_obj(file, obj);
+  if (H5Aexists(o, name.c_str()) <= 0) {
+    H5Oclose(o);
+    return "";
+  }
+  hid_t a = H5Aopen(o, name.c_str(), H5P_DEFAULT);
+  hid_t t = H5Aget_type(a);
+  std::string out;
+  if (H5Tis_variable_str(t) > 0) {
+    char* buf = nullptr;
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, H5T_VARIABLE);
+    H5Tset_cset(mt, H5Tget_cset(t));
+    if (H5Aread(a, mt, &buf) >= 0 && buf) {
+      out = buf;
+      H5free_memory(buf);
+    }
+    H5Tclose(mt);
+  } else {
+    std::size_t sz = H5Tget_size(t);
+    std::string s(sz, '\0');
+    H5Aread(a, t, &s[0]);
+    out = s.c_str();
+  }
+  H5Tclose(t);
+  H5Aclose(a);
+  H5Oclose(o);
+  return out;
+}
+
+template <class T>
+T read_num_attr(hid_t file, const std::string& obj, const std::string& name, hid_t type, T def) {
+  hid_t o = open_obj(file, obj);
+  T v = def;
+  if (H5Aexists(o, name.c_str()) > 0) {
+    hid_t a = H5Aopen(o, name.c_str(), H5P_DEFAULT);
+    H5Aread(a, type, &v);
+    H5Aclose(a);
+  }
+  H5Oclose(o);
+  return v;
+}
+
+}  // namespace
+
+// The file is built in memory (HDF5's core driver, no backing store) and written to disk by close() with
+// plain checked writes: a full disk or an I/O error is then an error message, never a crash inside the
+// HDF5 library or a file half written.
+H5Writer::H5Writer(const std::string& path) : path_(path), part_(path + ".part") {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  {  // the folder must take the file: checked now, before any work goes into it
+    std::FILE* probe = std::fopen(part_.c_str(), "wb");
+    if (!probe) throw InputError("cannot create HDF5 file '" + path + "' (is its folder there and writable?)");
+    std::fclose(probe);
+    std::remove(part_.c_str());
+  }
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fapl_core(fapl, 1 << 20, 0);  // grow in 1 MiB steps, never touch the disk
+  file_ = H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  if (file_ < 0) throw InputError("cannot create HDF5 file '" + path + "'");
+}
+H5Writer::~H5Writer() {
+  if (file_ >= 0) H5Fclose(file_);  // abandoned (an exception on the way): nothing was written
+}
+void H5Writer::close() {
+  if (file_ < 0) return;
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + path_);
+  const ssize_t n = H5Fget_file_image(file_, nullptr, 0);
+  std::vector<char> image(n > 0 ? static_cast<std::size_t>(n) : 0);
+  const ssize_t got = n > 0 ? H5Fget_file_image(file_, image.data(), image.size()) : -1;
+  H5Fclose(file_);
+  file_ = -1;
+  if (n <= 0 || got != n) throw IoError("cannot write '" + path_ + "': HDF5 could not produce the file image");
+  std::FILE* f = std::fopen(part_.c_str(), "wb");
+  if (!f) throw IoError("cannot write '" + path_ + "': cannot create " + part_ + ": " + std::strerror(errno));
+  const std::size_t w = std::fwrite(image.data(), 1, image.size(), f);
+  const int e1 = w == image.size() ? 0 : errno;
+  const int fl = std::fflush(f);
+  const int e2 = fl == 0 ? 0 : errno;
+  const int sy = fl == 0 ? ::fsync(::fileno(f)) : -1;
+  const int e3 = sy == 0 ? 0 : errno;
+  const int cl = std::fclose(f);
+  if (w != image.size() || fl != 0 || sy != 0 || cl != 0) {
+    std::remove(part_.c_str());
+    const int e = e1 ? e1 : e2 ? e2 : e3 ? e3 : errno;
+    throw IoError("cannot write '" + path_ + "': " + std::strerror(e) + " (" + std::to_string(image.size()) +
+                  " bytes; nothing was replaced)");
+  }
+  if (std::rename(part_.c_str(), path_.c_str()) != 0) {
+    const int e = errno;
+    std::remove(part_.c_str());
+    throw IoError("cannot write '" + path_ + "': renaming " + part_ + " failed: " + std::strerror(e));
+  }
+}
+void H5Writer::group(const std::string& path) {
+  if (exists(file_, path)) return;
+  hid_t g = H5Gcreate2(file_, path.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) throw std::runtime_error("HDF5: cannot create group " + path);
+  H5Gclose(g);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<double>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_DOUBLE);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<std::int64_t>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_INT64);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::dataset(const std::string& p, const std::vector<std::int32_t>& v, const std::string& u, const std::string& d) {
+  write_ds(file_, p, v, H5T_NATIVE_INT32);
+  attr(p, "units", u);
+  attr(p, "description", d);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, const std::string& value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, H5T_VARIABLE);
+  H5Tset_cset(t, H5T_CSET_UTF8);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), t, s, H5P_DEFAULT, H5P_DEFAULT);
+  const char* c = value.c_str();
+  check(H5Awrite(a, t, &c), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Tclose(t);
+  H5Oclose(o);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, double value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Oclose(o);
+}
+void H5Writer::attr(const std::string& obj, const std::string& name, std::int64_t value) {
+  hid_t o = open_obj(file_, obj);
+  hid_t s = H5Screate(H5S_SCALAR);
+  if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
+  hid_t a = H5Acreate2(o, name.c_str(), H5T_NATIVE_INT64, s, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_INT64, &value), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(s);
+  H5Oclose(o);
+}
+void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, std::string>& extra) {
+  w.attr("/", "program", std::string("pcc_lab"));
+  w.attr("/", "version", std::string(version()));
+  w.attr("/", "seed", static_cast<std::int64_t>(cfg.seed));
+  w.attr("/", "config", cfg.to_yaml());
+  w.attr("/", "units", std::string("SI (m, kg, s, N, Pa, rad); disk thickness t in m"));
+  for (const auto& kv : extra) w.attr("/", kv.first, kv.second);
+}
+
+void write_state(H5Writer& w, const Simulation& sim) {
+  const auto& P = sim.particles;
+  w.attr("/", "backend", sim.backend());  // engine backend that ran (results do not depend on it)
+  w.group("/particles");
+  w.attr("/particles", "count", static_cast<std::int64_t>(P.size()));
+  w.dataset("/particles/id", P.id, "-", "stable particle id");
+  w.dataset("/particles/x", P.x, "m", "centre x");
+  w.dataset("/particles/y", P.y, "m", "centre y");
+  w.dataset("/particles/radius", P.r, "m", "radius");
+  w.dataset("/particles/vx", P.vx, "m/s", "velocity x (half step)");
+  w.dataset("/particles/vy", P.vy, "m/s", "velocity y (half step)");
+  w.dataset("/particles/omega", P.w, "rad/s", "angular velocity");
+  w.dataset("/particles/theta", P.theta, "rad", "rotation");
+  w.dataset("/particles/mass", P.m, "kg", "mass (density-scaled if enabled)");
+  w.dataset("/particles/inertia", P.I, "kg m^2", "rotational inertia");
+  const auto& B = sim.bonds;
+  w.group("/bonds");
+  w.attr("/bonds", "count", static_cast<std::int64_t>(B.size()));
+  w.attr("/bonds", "intact", static_cast<std::int64_t>(B.count_intact()));
+  w.dataset("/bonds/i", B.i, "-", "first particle index (row in /particles)");
+  w.dataset("/bonds/j", B.j, "-", "second particle index");
+  w.dataset("/bonds/radius0", B.rbar0, "m", "intact parallel-bond radius lambda*min(Ri,Rj)");
+  w.dataset("/bonds/damage", B.damage, "-", "corrosion damage ratio D_p (paper Eq. 7)");
+  w.dataset("/bonds/radius", B.rbar, "m", "current bond radius (1-D_p)*radius0");
+  w.dataset("/bonds/kn", B.kn, "Pa/m", "normal stiffness per area kbar_n");
+  w.dataset("/bonds/ks", B.ks, "Pa/m", "shear stiffness per area kbar_s");
+  w.dataset("/bonds/fn", B.fn, "N", "normal force (compression +)");
+  w.dataset("/bonds/fs", B.fs, "N", "shear force");
+  w.dataset("/bonds/moment", B.mom, "N m", "bending moment");
+  w.dataset("/bonds/sigma_c", B.sigma_c, "Pa", "tensile strength");
+  w.dataset("/bonds/tau_c", B.tau_c, "Pa", "shear strength");
+  std::vector<std::int32_t> intact(B.intact.begin(), B.intact.end());
+  w.dataset("/bonds/intact", intact, "-", "1 intact, 0 broken");
+  w.dataset("/bonds/mode", B.mode, "-", "crack mode of a broken bond: 1 tensile, 2 shear");
+  w.group("/walls");
+  std::vector<double> pos, vel, force;
+  std::vector<std::int32_t> active;
+  for (const auto& wl : sim.walls) {
+    pos.push_back(wl.pos); vel.push_back(wl.vel); force.push_back(wl.force); active.push_back(wl.active);
+  }
+  w.attr("/walls", "order", std::string("bottom, top, left, right"));
+  w.dataset("/walls/position", pos, "m", "wall line position (y for bottom/top, x for left/right)");
+  w.dataset("/walls/velocity", vel, "m/s", "wall velocity along its axis");
+  w.dataset("/walls/force", force, "N", "normal force on the wall (compression +)");
+  w.dataset("/walls/active", active, "-", "1 if the wall interacts");
+  w.group("/contacts");
+  w.dataset("/contacts/i", sim.pairs.i, "-", "neighbour pair first index");
+  w.dataset("/contacts/j", sim.pairs.j, "-", "neighbour pair second index");
+  w.dataset("/contacts/fs", sim.pairs.fs, "N", "contact shear force history");
+  w.dataset("/contacts/fn", sim.pairs.fn, "N", "contact normal force");
+  if (sim.genesis.known) {  // the sample's genesis quality record (JSON key `genesis`)
+    const auto& q = sim.genesis;
+    w.group("/genesis");
+    w.attr("/genesis", "particles", q.particles);
+    w.attr("/genesis", "bonds", q.bonds);
+    w.attr("/genesis", "radius_min_m", q.radius_min);
+    w.attr("/genesis", "radius_max_m", q.radius_max);
+    w.attr("/genesis", "porosity", q.porosity);
+    w.attr("/genesis", "coordination", q.coordination);
+    w.attr("/genesis", "locked_in_bond_stress_ratio", q.locked_in_bond_stress_ratio);
+    w.attr("/genesis", "isotropic_stress_error", q.isotropic_stress_error);
+    w.attr("/genesis", "converged", static_cast<std::int64_t>(q.converged));
+    w.attr("/genesis", "steps", q.steps);
+    w.attr("/genesis", "floaters_removed", q.floaters_removed);
+    w.attr("/genesis", "radius_scale", q.radius_scale);
+    w.attr("/genesis", "genesis_cracks", q.genesis_cracks);
+  }
+  w.attr("/", "step", static_cast<std::int64_t>(sim.step_count));
+  w.attr("/", "time", sim.time);
+  w.attr("/", "timestep", sim.dt);
+}
+
+// The columns, units and descriptions of /stress_strain and /cracks are those of the data schema
+// (config/schema.yaml), which the data logger writes by too; a schema column this writer does not know
+// is an error (schema and code must agree).
+namespace {
+template <class T>
+void schema_dataset(H5Writer& w, const std::string& table, const std::string& name, const std::vector<T>& v) {
+  const SchemaColumn& c = data_schema().column(table, name);
+  w.dataset("/" + table + "/" + name, v, c.units, c.description);
+}
+void check_schema_covered(const std::string& table, const std::vector<std::string>& written) {
+  for (const auto& c : data_schema().table(table))
+    if (c.source != "logger" && std::find(written.begin(), written.end(), c.name) == written.end())
+      throw std::logic_error("data schema: column " + table + "/" + c.name + " is not written by the C++ writer");
+}
+}  // namespace
+
+void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) {
+  w.group("/stress_strain");
+  std::vector<std::int64_t> step, tc, sc;
+  std::vector<double> t, ea, el, ev, sa, sl, sd;
+  for (const auto& r : rec) {
+    step.push_back(r.step); t.push_back(r.time); ea.push_back(r.axial_strain); el.push_back(r.lateral_strain);
+    ev.push_back(r.volumetric_strain); sa.push_back(r.axial_stress); sl.push_back(r.lateral_stress);
+    sd.push_back(r.deviatoric_stress); tc.push_back(r.tensile_cracks); sc.push_back(r.shear_cracks);
+  }
+  const std::string T = "stress_strain";
+  schema_dataset(w, T, "step", step);
+  schema_dataset(w, T, "time", t);
+  schema_dataset(w, T, "axial_strain", ea);
+  schema_dataset(w, T, "lateral_strain", el);
+  schema_dataset(w, T, "volumetric_strain", ev);
+  schema_dataset(w, T, "axial_stress", sa);
+  schema_dataset(w, T, "lateral_stress", sl);
+  schema_dataset(w, T, "deviatoric_stress", sd);
+  schema_dataset(w, T, "tensile_cracks", tc);
+  schema_dataset(w, T, "shear_cracks", sc);
+  check_schema_covered(T, {"step", "time", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress",
+                           "lateral_stress", "deviatoric_stress", "tensile_cracks", "shear_cracks"});
+}
+
+void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
+  w.group("/cracks");
+  std::vector<std::int64_t> step, bond;
+  std::vector<double> t, ea, sa, x, y, o, sz;
+  std::vector<std::int32_t> mode, cause;
+  for (const auto& c : cracks) {
+    step.push_back(c.step); bond.push_back(c.bond); t.push_back(c.time); ea.push_back(c.axial_strain);
+    sa.push_back(c.axial_stress); x.push_back(c.x); y.push_back(c.y); o.push_back(c.orientation);
+    sz.push_back(c.size); mode.push_back(static_cast<std::int32_t>(c.mode)); cause.push_back(static_cast<std::int32_t>(c.cause));
+  }
+  const std::string T = "cracks";
+  schema_dataset(w, T, "step", step);
+  schema_dataset(w, T, "time", t);
+  schema_dataset(w, T, "axial_strain", ea);
+  schema_dataset(w, T, "axial_stress", sa);
+  schema_dataset(w, T, "x", x);
+  schema_dataset(w, T, "y", y);
+  schema_dataset(w, T, "orientation", o);
+  schema_dataset(w, T, "size", sz);
+  schema_dataset(w, T, "mode", mode);
+  schema_dataset(w, T, "bond_id", bond);
+  schema_dataset(w, T, "cause", cause);
+  check_schema_covered(T, {"step", "time", "axial_strain", "axial_stress", "x", "y", "orientation", "size", "mode",
+                           "bond_id", "cause"});
+  w.attr("/cracks", "mode_names", std::string("1: tensile, 2: shear"));
+  w.attr("/cracks", "cause_names", std::string("0: load, 1: corrosion"));
+}
+
+void save_sample(const std::string& path, const Simulation& sim, const Config& cfg, const std::map<std::string, std::string>& extra) {
+  H5Writer w(path);
+  auto e = extra;
+  e["kind"] = "sample";
+  write_header(w, cfg, e);
+  write_state(w, sim);
+  write_cracks(w, sim.cracks);
+  w.close();
+}
+
+std::mutex& hdf5_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+Config read_stored_config(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  std::string text;
+  try {
+    text = read_str_attr(f, "/", "config");
+  } catch (...) {
+    text.clear();
+  }
+  H5Fclose(f);
+  if (text.empty()) throw InputError("'" + path + "' has no config attribute (not a pcc_lab sample, result or checkpoint)");
+  return Config::from_yaml_string(text, path + ":/config");
+}
+
+SampleTreatment read_sample_treatment(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  SampleTreatment t;
+  auto num = [&](const char* name, double def) {
+    const std::string v = read_str_attr(f, "/", name);
+    try {
+      return v.empty() ? def : std::stod(v);
+    } catch (...) {
+      return def;
+    }
+  };
+  const std::string sol = read_str_attr(f, "/", "solution");
+  if (!sol.empty()) t.solution = sol;
+  t.days = num("days", 0.0);
+  t.bond_damage = num("bond_damage", 0.0);
+  t.corrosion_cracks = static_cast<std::int64_t>(num("corrosion_cracks", 0.0));
+  H5Fclose(f);
+  return t;
+}
+
+StoredTest read_stored_test(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open result file '" + path + "'");
+  StoredTest t;
+  try {
+    for (const char* g : {"/stress_strain", "/cracks", "/particles"})
+      if (!exists(f, g)) throw InputError("no " + std::string(g) + " (not a biaxial result file)");
+    const auto step = read_ds<std::int64_t>(f, "/stress_strain/step", H5T_NATIVE_INT64);
+    const auto time = read_ds<double>(f, "/stress_strain/time", H5T_NATIVE_DOUBLE);
+    const auto ea = read_ds<double>(f, "/stress_strain/axial_strain", H5T_NATIVE_DOUBLE);
+    const auto el = read_ds<double>(f, "/stress_strain/lateral_strain", H5T_NATIVE_DOUBLE);
+    const auto ev = read_ds<double>(f, "/stress_strain/volumetric_strain", H5T_NATIVE_DOUBLE);
+    const auto sa = read_ds<double>(f, "/stress_strain/axial_stress", H5T_NATIVE_DOUBLE);
+    const auto sl = read_ds<double>(f, "/stress_strain/lateral_stress", H5T_NATIVE_DOUBLE);
+    const auto sd = read_ds<double>(f, "/stress_strain/deviatoric_stress", H5T_NATIVE_DOUBLE);
+    const auto tc = read_ds<std::int64_t>(f, "/stress_strain/tensile_cracks", H5T_NATIVE_INT64);
+    const auto sc = read_ds<std::int64_t>(f, "/stress_strain/shear_cracks", H5T_NATIVE_INT64);
+    for (std::size_t k = 0; k < step.size(); ++k) {
+      StressStrainSample r;
+      r.step = step[k]; r.time = time[k]; r.axial_strain = ea[k]; r.lateral_strain = el[k]; r.volumetric_strain = ev[k];
+      r.axial_stress = sa[k]; r.lateral_stress = sl[k]; r.deviatoric_stress = sd[k];
+      r.tensile_cracks = tc[k]; r.shear_cracks = sc[k];
+      t.record.push_back(r);
+    }
+    const auto cstep = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
+    const auto ctime = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
+    const auto cea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
+    const auto csa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
+    const auto cx = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
+    const auto cy = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
+    const auto co = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
+    const auto cs = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
+    const auto cm = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
+    const auto cb = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
+    const auto cc = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
+    for (std::size_t k = 0; k < cstep.size(); ++k) {
+      CrackEvent e;
+      e.step = cstep[k]; e.time = ctime[k]; e.axial_strain = cea[k]; e.axial_stress = csa[k]; e.x = cx[k]; e.y = cy[k];
+      e.orientation = co[k]; e.size = cs[k]; e.mode = static_cast<CrackMode>(cm[k]); e.bond = cb[k];
+      e.cause = static_cast<CrackCause>(cc[k]);
+      t.cracks.push_back(e);
+    }
+    // the first crack of the axial stage: stored since 2026-12; older files: the first crack at or after the
+    // record's first step
+    const std::int64_t flc = read_num_attr<std::int64_t>(f, "/cracks", "first_loading_crack", H5T_NATIVE_INT64, -1);
+    if (flc >= 0) t.first_loading_crack = static_cast<std::size_t>(flc);
+    else {
+      const std::int64_t s0 = t.record.empty() ? 0 : t.record.front().step;
+      while (t.first_loading_crack < t.cracks.size() && t.cracks[t.first_loading_crack].step < s0) ++t.first_loading_crack;
+    }
+    if (t.first_loading_crack > t.cracks.size()) throw InputError("/cracks first_loading_crack out of range");
+    if (exists(f, "/flaws")) {
+      const auto ap = read_ds<double>(f, "/flaws/aperture", H5T_NATIVE_DOUBLE);
+      if (exists(f, "/flaws/cx")) {
+        const auto fx = read_ds<double>(f, "/flaws/cx", H5T_NATIVE_DOUBLE), fy = read_ds<double>(f, "/flaws/cy", H5T_NATIVE_DOUBLE);
+        const auto fl = read_ds<double>(f, "/flaws/length", H5T_NATIVE_DOUBLE), fa = read_ds<double>(f, "/flaws/angle", H5T_NATIVE_DOUBLE);
+        for (std::size_t k = 0; k < fx.size(); ++k) {
+          Flaw q;
+          q.cx = fx[k]; q.cy = fy[k]; q.length = fl[k]; q.angle = fa[k]; q.aperture = ap[k];
+          t.flaws.push_back(q);
+        }
+      } else {
+        const auto x0 = read_ds<double>(f, "/flaws/x0", H5T_NATIVE_DOUBLE), y0 = read_ds<double>(f, "/flaws/y0", H5T_NATIVE_DOUBLE);
+        const auto x1 = read_ds<double>(f, "/flaws/x1", H5T_NATIVE_DOUBLE), y1 = read_ds<double>(f, "/flaws/y1", H5T_NATIVE_DOUBLE);
+        for (std::size_t k = 0; k < x0.size(); ++k) t.flaws.push_back(Flaw::from_segment(x0[k], y0[k], x1[k], y1[k], ap[k]));
+      }
+    }
+    t.radii = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
+    if (exists(f, "/summary")) t.summary_json = read_str_attr(f, "/summary", "summary_json");
+  } catch (const std::exception& e) {
+    H5Fclose(f);
+    throw InputError("result file '" + path + "': " + e.what());
+  }
+  H5Fclose(f);
+  return t;
+}
+
+std::string read_config_text(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open HDF5 file '" + path + "'");
+  std::string s = read_str_attr(f, "/", "config");
+  H5Fclose(f);
+  return s;
+}
+
+namespace {
+// Every field of a loaded state, checked before it reaches the engine: an error names the file, the
+// dataset and the first bad row (instead of a numerical blow-up later).
+void validate_state(const std::string& path, const Simulation& sim) {
+  const auto& P = sim.particles;
+  const std::size_t n = P.x.size();
+  auto bad = [&](const std::string& what, std::size_t k) {
+    throw InputError("sample file '" + path + "': " + what + " (row " + std::to_string(k) + ")");
+  };
+  for (const auto* v : {&P.y, &P.r, &P.vx, &P.vy, &P.w, &P.theta, &P.m, &P.I})
+    if (v->size() != n) throw InputError("sample file '" + path + "': /particles datasets differ in length");
+  if (P.id.size() != n) throw InputError("sample file '" + path + "': /particles/id differs in length");
+  if (n == 0) throw InputError("sample file '" + path + "': no particles");
+  const double xl = sim.walls[kLeft].pos, xr = sim.walls[kRight].pos, yb = sim.walls[kBottom].pos, yt = sim.walls[kTop].pos;
+  if (!(std::isfinite(xl) && std::isfinite(xr) && std::isfinite(yb) && std::isfinite(yt) && xr > xl && yt > yb))
+    throw InputError("sample file '" + path + "': /walls/position is not a box (left < right, bottom < top, finite)");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(std::isfinite(P.r[k]) && P.r[k] > 0)) bad("/particles/radius must be finite and > 0", k);
+    if (!(std::isfinite(P.x[k]) && std::isfinite(P.y[k]))) bad("/particles/x, y must be finite", k);
+    if (!(std::isfinite(P.vx[k]) && std::isfinite(P.vy[k]) && std::isfinite(P.w[k]) && std::isfinite(P.theta[k])))
+      bad("/particles/vx, vy, omega, theta must be finite", k);
+    if (!(std::isfinite(P.m[k]) && P.m[k] > 0 && std::isfinite(P.I[k]) && P.I[k] > 0))
+      bad("/particles/mass and inertia must be finite and > 0", k);
+    if (P.x[k] < xl - P.r[k] || P.x[k] > xr + P.r[k] || P.y[k] < yb - P.r[k] || P.y[k] > yt + P.r[k])
+      bad("/particles/x, y: the particle lies outside the walls", k);
+  }
+  const auto& B = sim.bonds;
+  const std::size_t nb = B.i.size();
+  for (const auto* v : {&B.rbar0, &B.damage, &B.rbar, &B.kn, &B.ks, &B.fn, &B.fs, &B.mom, &B.sigma_c, &B.tau_c})
+    if (v->size() != nb) throw InputError("sample file '" + path + "': /bonds datasets differ in length");
+  if (B.j.size() != nb || B.intact.size() != nb || B.mode.size() != nb)
+    throw InputError("sample file '" + path + "': /bonds datasets differ in length");
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
+      bad("/bonds/i, j: a bond refers to a missing particle", k);
+    if (B.i[k] == B.j[k]) bad("/bonds/i, j: a bond joins a particle to itself", k);
+    if (!(std::isfinite(B.damage[k]) && B.damage[k] >= 0 && B.damage[k] <= 1)) bad("/bonds/damage must be in [0, 1]", k);
+    if (!(std::isfinite(B.rbar[k]) && B.rbar[k] >= 0 && std::isfinite(B.rbar0[k]) && B.rbar0[k] > 0))
+      bad("/bonds/radius must be finite and >= 0, radius0 > 0", k);
+    if (!(std::isfinite(B.kn[k]) && B.kn[k] >= 0 && std::isfinite(B.ks[k]) && B.ks[k] >= 0))
+      bad("/bonds/kn, ks must be finite and >= 0", k);
+    if (!(std::isfinite(B.fn[k]) && std::isfinite(B.fs[k]) && std::isfinite(B.mom[k]))) bad("/bonds/fn, fs, moment must be finite", k);
+    if (!(B.sigma_c[k] > 0 && B.tau_c[k] > 0) || std::isnan(B.sigma_c[k]) || std::isnan(B.tau_c[k]))
+      bad("/bonds/sigma_c, tau_c must be > 0", k);
+  }
+}
+}  // namespace
+
+Config load_sample(const std::string& path, Simulation& sim) { return load_state_file(path, sim, "sample"); }
+
+Config load_state_file(const std::string& path, Simulation& sim, const std::string& want_kind) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError("cannot open sample file '" + path + "'");
+  try {
+    if (!exists(f, "/particles") || !exists(f, "/bonds"))
+      throw InputError("sample file '" + path + "' has no /particles or /bonds (not a pcc_lab sample)");
+    // a result or a checkpoint is not a sample (its bonds are broken by the test it records)
+    const std::string kind = read_str_attr(f, "/", "kind");
+    if (!kind.empty() && kind != want_kind)
+      throw InputError("'" + path + "' is a " + kind + " file, not a " + want_kind +
+                       (want_kind == "sample" ? " (use the sample a test started from: pcc_lab genesis --out, corrode --out)" : ""));
+    Config stored = Config::from_yaml_string(read_str_attr(f, "/", "config"), path + ":/config");
+    auto& P = sim.particles;
+    P = Particles{};
+    P.id = read_ds<std::int64_t>(f, "/particles/id", H5T_NATIVE_INT64);
+    P.x = read_ds<double>(f, "/particles/x", H5T_NATIVE_DOUBLE);
+    P.y = read_ds<double>(f, "/particles/y", H5T_NATIVE_DOUBLE);
+    P.r = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
+    P.vx = read_ds<double>(f, "/particles/vx", H5T_NATIVE_DOUBLE);
+    P.vy = read_ds<double>(f, "/particles/vy", H5T_NATIVE_DOUBLE);
+    P.w = read_ds<double>(f, "/particles/omega", H5T_NATIVE_DOUBLE);
+    P.theta = read_ds<double>(f, "/particles/theta", H5T_NATIVE_DOUBLE);
+    P.m = read_ds<double>(f, "/particles/mass", H5T_NATIVE_DOUBLE);
+    P.I = read_ds<double>(f, "/particles/inertia", H5T_NATIVE_DOUBLE);
+    const std::size_t n = P.x.size();
+    P.fx.assign(n, 0); P.fy.assign(n, 0); P.mz.assign(n, 0);
+    auto& B = sim.bonds;
+    B = Bonds{};
+    B.i = read_ds<std::int32_t>(f, "/bonds/i", H5T_NATIVE_INT32);
+    B.j = read_ds<std::int32_t>(f, "/bonds/j", H5T_NATIVE_INT32);
+    B.rbar0 = read_ds<double>(f, "/bonds/radius0", H5T_NATIVE_DOUBLE);
+    B.damage = read_ds<double>(f, "/bonds/damage", H5T_NATIVE_DOUBLE);
+    B.rbar = read_ds<double>(f, "/bonds/radius", H5T_NATIVE_DOUBLE);
+    B.kn = read_ds<double>(f, "/bonds/kn", H5T_NATIVE_DOUBLE);
+    B.ks = read_ds<double>(f, "/bonds/ks", H5T_NATIVE_DOUBLE);
+    B.fn = read_ds<double>(f, "/bonds/fn", H5T_NATIVE_DOUBLE);
+    B.fs = read_ds<double>(f, "/bonds/fs", H5T_NATIVE_DOUBLE);
+    B.mom = read_ds<double>(f, "/bonds/moment", H5T_NATIVE_DOUBLE);
+    B.sigma_c = read_ds<double>(f, "/bonds/sigma_c", H5T_NATIVE_DOUBLE);
+    B.tau_c = read_ds<double>(f, "/bonds/tau_c", H5T_NATIVE_DOUBLE);
+    auto intact = read_ds<std::int32_t>(f, "/bonds/intact", H5T_NATIVE_INT32);
+    B.intact.assign(intact.begin(), intact.end());
+    B.mode = read_ds<std::int32_t>(f, "/bonds/mode", H5T_NATIVE_INT32);
+    B.area.resize(B.size());
+    B.inertia.resize(B.size());
+    for (std::size_t k = 0; k < B.size(); ++k) {
+      if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
+        throw InputError("sample file '" + path + "': bond " + std::to_string(k) + " refers to a missing particle");
+      B.update_geometry(k, stored.sample.thickness);
+    }
+    auto pos = read_ds<double>(f, "/walls/position", H5T_NATIVE_DOUBLE);
+    auto vel = read_ds<double>(f, "/walls/velocity", H5T_NATIVE_DOUBLE);
+    auto frc = read_ds<double>(f, "/walls/force", H5T_NATIVE_DOUBLE);
+    auto act = read_ds<std::int32_t>(f, "/walls/active", H5T_NATIVE_INT32);
+    for (int k = 0; k < 4 && k < static_cast<int>(pos.size()); ++k) {
+      sim.walls[k].pos = pos[k]; sim.walls[k].vel = vel[k]; sim.walls[k].force = frc[k]; sim.walls[k].active = act[k];
+      sim.walls[k].cand.clear(); sim.walls[k].cand_fs.clear();
+    }
+    sim.pairs = PairList{};
+    if (exists(f, "/contacts/i")) {
+      sim.pairs.i = read_ds<std::int32_t>(f, "/contacts/i", H5T_NATIVE_INT32);
+      sim.pairs.j = read_ds<std::int32_t>(f, "/contacts/j", H5T_NATIVE_INT32);
+      sim.pairs.fs = read_ds<double>(f, "/contacts/fs", H5T_NATIVE_DOUBLE);
+      sim.pairs.fn = read_ds<double>(f, "/contacts/fn", H5T_NATIVE_DOUBLE);
+    }
+    sim.cracks.clear();
+    if (exists(f, "/cracks/step")) {
+      auto step = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
+      auto t = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
+      auto ea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
+      auto sa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
+      auto x = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
+      auto y = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
+      auto o = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
+      auto sz = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
+      auto mode = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
+      auto bond = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
+      auto cause = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
+      for (std::size_t k = 0; k < step.size(); ++k) {
+        CrackEvent e;
+        e.step = step[k]; e.time = t[k]; e.axial_strain = ea[k]; e.axial_stress = sa[k]; e.x = x[k]; e.y = y[k];
+        e.orientation = o[k]; e.size = sz[k]; e.mode = static_cast<CrackMode>(mode[k]); e.bond = bond[k];
+        e.cause = static_cast<CrackCause>(cause[k]);
+        sim.cracks.push_back(e);
+      }
+    }
+    sim.genesis = GenesisQuality{};
+    if (exists(f, "/genesis")) {
+      auto& q = sim.genesis;
+      q.known = true;
+      q.particles = read_num_attr<std::int64_t>(f, "/genesis", "particles", H5T_NATIVE_INT64, 0);
+      q.bonds = read_num_attr<std::int64_t>(f, "/genesis", "bonds", H5T_NATIVE_INT64, 0);
+      q.radius_min = read_num_attr<double>(f, "/genesis", "radius_min_m", H5T_NATIVE_DOUBLE, 0.0);
+      q.radius_max = read_num_attr<double>(f, "/genesis", "radius_max_m", H5T_NATIVE_DOUBLE, 0.0);
+      q.porosity = read_num_attr<double>(f, "/genesis", "porosity", H5T_NATIVE_DOUBLE, 0.0);
+      q.coordination = read_num_attr<double>(f, "/genesis", "coordination", H5T_NATIVE_DOUBLE, 0.0);
+      q.locked_in_bond_stress_ratio = read_num_attr<double>(f, "/genesis", "locked_in_bond_stress_ratio", H5T_NATIVE_DOUBLE, 0.0);
+      q.isotropic_stress_error = read_num_attr<double>(f, "/genesis", "isotropic_stress_error", H5T_NATIVE_DOUBLE, 0.0);
+      q.converged = read_num_attr<std::int64_t>(f, "/genesis", "converged", H5T_NATIVE_INT64, 0) != 0;
+      q.steps = read_num_attr<std::int64_t>(f, "/genesis", "steps", H5T_NATIVE_INT64, 0);
+      q.floaters_removed = read_num_attr<std::int64_t>(f, "/genesis", "floaters_removed", H5T_NATIVE_INT64, 0);
+      q.radius_scale = read_num_attr<double>(f, "/genesis", "radius_scale", H5T_NATIVE_DOUBLE, 1.0);
+      q.genesis_cracks = read_num_attr<std::int64_t>(f, "/genesis", "genesis_cracks", H5T_NATIVE_INT64, 0);
+    }
+    sim.step_count = read_num_attr<std::int64_t>(f, "/", "step", H5T_NATIVE_INT64, 0);
+    sim.time = read_num_attr<double>(f, "/", "time", H5T_NATIVE_DOUBLE, 0.0);
+    sim.dt = read_num_attr<double>(f, "/", "timestep", H5T_NATIVE_DOUBLE, 0.0);
+    H5Fclose(f);
+    f = -1;
+    validate_state(path, sim);
+    sim.invalidate();
+    return stored;
+  } catch (...) {
+    if (f >= 0) H5Fclose(f);
+    throw;
+  }
+}
+
+namespace {
+/// Integer, flag and enum members of the checkpoint, carried as int64 attributes.
+struct CheckpointInts {
+  std::int64_t need_rebuild = 0, context_cause = 0, phase = 0, held = 0, hold = 0, confined = 0;
+};
+/// The scalar attributes of /checkpoint, listed once for writing and reading: f(name, field) with a
+/// double or int64 field.
+template <class F>
+void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& ctx_strain, BiaxialTestState& ts,
+                        CheckpointInts& n, F&& f) {
+  f("skin", es.skin);
+  f("builds", es.builds);
+  f("wall_moved", es.wall_moved);
+  f("max_disp2", es.max_disp2);
+  f("max_v2", es.max_v2);
+  f("need_rebuild", n.need_rebuild);
+  f("thickness", cp.thickness);
+  f("contact_modulus", cp.contact_modulus);
+  f("stiffness_ratio", cp.stiffness_ratio);
+  f("friction", cp.friction);
+  f("wall_modulus", cp.wall_modulus);
+  f("wall_friction", cp.wall_friction);
+  f("damping", cp.damping);
+  f("context_axial_strain", ctx_strain);
+  f("context_cause", n.context_cause);
+  f("test_phase", n.phase);
+  f("test_start_step", ts.start_step);
+  f("test_loading_start_step", ts.loading_start_step);
+  f("test_H0", ts.H0);
+  f("test_W0", ts.W0);
+  f("test_next_record", ts.next_record);
+  f("test_peak_axial", ts.peak_axial);
+  f("test_confinement_error_max", ts.confinement_error_max);
+  f("test_confinement_error_step_max", ts.confinement_error_step_max);
+  f("test_servo_integral_left", ts.servo_integral[0]);
+  f("test_servo_integral_right", ts.servo_integral[1]);
+  f("test_release_from", ts.release_from);
+  f("test_held", n.held);
+  f("test_hold", n.hold);
+  f("test_confined", n.confined);
+  f("test_first_crack", ts.first_crack);
+  f("test_axial_strain_rate", ts.axial_strain_rate);
+  f("test_stop_at_fraction_of_peak", ts.stop_at_fraction_of_peak);
+  f("test_max_axial_strain", ts.max_axial_strain);
+}
+}  // namespace
+
+void write_checkpoint(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
+                      const std::string& job_json) {
+  const std::string tmp = path + ".tmp";
+  {
+    H5Writer w(tmp);
+    write_header(w, cfg, {{"kind", "checkpoint"}});
+    write_state(w, sim);
+    write_cracks(w, sim.cracks);
+    write_record(w, test.record());
+    w.group("/checkpoint");
+    const std::string g = "/checkpoint";
+    w.dataset(g + "/contact_kn", sim.pairs.kn, "N/m", "contact normal stiffness of each listed pair");
+    w.dataset(g + "/contact_ks", sim.pairs.ks, "N/m", "contact shear stiffness of each listed pair");
+    std::vector<std::int32_t> cand;
+    std::vector<std::int64_t> ncand;
+    std::vector<double> cfs, wsh, wst, wpos0;
+    std::vector<std::int64_t> wct;
+    const Simulation::EngineState es = sim.engine_state();
+    for (int k = 0; k < 4; ++k) {
+      const Wall& wl = sim.walls[k];
+      cand.insert(cand.end(), wl.cand.begin(), wl.cand.end());
+      cfs.insert(cfs.end(), wl.cand_fs.begin(), wl.cand_fs.end());
+      ncand.push_back(static_cast<std::int64_t>(wl.cand.size()));
+      wsh.push_back(wl.shear_force);
+      wst.push_back(wl.stiffness);
+      wct.push_back(wl.contacts);
+      wpos0.push_back(es.wall_pos0[k]);
+    }
+    w.dataset(g + "/wall_candidates", cand, "-", "wall contact candidates, walls in /walls order");
+    w.dataset(g + "/wall_candidate_count", ncand, "-", "candidates per wall");
+    w.dataset(g + "/wall_candidate_fs", cfs, "N", "shear history of each wall candidate");
+    w.dataset(g + "/wall_shear_force", wsh, "N", "tangential force on each wall");
+    w.dataset(g + "/wall_stiffness", wst, "N/m", "summed contact stiffness of each wall");
+    w.dataset(g + "/wall_contacts", wct, "-", "contacts of each wall");
+    w.dataset(g + "/wall_position_at_rebuild", wpos0, "m", "wall positions at the last list rebuild");
+    w.dataset(g + "/x0", es.x0, "m", "particle x at the last list rebuild");
+    w.dataset(g + "/y0", es.y0, "m", "particle y at the last list rebuild");
+    w.dataset(g + "/r0", es.r0, "m", "particle radius at the last list rebuild");
+    BiaxialTestState ts = test.state();
+    Simulation::EngineState est = es;
+    ContactParams cpar = sim.params;
+    double ctx_strain = sim.context_axial_strain;
+    CheckpointInts n{est.need_rebuild, static_cast<std::int64_t>(sim.context_cause), ts.phase, ts.held, ts.hold, ts.confined};
+    checkpoint_scalars(est, cpar, ctx_strain, ts, n, [&](const char* name, auto& v) { w.attr(g, name, v); });
+    w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
+    w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
+    w.attr(g, "job_json", job_json);
+    w.close();
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw InputError("cannot write checkpoint '" + path + "' (rename from " + tmp + " failed)");
+}
+
+Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
+  Checkpoint cp;
+  std::string kind;
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) throw InputError("cannot open checkpoint file '" + path + "'");
+    try {
+      kind = exists(f, "/checkpoint") ? read_str_attr(f, "/", "kind") : std::string();
+    } catch (...) {
+      kind.clear();
+    }
+    H5Fclose(f);
+  }
+  if (kind != "checkpoint")
+    throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint; write one with --checkpoint)");
+  cp.config = load_state_file(path, sim, "checkpoint");
+  const StoredTest st = read_stored_test(path);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  try {
+    const std::string g = "/checkpoint";
+    sim.pairs.kn = read_ds<double>(f, g + "/contact_kn", H5T_NATIVE_DOUBLE);
+    sim.pairs.ks = read_ds<double>(f, g + "/contact_ks", H5T_NATIVE_DOUBLE);
+    const auto cand = read_ds<std::int32_t>(f, g + "/wall_candidates", H5T_NATIVE_INT32);
+    const auto ncand = read_ds<std::int64_t>(f, g + "/wall_candidate_count", H5T_NATIVE_INT64);
+    const auto cfs = read_ds<double>(f, g + "/wall_candidate_fs", H5T_NATIVE_DOUBLE);
+    const auto wsh = read_ds<double>(f, g + "/wall_shear_force", H5T_NATIVE_DOUBLE);
+    const auto wst = read_ds<double>(f, g + "/wall_stiffness", H5T_NATIVE_DOUBLE);
+    const auto wct = read_ds<std::int64_t>(f, g + "/wall_contacts", H5T_NATIVE_INT64);
+    const auto wpos0 = read_ds<double>(f, g + "/wall_position_at_rebuild", H5T_NATIVE_DOUBLE);
+    if (ncand.size() != 4 || wsh.size() != 4 || wst.size() != 4 || wct.size() != 4 || wpos0.size() != 4 ||
+        cand.size() != cfs.size())
+      throw InputError("checkpoint '" + path + "': malformed wall candidates");
+    Simulation::EngineState es;
+    std::size_t off = 0;
+    for (int k = 0; k < 4; ++k) {
+      Wall& wl = sim.walls[k];
+      const std::size_t m = static_cast<std::size_t>(ncand[k]);
+      if (off + m > cand.size()) throw InputError("checkpoint '" + path + "': malformed wall candidates");
+      wl.cand.assign(cand.begin() + off, cand.begin() + off + m);
+      wl.cand_fs.assign(cfs.begin() + off, cfs.begin() + off + m);
+      for (auto c : wl.cand)
+        if (c < 0 || static_cast<std::size_t>(c) >= sim.particles.size())
+          throw InputError("checkpoint '" + path + "': a wall candidate names a missing particle");
+      off += m;
+      wl.shear_force = wsh[k];
+      wl.stiffness = wst[k];
+      wl.contacts = static_cast<int>(wct[k]);
+      es.wall_pos0[k] = wpos0[k];
+    }
+    for (std::size_t k = 0; k < sim.pairs.size(); ++k)
+      if (sim.pairs.i[k] < 0 || sim.pairs.j[k] <= sim.pairs.i[k] ||
+          static_cast<std::size_t>(sim.pairs.j[k]) >= sim.particles.size())
+        throw InputError("checkpoint '" + path + "': contact " + std::to_string(k) + " names a missing particle");
+    es.x0 = read_ds<double>(f, g + "/x0", H5T_NATIVE_DOUBLE);
+    es.y0 = read_ds<double>(f, g + "/y0", H5T_NATIVE_DOUBLE);
+    es.r0 = read_ds<double>(f, g + "/r0", H5T_NATIVE_DOUBLE);
+    BiaxialTestState& ts = cp.test;
+    CheckpointInts n{};
+    checkpoint_scalars(es, sim.params, sim.context_axial_strain, ts, n, [&](const char* name, auto& v) {
+      using T = std::decay_t<decltype(v)>;
+      v = read_num_attr<T>(f, g, name, std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64, T{});
+    });
+    es.need_rebuild = n.need_rebuild != 0;
+    sim.context_cause = static_cast<CrackCause>(n.context_cause);
+    ts.phase = static_cast<int>(n.phase);
+    ts.held = static_cast<int>(n.held);
+    ts.hold = n.hold != 0;
+    ts.confined = n.confined != 0;
+    ts.record = st.record;
+    ts.stop_reason = read_str_attr(f, g, "test_stop_reason");
+    if (ts.stop_reason == "-") ts.stop_reason.clear();
+    cp.job_json = read_str_attr(f, g, "job_json");
+    H5Fclose(f);
+    sim.restore_engine_state(es);
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  return cp;
+}
+
+void write_result(const std::string& path, const Simulation& sim, const Config& cfg, const BiaxialTest& test,
+                  const nlohmann::ordered_json& summary, const std::vector<Flaw>& flaws) {
+  std::lock_guard<std::mutex> lock(hdf5_mutex());
+  H5Writer w(path);
+  std::map<std::string, std::string> extra{{"kind", "biaxial_result"}};
+  if (summary.contains("solution")) extra["solution"] = summary["solution"].get<std::string>();
+  if (summary.contains("days")) {
+    std::ostringstream os;
+    os << summary["days"].get<double>();
+    extra["days"] = os.str();
+    extra["label"] = extra["solution"] + (extra["solution"] == "air" ? "" : ", " + os.str() + " d");
+  }
+  write_header(w, cfg, extra);
+  write_record(w, test.record());
+  write_cracks(w, sim.cracks);
+  w.attr("/cracks", "first_loading_crack", static_cast<std::int64_t>(test.first_loading_crack()));
+  write_state(w, sim);
+  w.group("/summary");
+  for (const auto& kv : summary.items()) {
+    if (kv.value().is_number_integer()) w.attr("/summary", kv.key(), static_cast<std::int64_t>(kv.value().get<long long>()));
+    else if (kv.value().is_number()) w.attr("/summary", kv.key(), kv.value().get<double>());
+    else if (kv.value().is_null()) w.attr("/summary", kv.key(), std::nan(""));
+    else if (kv.value().is_string()) w.attr("/summary", kv.key(), kv.value().get<std::string>());
+    else if (kv.value().is_array()) w.attr("/summary", kv.key(), kv.value().dump());
+  }
+  w.attr("/summary", "summary_json", summary.dump());
+  if (!flaws.empty()) {
+    w.group("/flaws");
+    std::vector<double> x0, y0, x1, y1, ap;
+    for (const auto& f : flaws) {
+      double a, b, c, d;
+      f.endpoints(a, b, c, d);
+      x0.push_back(a); y0.push_back(b); x1.push_back(c); y1.push_back(d); ap.push_back(f.aperture);
+    }
+    w.dataset("/flaws/x0", x0, "m", "flaw start x");
+    w.dataset("/flaws/y0", y0, "m", "flaw start y");
+    w.dataset("/flaws/x1", x1, "m", "flaw end x");
+    w.dataset("/flaws/y1", y1, "m", "flaw end y");
+    w.dataset("/flaws/aperture", ap, "m", "flaw opening");
+    std::vector<double> cx, cy, len, ang;
+    for (const auto& f : flaws) {
+      cx.push_back(f.cx); cy.push_back(f.cy); len.push_back(f.length); ang.push_back(f.angle);
+    }
+    w.dataset("/flaws/cx", cx, "m", "flaw centre x");
+    w.dataset("/flaws/cy", cy, "m", "flaw centre y");
+    w.dataset("/flaws/length", len, "m", "flaw length");
+    w.dataset("/flaws/angle", ang, "rad", "flaw direction from +x");
+  }
+  w.close();
+}
+
+}  // namespace pcc

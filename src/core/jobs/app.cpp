@@ -1,0 +1,156 @@
+// pcc_lab core: CLI/ROS jobs.
+#include "pcc_lab/jobs/app.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "pcc_lab/pcc/corrosion.hpp"
+#include "pcc_lab/lab/crack_analysis.hpp"
+#include <mutex>
+#include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/pcc/probe.hpp"
+#include "pcc_lab/base/version.hpp"
+
+#ifndef PCC_LAB_DEFAULT_CONFIG
+#define PCC_LAB_DEFAULT_CONFIG ""
+#endif
+
+namespace pcc {
+
+std::string default_config_path() { return PCC_LAB_DEFAULT_CONFIG; }
+
+Config default_config() {
+  const std::string p = default_config_path();
+  if (!p.empty() && std::ifstream(p).good()) return Config::from_file(p);
+  return Config{};
+}
+
+namespace {
+double mpa(double pa) { return pa / 1e6; }
+}  // namespace
+
+nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Lab lab(cfg);
+  lab.progress = progress;
+  const GenesisReport rep = lab.generate(cfg);
+  lab.save(out);
+  const auto& sim = lab.sim();
+  nlohmann::ordered_json j;
+  j["particles"] = rep.particles;
+  j["bonds"] = rep.bonds;
+  j["floaters_removed"] = rep.floaters_removed;
+  j["porosity"] = rep.porosity;
+  j["bond_coordination"] = rep.particles ? 2.0 * rep.bonds / rep.particles : 0.0;
+  j["contact_coordination"] = rep.coordination;
+  j["isotropic_stress_mpa"] = mpa(rep.isotropic_stress);
+  j["steps"] = rep.steps;
+  j["seed"] = cfg.seed;
+  j["genesis"] = genesis_json(sim.genesis);
+  j["sample_file"] = out;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return j;
+}
+
+nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sample, const std::string& out,
+                                       const AppProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Lab lab(cfg);
+  lab.progress = progress;
+  if (sample.empty()) lab.generate(cfg);
+  else lab.load(sample);  // the sample keeps its identity: seed, geometry and material from the file
+  const CorrosionReport rep = lab.corrode(cfg.corrosion);
+  lab.save(out);
+  const auto& sim = lab.sim();
+  nlohmann::ordered_json j;
+  j["particles"] = sim.particles.size();
+  j["bonds"] = sim.bonds.size();
+  j["intact_bonds"] = sim.bonds.count_intact();
+  j["solution"] = lab.record().solution;
+  j["days"] = lab.record().days;
+  j["bond_damage"] = lab.record().bond_damage;
+  j["corrosion_cracks"] = lab.record().corrosion_cracks;
+  j["steps"] = rep.steps;
+  j["seed"] = lab.config().seed;
+  j["warnings"] = rep.warnings;
+  j["sample_file"] = out;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return j;
+}
+
+nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params) {
+  if (params.tip_distance < 0 || params.link_distance < 0 || params.bridge_halfwidth < 0 || params.touch_distance < 0)
+    throw InputError("cracks: distances must be >= 0 (0: the default)");
+  if (params.early_cracks < 0) throw InputError("cracks: --early-cracks must be >= 0");
+  const StoredTest t = read_stored_test(result_file);
+  const double d = mean_diameter(t.radii);
+  auto ca = analyse_cracks(t.cracks, t.first_loading_crack, t.record, t.flaws, d, params);
+  nlohmann::ordered_json j;
+  j["result_file"] = result_file;
+  j["peak_axial_stress_mpa"] = mpa(ca.sigma_p);
+  j["crack_initiation_stress_mpa"] = mpa(ca.sigma_i);
+  j["mean_diameter"] = d;
+  j["tip_distance"] = params.tip_distance > 0 ? params.tip_distance : 3.0 * d;
+  j["link_distance"] = params.link_distance > 0 ? params.link_distance : 1.5 * d;
+  j["bridge_halfwidth"] = params.bridge_halfwidth;  // 0: half of each bridge's length
+  j["touch_distance"] = params.touch_distance > 0 ? params.touch_distance : d;
+  crack_analysis_json(j, ca, t.flaws.size());
+  return j;
+}
+
+
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
+  // The lab procedure (pcc::Lab, lab.hpp), in the order of the paper's experiments: sample, flaws,
+  // immersion, confinement, axial loading.
+  Lab lab(job.config);
+  lab.progress = progress;
+  if (!job.resume_file.empty()) {
+    lab.resume(job.resume_file);
+  } else {
+    if (!job.sample_file.empty()) lab.load(job.sample_file);
+    else lab.generate(job.config);
+    if (!job.flaw_layout.empty() || !job.flaws.empty()) lab.cut_flaws(job.flaw_layout, job.flaws);
+    lab.corrode(job.config.corrosion);
+    lab.confine(job.config.test.confining_stress);
+    lab.start_loading();
+  }
+  const double emax = lab.test().test_config().max_axial_strain;
+  const bool checkpoints = job.checkpoint_every > 0 && !job.checkpoint_file.empty();
+  std::int64_t k = 0;
+  while (lab.advance()) {
+    const auto& sim = lab.sim();
+    const bool conf = lab.test().phase() == BiaxialTest::Phase::confining;
+    // checkpoints at fixed cycles (multiples of checkpoint_every), so a resumed run writes them where the
+    // uninterrupted one does
+    if (checkpoints && sim.step_count % job.checkpoint_every == 0) {
+      lab.checkpoint(job.checkpoint_file);
+      if (progress)
+        progress({conf ? "confining" : "loading", conf ? 0.0 : std::min(1.0, lab.test().current().axial_strain / emax),
+                  sim.step_count, "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false});
+    }
+    if (++k % 200 != 0 || !progress) continue;
+    const auto cur = lab.test().current();
+    std::ostringstream os;
+    if (conf) {
+      os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
+      progress({"confining", 0.0, sim.step_count, os.str(), false});
+    } else {
+      os.setf(std::ios::fixed);
+      os.precision(3);
+      os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
+         << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
+      progress({"loading", std::min(1.0, cur.axial_strain / emax), sim.step_count, os.str(), false});
+    }
+  }
+  auto j = lab.summary();
+  if (!job.result_file.empty()) {
+    write_result(job.result_file, lab.sim(), lab.config(), lab.test(), j, lab.record().flaws);
+    j["result_file"] = job.result_file;
+  }
+  return j;
+}
+
+}  // namespace pcc

@@ -1,0 +1,327 @@
+// pcc_lab core: calibration and inverse analysis.
+#include "pcc_lab/jobs/calibrate.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <thread>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/pcc/corrosion.hpp"
+#include "pcc_lab/lab/genesis.hpp"
+#include "pcc_lab/pcc/nmr.hpp"
+
+namespace pcc {
+
+namespace {
+void mean_std(const std::vector<double>& v, double& m, double& s) {
+  m = 0;
+  for (double x : v) m += x;
+  m /= v.size();
+  s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  s = v.size() > 1 ? std::sqrt(s / (v.size() - 1)) : 0.0;
+}
+
+}  // namespace
+
+MacroProps measure_macro(const Config& cfg, int seeds, int workers) {
+  std::vector<double> p(seeds), e(seeds), n(seeds);
+  std::vector<std::exception_ptr> err(seeds);
+  auto one = [&](int s) {
+    try {
+      Config c = cfg;
+      c.seed = cfg.seed + s;
+      c.output.progress = false;
+      // peak, E and nu are all read before the peak: the post-peak branch past 80 % of it is not needed
+      c.test.stop_at_fraction_of_peak = std::max(c.test.stop_at_fraction_of_peak, 0.8);
+      BiaxialJob job;
+      job.config = c;
+      auto j = run_biaxial_job(job);
+      p[s] = j["peak_axial_stress_mpa"].get<double>() * 1e6;
+      e[s] = j["youngs_modulus_gpa"].get<double>() * 1e9;
+      n[s] = j["poisson_ratio"].get<double>();
+    } catch (...) {
+      err[s] = std::current_exception();
+    }
+  };
+  // Seeds are independent runs: `workers` of them at a time, each on simulation.threads threads. The
+  // result of a seed does not depend on how many run beside it.
+  const int w = std::max(1, std::min(workers, seeds));
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int k = 0; k < w; ++k)
+    pool.emplace_back([&] {
+      for (int s; (s = next++) < seeds;) one(s);
+    });
+  for (auto& t : pool) t.join();
+  for (auto& x : err)
+    if (x) std::rethrow_exception(x);
+  MacroProps m;
+  mean_std(p, m.peak, m.peak_std);
+  mean_std(e, m.E, m.E_std);
+  mean_std(n, m.nu, m.nu_std);
+  m.runs = seeds;
+  return m;
+}
+
+namespace {
+bool solve3(const double A[3][3], const double r[3], double x[3]) {
+  const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+  if (std::fabs(det) < 1e-12) return false;
+  for (int c = 0; c < 3; ++c) {
+    double M[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) M[i][j] = j == c ? r[i] : A[i][j];
+    x[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+            M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+  }
+  return true;
+}
+}  // namespace
+
+CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, int seeds, int max_iter,
+                            const std::function<void(const CalibrationIteration&)>& on_iteration, int workers,
+                            const MacroProps* base_measured) {
+  // Quasi-Newton (Broyden) search in log space. Parameters: p0 = log of the moduli E* and Ebar (scaled
+  // together), p1 = log of the stiffness ratios kn/ks (contacts and bonds together), p2 = log of the bond
+  // strengths (means and stds, normal and shear, together). Outputs: log peak, log E, log nu. The initial
+  // Jacobian encodes the usual BPM sensitivities (E ~ moduli and falls with kn/ks, nu rises with kn/ks,
+  // peak ~ strength), measured on this engine; Broyden updates it from each iteration's response.
+  CalibrationResult res;
+  Config c = base;
+  double J[3][3] = {{0.0, 0.0, 1.0}, {1.0, -0.38, 0.0}, {0.0, 0.86, 0.0}};
+  double prev_p[3] = {0, 0, 0}, prev_y[3] = {0, 0, 0};
+  const double yt[3] = {std::log(tg.peak), std::log(tg.E), std::log(tg.nu)};
+  auto apply = [&](const double dp[3]) {
+    const double fm = std::exp(dp[0]), fk = std::exp(dp[1]), fs = std::exp(dp[2]);
+    c.material.contact_modulus *= fm;
+    c.material.bond_modulus *= fm;
+    c.material.stiffness_ratio *= fk;
+    c.material.bond_stiffness_ratio *= fk;
+    c.material.bond_normal_strength_mean *= fs;
+    c.material.bond_normal_strength_std *= fs;
+    c.material.bond_shear_strength_mean *= fs;
+    c.material.bond_shear_strength_std *= fs;
+  };
+  double p[3] = {0, 0, 0};  // log change from the base parameters
+  for (int it = 1; it <= max_iter; ++it) {
+    CalibrationIteration rec;
+    rec.iteration = it;
+    rec.contact_modulus = c.material.contact_modulus;
+    rec.bond_modulus = c.material.bond_modulus;
+    rec.stiffness_ratio = c.material.stiffness_ratio;
+    rec.strength_mean = c.material.bond_normal_strength_mean;
+    rec.strength_std = c.material.bond_normal_strength_std;
+    rec.config = c;
+    // iteration 1 may reuse a measurement of the base parameters made elsewhere (same seeds, same config)
+    rec.result = it == 1 && base_measured ? *base_measured : measure_macro(c, seeds, workers);
+    res.iterations.push_back(rec);
+    if (on_iteration) on_iteration(rec);
+    const auto& m = rec.result;
+    res.calibrated = c;
+    const bool ok = std::fabs(m.peak - tg.peak) <= tg.tol_peak * tg.peak && std::fabs(m.E - tg.E) <= tg.tol_E * tg.E &&
+                    std::fabs(m.nu - tg.nu) <= tg.tol_nu;
+    if (ok) {
+      res.converged = true;
+      break;
+    }
+    const double y[3] = {std::log(m.peak), std::log(m.E), std::log(std::max(m.nu, 1e-3))};
+    if (it > 1) {
+      // Broyden's rank-one update: J += (dy - J dp) dp^T / (dp . dp)
+      double dp[3], dy[3], Jdp[3], nn = 0;
+      for (int i = 0; i < 3; ++i) {
+        dp[i] = p[i] - prev_p[i];
+        dy[i] = y[i] - prev_y[i];
+        nn += dp[i] * dp[i];
+      }
+      if (nn > 1e-12) {
+        for (int i = 0; i < 3; ++i) {
+          Jdp[i] = J[i][0] * dp[0] + J[i][1] * dp[1] + J[i][2] * dp[2];
+          for (int j = 0; j < 3; ++j) J[i][j] += (dy[i] - Jdp[i]) * dp[j] / nn;
+        }
+      }
+    }
+    double r[3] = {yt[0] - y[0], yt[1] - y[1], yt[2] - y[2]}, step[3];
+    if (!solve3(J, r, step)) break;
+    for (double& v : step) v = std::max(-1.0, std::min(1.0, v));  // at most a factor e per iteration
+    for (int i = 0; i < 3; ++i) {
+      prev_p[i] = p[i];
+      prev_y[i] = y[i];
+      p[i] += step[i];
+    }
+    apply(step);
+  }
+  return res;
+}
+
+// ---------------------------------------------------------------- inverse analysis
+struct ForwardModel::Impl {
+  Config cfg;
+  std::vector<std::unique_ptr<Lab>> samples;  // the virgin samples, one per seed
+};
+
+ForwardModel::ForwardModel(const Config& base, int seeds) : impl_(new Impl) {
+  impl_->cfg = base;
+  impl_->cfg.output.progress = false;
+  for (int s = 0; s < seeds; ++s) {
+    Config c = impl_->cfg;
+    c.seed = base.seed + s;
+    auto lab = std::make_unique<Lab>(c);
+    lab->generate(c);
+    impl_->samples.push_back(std::move(lab));
+  }
+}
+ForwardModel::~ForwardModel() { delete impl_; }
+
+double ForwardModel::peak(double damage) {
+  double sum = 0;
+  for (auto& s : impl_->samples) {
+    Lab lab(*s);  // a fresh copy of the uncorroded sample, through the lab procedure
+    if (damage > 0) {
+      CorrosionConfig cc = impl_->cfg.corrosion;
+      cc.solution = "custom";
+      cc.custom_b1 = 0;
+      cc.custom_b2 = 0;
+      cc.custom_c = damage;  // D_p(t) = damage
+      cc.days = 1.0;
+      lab.corrode(cc);
+    }
+    lab.confine(impl_->cfg.test.confining_stress);
+    lab.start_loading();
+    while (lab.advance()) {
+    }
+    sum += lab.test().summarize().peak_axial_stress;
+  }
+  ++evals_;
+  return sum / impl_->samples.size();
+}
+
+InverseResult inverse_analysis(const Config& base, const std::vector<InverseTarget>& targets, int seeds,
+                               double tol_damage, const std::function<void(const std::string&)>& log) {
+  InverseResult res;
+  res.targets = targets;
+  ForwardModel fm(base, seeds);
+  const double p0 = fm.peak(0.0);
+  const double dmax = 0.95;
+  double pmax_d = -1;  // lazily evaluated peak at dmax
+  for (const auto& tg : targets) {
+    const int e0 = fm.evaluations();
+    double D;
+    if (tg.peak >= p0) {
+      D = 0.0;
+    } else {
+      if (pmax_d < 0) pmax_d = fm.peak(dmax);
+      if (tg.peak <= pmax_d) {
+        D = dmax;
+      } else {
+        // bracket [a, b] with f(a) = peak(a) - target > 0 > f(b); regula falsi, bisection when stalling
+        double a = 0, b = dmax, fa = p0 - tg.peak, fb = pmax_d - tg.peak;
+        D = 0.5 * (a + b);
+        for (int it = 0; it < 30 && b - a > tol_damage; ++it) {
+          double x = a - fa * (b - a) / (fb - fa);
+          if (!(x > a + 0.1 * (b - a) && x < b - 0.1 * (b - a))) x = 0.5 * (a + b);
+          const double fx = fm.peak(x) - tg.peak;
+          if (fx > 0) { a = x; fa = fx; } else { b = x; fb = fx; }
+          D = a - fa * (b - a) / (fb - fa);
+          if (log) {
+            std::ostringstream os;
+            os << tg.solution << " " << tg.days << " d: D_p in [" << a << ", " << b << "]";
+            log(os.str());
+          }
+        }
+      }
+    }
+    res.damage.push_back(D);
+    res.peak_found.push_back(fm.peak(D));
+    res.evaluations.push_back(fm.evaluations() - e0);
+  }
+  // step 3: Eq. 9 per solution over time
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> pts;
+  std::vector<std::string> order;
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    if (!pts.count(targets[k].solution)) order.push_back(targets[k].solution);
+    pts[targets[k].solution].first.push_back(targets[k].days);
+    pts[targets[k].solution].second.push_back(res.damage[k]);
+  }
+  for (const auto& s : order) {
+    InverseResult::Fit f;
+    f.solution = s;
+    const auto& tv = pts[s].first;
+    const auto& dv = pts[s].second;
+    f.points = static_cast<int>(tv.size());
+    if (tv.size() >= 3) {
+      QuadFit q = fit_quadratic(tv, dv);
+      f.b1 = q.a1; f.b2 = q.a2; f.c = q.c; f.rms = q.rms_residual;
+    } else if (tv.size() == 2 && tv[1] != tv[0]) {
+      f.b2 = (dv[1] - dv[0]) / (tv[1] - tv[0]);
+      f.c = dv[0] - f.b2 * tv[0];
+    } else {
+      f.c = dv[0];
+    }
+    res.fits.push_back(f);
+  }
+  return res;
+}
+
+std::vector<InverseTarget> forward_targets(const Config& base, const std::vector<std::string>& solutions,
+                                           const std::vector<double>& days, int seeds) {
+  ForwardModel fm(base, seeds);
+  std::vector<InverseTarget> out;
+  for (const auto& s : solutions)
+    for (double d : days) {
+      InverseTarget t;
+      t.solution = s;
+      t.days = d;
+      t.peak = fm.peak(kinetics_for(s).damage(d));
+      out.push_back(t);
+    }
+  return out;
+}
+
+std::vector<InverseTarget> load_inverse_targets(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError("cannot read inverse targets '" + path + "'");
+  std::vector<InverseTarget> out;
+  std::string line;
+  int no = 0;
+  bool header = false;
+  while (std::getline(f, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      if (line.rfind("solution", 0) != 0)
+        throw InputError(path + ":" + std::to_string(no) + ": expected header 'solution,days,peak_mpa'");
+      header = true;
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string s, d, p;
+    if (!std::getline(ss, s, ',') || !std::getline(ss, d, ',') || !std::getline(ss, p, ','))
+      throw InputError(path + ":" + std::to_string(no) + ": expected solution,days,peak_mpa");
+    InverseTarget t;
+    t.solution = s;
+    try {
+      t.days = std::stod(d);
+      t.peak = std::stod(p) * 1e6;
+    } catch (...) {
+      throw InputError(path + ":" + std::to_string(no) + ": days and peak_mpa must be numbers");
+    }
+    if (t.days < 0) throw InputError(path + ":" + std::to_string(no) + ": days must be >= 0");
+    if (!(t.peak > 0)) throw InputError(path + ":" + std::to_string(no) + ": peak_mpa must be > 0");
+    kinetics_for(s);  // validates the solution name
+    out.push_back(t);
+  }
+  if (out.empty()) throw InputError("no targets in '" + path + "'");
+  return out;
+}
+
+}  // namespace pcc

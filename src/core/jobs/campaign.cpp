@@ -1,0 +1,351 @@
+// pcc_lab core: campaigns (Table 7 matrix -> Table 8 summary).
+#include "pcc_lab/jobs/campaign.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/base/schema.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pcc {
+
+std::string CampaignCase::name() const {
+  std::ostringstream os;
+  os << solution << "_beta" << static_cast<int>(std::lround(beta_deg)) << "_seed" << seed;
+  return os.str();
+}
+
+double campaign_default_confinement(const std::string& matrix) {
+  if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
+  return data_schema().matrix(matrix).default_confinement;  // table7: 0 (config/schema.yaml, docs/model.md)
+}
+
+std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed) {
+  if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
+  if (seeds < 1) throw InputError("campaign: --seeds must be >= 1");
+  const SchemaMatrix& m = data_schema().matrix(matrix);  // the matrix of config/schema.yaml
+  if (m.days.size() != 1) throw InputError("data schema: matrix " + matrix + " needs one immersion time");
+  std::vector<CampaignCase> out;
+  for (const std::string& s : m.solutions)
+    for (double b : m.betas_deg)
+      for (int k = 0; k < seeds; ++k) {
+        CampaignCase c;
+        c.solution = s;
+        c.beta_deg = b;
+        c.days = s == "air" ? 0.0 : m.days[0];
+        c.seed = first_seed + k;
+        out.push_back(c);
+      }
+  return out;
+}
+
+void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases) {
+  struct Acc {
+    std::vector<double> peak, si, n1, coal_ratio, tip_ratio, before, conf;
+    int coalesced = 0, pre_peak = 0, linked = 0, tips_cracked = 0, tips_tensile = 0, first_tensile = 0, failed = 0;
+  };
+  std::map<std::pair<std::string, int>, Acc> acc;
+  std::vector<std::pair<std::string, int>> order;
+  std::ofstream det(out_dir + "/table8_details.csv");
+  det << "case,solution,beta_deg,seed,confinement_mpa,cracks_before_loading,peak_axial_stress_mpa,crack_initiation_stress_mpa,n1,first_crack_mode,coalescence,"
+         "coalescence_stress_mpa,coalescence_ratio,coalescence_pre_peak,coalescence_stage,bridge_cracks,flaws_linked,"
+         "first_tip_crack_stress_mpa,first_tip_crack_mode,tips_first_tensile,early_cracks_at_tips,early_tensile,"
+         "early_shear,tensile_cracks,shear_cracks,bond_damage\n";
+  std::vector<std::string> failures;
+  for (const auto& c : cases) {
+    const std::string jp = out_dir + "/runs/" + c.name() + ".json";
+    const auto key0 = std::make_pair(c.solution, static_cast<int>(std::lround(c.beta_deg)));
+    std::ifstream f(jp);
+    if (!f) {
+      std::ifstream ff(out_dir + "/runs/" + c.name() + ".failed.json");
+      if (ff) {  // reported, never averaged in
+        if (!acc.count(key0)) order.push_back(key0);
+        ++acc[key0].failed;
+        nlohmann::json fj;
+        try { ff >> fj; } catch (...) {}
+        failures.push_back(c.name() + ": " + fj.value("reason", std::string("unknown")));
+      }
+      continue;
+    }
+    nlohmann::json j;
+    try {
+      f >> j;
+    } catch (...) {
+      continue;
+    }
+    auto key = std::make_pair(c.solution, static_cast<int>(std::lround(c.beta_deg)));
+    if (!acc.count(key)) order.push_back(key);
+    Acc& a = acc[key];
+    const double peak = j.value("peak_axial_stress_mpa", std::nan(""));
+    const double si = j["crack_initiation_stress_mpa"].is_number() ? j["crack_initiation_stress_mpa"].get<double>() : std::nan("");
+    const double n1 = j.contains("n1") && j["n1"].is_number() ? j["n1"].get<double>() : si / peak;
+    a.peak.push_back(peak);
+    a.si.push_back(si);
+    a.n1.push_back(n1);
+    const double conf = j.value("confining_stress_mpa", std::nan(""));
+    a.conf.push_back(conf);
+    a.before.push_back(j.value("cracks_before_loading", 0.0));
+    auto num = [&](const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan(""); };
+    auto str = [&](const char* k) { return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string("none"); };
+    const bool co = j.value("coalescence", false), pre = j.value("coalescence_pre_peak", false);
+    a.coalesced += co;
+    a.pre_peak += co && pre;
+    a.linked += j.value("flaws_linked", false);
+    if (co) a.coal_ratio.push_back(num("coalescence_ratio"));
+    a.first_tensile += str("first_crack_mode") == "tensile";
+    if (j.contains("tips") && j["tips"].is_array())
+      for (const auto& t : j["tips"]) {
+        if (!t.contains("first_mode") || t["first_mode"] == "none") continue;
+        ++a.tips_cracked;
+        a.tips_tensile += t["first_mode"] == "tensile";
+        if (t["first_ratio"].is_number()) a.tip_ratio.push_back(t["first_ratio"].get<double>());
+      }
+    det << c.name() << "," << c.solution << "," << key.second << "," << c.seed << "," << conf << ","
+        << j.value("cracks_before_loading", 0) << "," << peak << "," << si << "," << n1 << ","
+        << str("first_crack_mode") << "," << (co ? 1 : 0) << "," << num("coalescence_stress_mpa") << ","
+        << num("coalescence_ratio") << "," << (pre ? 1 : 0) << "," << str("coalescence_stage") << ","
+        << j.value("bridge_cracks", 0) << "," << (j.value("flaws_linked", false) ? 1 : 0) << ","
+        << num("first_tip_crack_stress_mpa") << "," << str("first_tip_crack_mode") << "," << j.value("tips_first_tensile", 0)
+        << "," << j.value("early_cracks_at_tips", 0) << "," << j.value("early_tensile", 0) << "," << j.value("early_shear", 0)
+        << "," << j.value("tensile_cracks", 0) << "," << j.value("shear_cracks", 0) << "," << j.value("bond_damage", 0.0) << "\n";
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    int n = 0;
+    for (double x : v)
+      if (std::isfinite(x)) { s += x; ++n; }
+    return n ? s / n : std::nan("");
+  };
+  auto stdev = [&](const std::vector<double>& v) {
+    const double m = mean(v);
+    double s = 0;
+    int n = 0;
+    for (double x : v)
+      if (std::isfinite(x)) { s += (x - m) * (x - m); ++n; }
+    return n > 1 ? std::sqrt(s / (n - 1)) : 0.0;
+  };
+  std::ofstream csv(out_dir + "/table8.csv"), md(out_dir + "/table8.md");
+  csv << "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa\n";
+  md << "| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
+        "| bridge coalesced (pre-peak) | coalescence / peak | first tip cracks tensile | first tip crack / peak "
+        "| first cracks tensile | flaws linked anywhere | confinement (MPa) | cracks before loading | failed |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& k : order) {
+    const Acc& a = acc[k];
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%d,%zu,%.2f,%.2f,%.2f,%.3f,%.2f\n", k.first.c_str(), k.second, a.peak.size(),
+                  mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), mean(a.conf));
+    csv << line;
+    const double cr = mean(a.coal_ratio);
+    char crs[32];
+    if (std::isfinite(cr)) std::snprintf(crs, sizeof crs, "%.2f", cr);
+    else std::snprintf(crs, sizeof crs, "-");
+    std::snprintf(line, sizeof line,
+                  "| %s | %d | %zu | %.2f | %.2f | %.2f | %.3f | %d/%zu (%d) | %s | %d/%d | %.2f | %d/%zu | %d/%zu | %.2f | %.1f | %d |\n",
+                  k.first.c_str(), k.second, a.peak.size(), mean(a.peak), stdev(a.peak), mean(a.si), mean(a.n1), a.coalesced,
+                  a.peak.size(), a.pre_peak, crs, a.tips_tensile, a.tips_cracked, mean(a.tip_ratio), a.first_tensile,
+                  a.peak.size(), a.linked, a.peak.size(), mean(a.conf), mean(a.before), a.failed);
+    md << line;
+  }
+  if (!failures.empty()) {
+    md << "\nFailed runs (not averaged in):\n";
+    for (const auto& f : failures) md << "- " << f << "\n";
+  }
+}
+
+CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
+                            int workers, const std::function<void(const std::string&)>& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto cases = campaign_matrix(matrix, seeds, base.seed);
+  fs::create_directories(out_dir + "/runs");
+  fs::create_directories(out_dir + "/samples");
+  CampaignReport rep;
+  rep.cases = static_cast<int>(cases.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> ran{0}, skipped{0}, failed{0}, generated{0};
+  std::mutex log_mx;
+  auto say = [&](const std::string& m) {
+    std::lock_guard<std::mutex> l(log_mx);
+    if (log) log(m);
+  };
+  // 0. the loading condition and the test keys of the folder: a resumed campaign must not mix conditions
+  {
+    nlohmann::ordered_json cond;
+    cond["matrix"] = matrix;
+    for (const auto& info : config_keys())
+      if (info.key.rfind("test.", 0) == 0 || info.key.rfind("corrosion.", 0) == 0) cond[info.key] = base.get(info.key);
+    const std::string cp = out_dir + "/campaign.json";
+    if (fs::exists(cp)) {
+      nlohmann::json old;
+      try {
+        std::ifstream(cp) >> old;
+      } catch (...) {
+        throw InputError("campaign: cannot read " + cp);
+      }
+      for (const auto& kv : cond.items())
+        if (kv.key() != "corrosion.solution" && kv.key() != "corrosion.days" &&
+            old.value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
+          throw InputError("campaign: " + out_dir + " holds runs made with another '" + kv.key() + "' (" +
+                           old.value(kv.key(), nlohmann::json()).dump() + ", now " + kv.value().dump() +
+                           "); use another --out");
+    } else {
+      std::ofstream(cp) << cond.dump(1) << "\n";
+    }
+  }
+  // 1. one virgin sample per seed, generated once (in parallel over seeds) and reused on resume. The
+  // sidecar seed_N.json records the keys that make the sample; a sample made with other keys is an error.
+  std::vector<std::int64_t> seed_list;
+  for (const auto& c : cases)
+    if (std::find(seed_list.begin(), seed_list.end(), c.seed) == seed_list.end()) seed_list.push_back(c.seed);
+  auto sample_keys = [&](std::int64_t seed) {
+    nlohmann::ordered_json k;
+    k["seed"] = seed;
+    for (const auto& info : config_keys())
+      if (info.key.rfind("sample.", 0) == 0 || info.key.rfind("genesis.", 0) == 0 || info.key.rfind("material.", 0) == 0)
+        k[info.key] = base.get(info.key);
+    return k;
+  };
+  std::map<std::int64_t, std::string> sample_error;
+  std::atomic<std::size_t> next_seed{0};
+  auto sample_worker = [&]() {
+    for (;;) {
+      const std::size_t q = next_seed++;
+      if (q >= seed_list.size()) return;
+      const std::int64_t seed = seed_list[q];
+      const std::string stem = out_dir + "/samples/seed_" + std::to_string(seed);
+      const auto keys = sample_keys(seed);
+      try {
+        if (fs::exists(stem + ".h5") && fs::exists(stem + ".json")) {
+          nlohmann::json side;
+          std::ifstream(stem + ".json") >> side;
+          for (const auto& kv : keys.items())
+            if (!side.contains("keys") || side["keys"].value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
+              throw InputError("campaign: " + stem + ".h5 was made with another '" + kv.key() +
+                               "'; use another --out or delete the sample");
+          say("sample seed " + std::to_string(seed) + ": reused " + stem + ".h5");
+          continue;
+        }
+        Config cfg = base;
+        cfg.seed = seed;
+        cfg.simulation.threads = 1;
+        cfg.output.progress = false;
+        auto j = run_genesis_job(cfg, stem + ".h5.tmp");
+        fs::rename(stem + ".h5.tmp", stem + ".h5");
+        nlohmann::ordered_json side;
+        side["keys"] = keys;
+        side["genesis"] = j;
+        side["genesis"]["sample_file"] = "samples/seed_" + std::to_string(seed) + ".h5";
+        std::ofstream(stem + ".json.tmp") << side.dump(1) << "\n";
+        fs::rename(stem + ".json.tmp", stem + ".json");
+        ++generated;
+        std::ostringstream os;
+        os << "sample seed " << seed << ": " << j["particles"].get<std::int64_t>() << " disks, "
+           << j["wall_seconds"].get<double>() << " s";
+        say(os.str());
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> l(log_mx);
+        sample_error[seed] = e.what();
+        if (log) log("FAILED sample seed " + std::to_string(seed) + ": " + e.what());
+      }
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int w = 0; w < std::max(1, std::min<int>(workers, static_cast<int>(seed_list.size()))); ++w)
+      pool.emplace_back(sample_worker);
+    for (auto& t : pool) t.join();
+  }
+  for (const auto& kv : sample_error)  // a mismatched sample is the user's error: stop before any case runs
+    if (kv.second.find("was made with another") != std::string::npos) throw InputError(kv.second);
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t k = next++;
+      if (k >= cases.size()) return;
+      const auto& c = cases[k];
+      const std::string stem = out_dir + "/runs/" + c.name();
+      if (fs::exists(stem + ".json")) {  // resumable: a finished case has its JSON (written last)
+        bool whole = false;
+        try {
+          nlohmann::json jj;
+          std::ifstream(stem + ".json") >> jj;
+          whole = jj.is_object() && jj.contains("peak_axial_stress_mpa") && jj.value("case", std::string()) == c.name();
+        } catch (...) {
+        }
+        if (whole) {
+          ++skipped;
+          say("skip " + c.name() + " (done)");
+          continue;
+        }
+        say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
+        fs::remove(stem + ".json");
+      }
+      auto fail = [&](const std::string& why) {
+        ++failed;
+        nlohmann::ordered_json fj;
+        fj["case"] = c.name();
+        fj["reason"] = why;
+        std::ofstream(stem + ".failed.json") << fj.dump() << "\n";
+        say("FAILED " + c.name() + ": " + why);
+      };
+      if (sample_error.count(c.seed)) {
+        fail("sample seed " + std::to_string(c.seed) + ": " + sample_error.at(c.seed));
+        continue;
+      }
+      try {
+        BiaxialJob job;
+        job.config = base;
+        job.sample_file = out_dir + "/samples/seed_" + std::to_string(c.seed) + ".h5";
+        job.config.seed = c.seed;
+        job.config.simulation.threads = 1;
+        job.config.output.progress = false;
+        job.config.corrosion.solution = c.solution;
+        job.config.corrosion.days = c.days;
+        std::ostringstream lay;
+        lay << data_schema().matrix(matrix).flaw_layout << static_cast<int>(std::lround(c.beta_deg));
+        job.flaw_layout = lay.str();
+        job.result_file = stem + ".h5";
+        auto j = run_biaxial_job(job);
+        j["case"] = c.name();
+        j["beta_deg"] = c.beta_deg;
+        j["sample_file"] = "samples/seed_" + std::to_string(c.seed) + ".h5";  // relative to the campaign folder
+        std::ofstream f(stem + ".json.tmp");
+        f << j.dump() << "\n";
+        f.close();
+        fs::rename(stem + ".json.tmp", stem + ".json");
+        fs::remove(stem + ".failed.json");
+        ++ran;
+        std::ostringstream os;
+        os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa, n1 "
+           << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan("")) << " (" << (k + 1) << "/" << cases.size() << ")";
+        say(os.str());
+      } catch (const std::exception& e) {
+        fail(e.what());
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < std::max(1, workers); ++w) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  write_table8(out_dir, cases);
+  rep.ran = ran;
+  rep.skipped = skipped;
+  rep.failed = failed;
+  rep.samples_generated = generated;
+  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rep.table8_csv = out_dir + "/table8.csv";
+  rep.table8_md = out_dir + "/table8.md";
+  return rep;
+}
+
+}  // namespace pcc

@@ -1,0 +1,469 @@
+// pcc_lab core: pcc::Lab (lab.hpp), the lab procedure written once for the CLI and the ROS node.
+#include "pcc_lab/jobs/lab.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+#include "pcc_lab/io/hdf5_io.hpp"
+
+namespace pcc {
+
+const char* phase_name(LabPhase p) {
+  switch (p) {
+    case LabPhase::empty: return "empty";
+    case LabPhase::genesis: return "genesis";
+    case LabPhase::sampled: return "sampled";
+    case LabPhase::flawed: return "flawed";
+    case LabPhase::corroding: return "corroding";
+    case LabPhase::corroded: return "corroded";
+    case LabPhase::confining: return "confining";
+    case LabPhase::confined: return "confined";
+    case LabPhase::loading: return "loading";
+    case LabPhase::done: return "done";
+    case LabPhase::failed: return "failed";
+  }
+  return "?";
+}
+
+namespace {
+double num_or_nan(const nlohmann::ordered_json& v) { return v.is_number() ? v.get<double>() : std::nan(""); }
+}  // namespace
+
+nlohmann::ordered_json LabRecord::to_json() const {
+  nlohmann::ordered_json j;
+  j["solution"] = solution;
+  j["days"] = days;
+  j["bond_damage"] = bond_damage;
+  j["corrosion_cracks"] = corrosion_cracks;
+  j["warnings"] = warnings;
+  j["probe_porosity_before"] = probe_porosity_before;  // NaN -> null
+  j["probe_porosity_after"] = probe_porosity_after;
+  j["probe_damage_eq1"] = probe_damage_eq1;
+  j["flaws"] = nlohmann::ordered_json::array();
+  for (const auto& f : flaws)
+    j["flaws"].push_back({{"cx", f.cx}, {"cy", f.cy}, {"length", f.length}, {"aperture", f.aperture}, {"angle", f.angle}});
+  if (!sample_file.empty()) j["sample_file"] = sample_file;
+  return j;
+}
+
+LabRecord LabRecord::from_json(const nlohmann::ordered_json& j) {
+  LabRecord r;
+  try {
+    r.solution = j.at("solution").get<std::string>();
+    r.days = j.at("days").get<double>();
+    r.bond_damage = j.at("bond_damage").get<double>();
+    r.corrosion_cracks = j.at("corrosion_cracks").get<std::int64_t>();
+    r.warnings = j.value("warnings", std::vector<std::string>{});
+    r.probe_porosity_before = num_or_nan(j.value("probe_porosity_before", nlohmann::ordered_json()));
+    r.probe_porosity_after = num_or_nan(j.value("probe_porosity_after", nlohmann::ordered_json()));
+    r.probe_damage_eq1 = num_or_nan(j.value("probe_damage_eq1", nlohmann::ordered_json()));
+    for (const auto& f : j.value("flaws", nlohmann::ordered_json::array())) {
+      Flaw fl;
+      fl.cx = f.at("cx").get<double>();
+      fl.cy = f.at("cy").get<double>();
+      fl.length = f.at("length").get<double>();
+      fl.aperture = f.at("aperture").get<double>();
+      fl.angle = f.at("angle").get<double>();
+      r.flaws.push_back(fl);
+    }
+    r.sample_file = j.value("sample_file", std::string());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("lab record: ") + e.what());
+  }
+  return r;
+}
+
+Lab::Lab(const Config& base) : base_(base), cfg_(base), t0_(std::chrono::steady_clock::now()) {}
+Lab::~Lab() = default;
+
+Lab::Lab(const Lab& o)
+    : base_(o.base_), cfg_(o.cfg_), sim_(o.sim_ ? std::make_unique<Simulation>(*o.sim_) : nullptr), record_(o.record_),
+      genesis_(o.genesis_), corrosion_(o.corrosion_), summary_(o.summary_), reference_porosity_(o.reference_porosity_),
+      phase_(o.phase()), t0_(o.t0_) {
+  if (o.test_running()) throw InputError("lab: cannot copy a lab while its test runs");
+}
+
+void Lab::report(const std::string& ph, double f, const std::string& d, bool force) const {
+  if (progress) progress({ph, f, sim_ ? sim_->step_count : 0, d, force});
+}
+
+// ------------------------------------------------------------------ preconditions (one place)
+void Lab::require(LabAction a, LabPhase p) {
+  static const char* names[] = {"generate_sample", "load_sample", "create_flaws", "corrode", "measure_porosity",
+                                "save_sample", "set_confinement", "start_loading", "stop_loading", "get_summary"};
+  const std::string what = names[static_cast<int>(a)];
+  const std::string ph = std::string(" (phase ") + phase_name(p) + ")";
+  const bool busy = p == LabPhase::genesis || p == LabPhase::corroding;  // a long action in progress
+  const bool testing = p == LabPhase::confining || p == LabPhase::confined || p == LabPhase::loading;
+  auto refuse = [&](const std::string& why) { throw InputError(what + ": " + why + ph); };
+  const std::string running = testing ? "a test is already running; stop_loading or reset first"
+                                      : std::string("a ") + (p == LabPhase::genesis ? "genesis" : "corrosion") +
+                                            " is already running; stop_loading or reset first";
+  switch (a) {
+    case LabAction::generate:
+    case LabAction::load:
+      if (busy || testing) refuse(running);
+      return;
+    case LabAction::cut_flaws:
+    case LabAction::corrode:
+    case LabAction::confine:
+      if (p == LabPhase::empty) refuse("no sample (generate_sample or load_sample first)");
+      if (busy || testing) refuse(running);
+      if (p == LabPhase::done) refuse("the sample is already tested: generate or load a new one");
+      if (p == LabPhase::failed) refuse("the sample's test failed: generate or load a new one");
+      return;
+    case LabAction::measure_porosity:
+      if (p == LabPhase::empty) refuse("no sample");
+      if (busy) refuse(running);
+      return;
+    case LabAction::save:
+      if (p == LabPhase::empty) refuse("no sample");
+      if (busy || testing) refuse(running);
+      return;
+    case LabAction::start_loading:
+      if (p != LabPhase::confining && p != LabPhase::confined) refuse("confine the sample first (set_confinement)");
+      return;
+    case LabAction::stop:
+      if (!busy && !testing) refuse("no test running (nor a genesis or corrosion)");
+      return;
+    case LabAction::summary:
+      if (p != LabPhase::done) refuse("no finished test yet");
+      return;
+  }
+}
+
+void Lab::check_cancel(const char* what) {
+  if (interrupt) interrupt();
+  if (cancel_.exchange(false)) throw InputError(std::string(what) + " cancelled");
+}
+
+bool Lab::test_running() const {
+  const LabPhase p = phase();
+  return test_ && (p == LabPhase::confining || p == LabPhase::confined || p == LabPhase::loading);
+}
+
+Simulation& Lab::sim() {
+  if (!sim_) throw InputError("lab: no sample");
+  return *sim_;
+}
+const Simulation& Lab::sim() const {
+  if (!sim_) throw InputError("lab: no sample");
+  return *sim_;
+}
+const BiaxialTest& Lab::test() const {
+  if (!test_) throw InputError("lab: no test (confine the sample first)");
+  return *test_;
+}
+const nlohmann::ordered_json& Lab::summary() const {
+  if (summary_.is_null()) require(LabAction::summary, phase() == LabPhase::done ? LabPhase::empty : phase());
+  return summary_;
+}
+
+// ------------------------------------------------------------------ the sample
+void Lab::adopt(std::unique_ptr<Simulation> sim, const Config& cfg) {
+  test_.reset();
+  sim_ = std::move(sim);
+  cfg_ = cfg;
+  record_ = LabRecord{};
+  corrosion_ = CorrosionReport{};
+  summary_ = nullptr;
+  try {  // the probe's reference for measure_porosity(): the sample as made or loaded
+    reference_porosity_ = pcc::measure_porosity(*sim_, ProbeConfig{}).porosity;
+  } catch (const std::exception&) {
+    reference_porosity_ = std::nan("");
+  }
+  set_phase(LabPhase::sampled);
+}
+
+const GenesisReport& Lab::generate(const Config& cfg) {
+  const LabPhase p = phase();
+  require(LabAction::generate, p);
+  cfg.validate();
+  cancel_.store(false);
+  t0_ = std::chrono::steady_clock::now();
+  auto sim = std::make_unique<Simulation>(engine_params(cfg));
+  const LabPhase before = p;
+  set_phase(LabPhase::genesis);
+  try {
+    genesis_ = run_genesis(*sim, cfg, [&](const std::string& ph, double f, const std::string& d) {
+      check_cancel("generate_sample");
+      if (progress) progress({ph, f, sim->step_count, d, false});
+    });
+  } catch (...) {
+    set_phase(before);  // the previous sample (if any) is kept
+    throw;
+  }
+  adopt(std::move(sim), cfg);
+  std::ostringstream os;
+  os << sim_->particles.size() << " particles, " << sim_->bonds.size() << " bonds, porosity " << sim_->porosity();
+  report("genesis", 1.0, os.str(), true);
+  return genesis_;
+}
+
+void Lab::load(const std::string& path) {
+  require(LabAction::load);
+  // the sample's identity from the file, the lab's run settings
+  std::unique_lock<std::mutex> lock(hdf5_mutex());
+  const Config stored = read_stored_config(path);
+  Config c = base_;
+  c.seed = stored.seed;
+  c.sample = stored.sample;
+  c.genesis = stored.genesis;
+  c.material = stored.material;
+  c.validate();
+  t0_ = std::chrono::steady_clock::now();
+  auto sim = std::make_unique<Simulation>(engine_params(c));
+  load_sample(path, *sim);
+  const SampleTreatment t = read_sample_treatment(path);
+  lock.unlock();
+  adopt(std::move(sim), c);
+  record_.sample_file = path;
+  if (t.treated()) {  // a corroded sample reports its treatment
+    record_.solution = t.solution;
+    record_.days = t.days;
+    record_.bond_damage = t.bond_damage;
+    record_.corrosion_cracks = t.corrosion_cracks;
+    cfg_.corrosion.solution = t.solution;
+    cfg_.corrosion.days = t.days;
+    set_phase(LabPhase::corroded);
+  }
+  report("genesis", 1.0, "sample loaded from " + path, true);
+}
+
+std::size_t Lab::cut_flaws(const std::string& layout, const std::vector<Flaw>& extra) {
+  require(LabAction::cut_flaws);
+  std::vector<Flaw> f;
+  if (!layout.empty()) f = flaw_layout(layout, *sim_);
+  f.insert(f.end(), extra.begin(), extra.end());
+  if (f.empty()) throw InputError("create_flaws: give segments or a layout name");
+  const std::size_t removed = create_flaws(*sim_, f, record_.flaws);  // also against the flaws already cut
+  record_.flaws.insert(record_.flaws.end(), f.begin(), f.end());
+  set_phase(LabPhase::flawed);
+  report("genesis", 1.0, std::to_string(f.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
+  return removed;
+}
+
+const CorrosionReport& Lab::corrode(const CorrosionConfig& cc) {
+  require(LabAction::corrode);
+  if (!(cc.days >= 0)) throw InputError("corrode: days must be >= 0 (got " + std::to_string(cc.days) + ")");
+  const bool active = cc.solution != "air" && cc.days > 0;
+  if (active && record_.treated())
+    throw InputError("corrode: the sample is already corroded (" + record_.solution + ", " + std::to_string(record_.days) +
+                     " d); corroding a sample twice is not supported: start from the virgin sample");
+  Config c = cfg_;
+  c.corrosion = cc;
+  c.validate();
+  if (!active) {  // no immersion: the sample as it is (a saved corroded sample keeps its treatment)
+    if (!record_.treated()) {
+      record_.solution = cc.solution;
+      record_.days = cc.days;
+    }
+    return corrosion_;
+  }
+  kinetics_from_config(c).damage(cc.days);  // validates the law and D_p before anything changes
+  // the virtual NMR probe before the immersion (the uncorroded reference n0 of Eq. 1)
+  try {
+    record_.probe_porosity_before = pcc::measure_porosity(*sim_, ProbeConfig{}).porosity;
+  } catch (const std::exception&) {
+  }
+  const LabPhase before = phase();
+  cancel_.store(false);
+  set_phase(LabPhase::corroding);
+  report("corroding", 0.0, cc.solution + ", " + std::to_string(cc.days) + " d", true);
+  try {
+    corrosion_ = run_corrosion(*sim_, c, [&](int k, double D) {
+      check_cancel("corrode");
+      std::ostringstream os;
+      os << "increment " << k << "/" << cc.increments << ", D_p = " << D;
+      report("corroding", double(k) / cc.increments, os.str(), false);
+    });
+  } catch (...) {
+    set_phase(before);
+    throw;
+  }
+  for (const auto& w : corrosion_.warnings) report("corroding", 1.0, "warning: " + w, true);
+  cfg_.corrosion = cc;
+  record_.solution = corrosion_.solution;
+  record_.days = corrosion_.days;
+  record_.bond_damage = corrosion_.bond_damage;
+  record_.corrosion_cracks = corrosion_.corrosion_cracks;
+  record_.warnings = corrosion_.warnings;
+  set_phase(LabPhase::corroded);
+  return corrosion_;
+}
+
+PorosityMeasurement Lab::measure_porosity(const ProbeConfig& pc) const {
+  require(LabAction::measure_porosity);
+  return pcc::measure_porosity(*sim_, pc, reference_porosity_);
+}
+
+void Lab::save(const std::string& path) const {
+  require(LabAction::save);
+  std::map<std::string, std::string> extra;
+  if (record_.treated()) {
+    auto str = [](double v) {
+      std::ostringstream os;
+      os.precision(17);
+      os << v;
+      return os.str();
+    };
+    extra = {{"solution", record_.solution}, {"days", str(record_.days)}, {"bond_damage", str(record_.bond_damage)},
+             {"corrosion_cracks", std::to_string(record_.corrosion_cracks)}};
+  }
+  std::lock_guard<std::mutex> lock(hdf5_mutex());
+  save_sample(path, *sim_, cfg_, extra);
+}
+
+void Lab::reset() {
+  test_.reset();
+  sim_.reset();
+  cfg_ = base_;
+  record_ = LabRecord{};
+  corrosion_ = CorrosionReport{};
+  summary_ = nullptr;
+  reference_porosity_ = std::nan("");
+  set_phase(LabPhase::empty);
+}
+
+// ------------------------------------------------------------------ the test
+void Lab::make_test(const TestConfig& tc) {
+  test_ = std::make_unique<BiaxialTest>(*sim_, tc);
+  test_->set_hold(true);  // held at the confinement until start_loading()
+  test_->on_sample = [this](const StressStrainSample& s) {
+    if (on_sample) on_sample(s);
+  };
+  test_->on_phase = [this](BiaxialTest::Phase p) {
+    if (p == BiaxialTest::Phase::loading) {
+      set_phase(LabPhase::loading);
+      report("loading", 0.0, "confined, axial loading starts", true);
+    }
+  };
+}
+
+void Lab::confine(double confining_stress) {
+  require(LabAction::confine);
+  if (!(confining_stress >= 0) || confining_stress > 1e9)
+    throw InputError("set_confinement: pressure must be in [0, 1e9] Pa (got " + std::to_string(confining_stress) + ")");
+  cfg_.test.confining_stress = confining_stress;
+  // the virtual NMR probe at the start of the test, and Eq. 1's damage against the reading before corrosion
+  try {
+    if (std::isnan(record_.probe_porosity_before))
+      record_.probe_porosity_before = pcc::measure_porosity(*sim_, ProbeConfig{}).porosity;
+  } catch (const std::exception&) {
+  }
+  try {
+    const auto m = pcc::measure_porosity(*sim_, ProbeConfig{}, record_.probe_porosity_before);
+    record_.probe_porosity_after = m.porosity;
+    record_.probe_damage_eq1 = m.damage_vs_reference;
+  } catch (const std::exception&) {
+  }
+  sim_->update_timestep();
+  make_test(cfg_.test);
+  summary_ = nullptr;
+  set_phase(LabPhase::confining);
+}
+
+void Lab::start_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
+  require(LabAction::start_loading);
+  if (test_->phase() != BiaxialTest::Phase::confining) throw InputError("start_loading: loading already started");
+  if (!(strain_rate >= 0) || !(stop_peak_fraction >= 0) || stop_peak_fraction >= 1 || !(max_axial_strain >= 0) ||
+      max_axial_strain >= 0.5)
+    throw InputError("start_loading: strain_rate >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  test_->set_loading(strain_rate, stop_peak_fraction, max_axial_strain);
+  test_->release_hold();
+}
+
+bool Lab::advance() {
+  if (!test_running()) throw InputError(std::string("lab: no test running (phase ") + phase_name(phase()) + ")");
+  if (test_->holding()) {
+    set_phase(LabPhase::confined);
+    return true;  // frozen at the confinement until start_loading()
+  }
+  try {
+    if (test_->advance()) return true;
+  } catch (...) {  // a blow-up: the sample is in no state to test again
+    test_.reset();
+    set_phase(LabPhase::failed);
+    throw;
+  }
+  finish();
+  return false;
+}
+
+void Lab::stop(const std::string& why) {
+  const LabPhase p = phase();
+  require(LabAction::stop, p);
+  if (p == LabPhase::genesis || p == LabPhase::corroding) {
+    cancel();
+    return;
+  }
+  test_->request_stop(why);
+  test_->release_hold();  // a held test must take the cycle that stops it
+}
+
+void Lab::finish() {
+  const auto s = test_->summarize();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  auto j = summary_json(*sim_, cfg_, s, wall);
+  const auto rec = record_.to_json();
+  for (const char* k : {"solution", "days", "bond_damage", "corrosion_cracks", "warnings", "probe_porosity_before",
+                        "probe_porosity_after", "probe_damage_eq1"})
+    j[k] = rec.at(k);
+  {  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain) and its Eq. 1 damage
+    const auto& pc = cfg_.probe;
+    const double a = nmr_porosity(record_.probe_porosity_before, pc.nmr_offset, pc.nmr_gain);
+    const double b = nmr_porosity(record_.probe_porosity_after, pc.nmr_offset, pc.nmr_gain);
+    j["probe_nmr_porosity_before"] = a;
+    j["probe_nmr_porosity_after"] = b;
+    j["probe_nmr_damage_eq1"] = (b - a) / (1 - a);
+  }
+  add_crack_analysis(j, *sim_, *test_, record_.flaws);
+  if (!record_.sample_file.empty()) j["sample_file"] = record_.sample_file;  // the saved sample the run started from
+  summary_ = std::move(j);
+  set_phase(LabPhase::done);
+  report("done", 1.0, "stop: " + s.stop_reason, true);
+}
+
+void Lab::checkpoint(const std::string& path) const {
+  if (!test_running()) throw InputError("checkpoint: no test running");
+  std::lock_guard<std::mutex> lock(hdf5_mutex());
+  write_checkpoint(path, *sim_, cfg_, *test_, record_.to_json().dump());
+}
+
+void Lab::resume(const std::string& file) {
+  if (test_running()) throw InputError("resume: a test is running");
+  std::unique_lock<std::mutex> lock(hdf5_mutex());
+  Config c = read_stored_config(file);
+  c.simulation.threads = base_.simulation.threads;  // the thread count does not change results
+  c.output = base_.output;
+  t0_ = std::chrono::steady_clock::now();
+  auto sim = std::make_unique<Simulation>(engine_params(c));
+  Checkpoint cp = load_checkpoint(file, *sim);
+  lock.unlock();
+  nlohmann::ordered_json rec;
+  try {
+    rec = nlohmann::ordered_json::parse(cp.job_json);
+  } catch (const std::exception& e) {
+    throw InputError("checkpoint '" + file + "': unreadable job record: " + e.what());
+  }
+  LabRecord r = LabRecord::from_json(rec);
+  const double ctx_strain = sim->context_axial_strain;
+  const CrackCause ctx_cause = sim->context_cause;
+  test_.reset();
+  sim_ = std::move(sim);
+  cfg_ = c;
+  record_ = r;
+  summary_ = nullptr;
+  make_test(c.test);
+  test_->restore(cp.test);
+  test_->release_hold();  // a checkpointed test was running
+  sim_->context_axial_strain = ctx_strain;  // the test's constructor resets the cycle context
+  sim_->context_cause = ctx_cause;
+  set_phase(test_->phase() == BiaxialTest::Phase::confining ? LabPhase::confining : LabPhase::loading);
+  std::ostringstream os;
+  os << "resumed from " << file << " at step " << sim_->step_count;
+  report(phase() == LabPhase::confining ? "confining" : "loading", 0.0, os.str(), true);
+}
+
+}  // namespace pcc

@@ -1,0 +1,302 @@
+// pcc_lab core: biaxial test protocol and curve analysis.
+#include "pcc_lab/lab/biaxial.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcc {
+
+BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
+  start_step_ = sim_.step_count;
+  release_from_ = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
+  sim_.context_cause = CrackCause::load;
+  sim_.context_axial_strain = 0;
+  first_crack_ = sim_.cracks.size();
+}
+
+double BiaxialTest::lateral_vmax() const {
+  // The lateral walls must follow the sample's dilation, which after the peak (a macro-crack opening,
+  // blocks sliding) is several times the platen speed: their speed limit follows the loading rate and the
+  // sample size (servo_speed_factor x rate x H), unless servo_max_velocity fixes it.
+  if (tc_.servo_max_velocity > 0) return tc_.servo_max_velocity;
+  return std::max(0.05, tc_.servo_speed_factor * tc_.axial_strain_rate * std::max(H0_, sim_.height()));
+}
+
+void BiaxialTest::servo_lateral() {
+  // PI servo (velocity form): v = G*(F_target - F) + I, I += servo_integral*G*(F_target - F), both limited to
+  // lateral_vmax. A proportional servo alone lags a dilating sample by v/G (the lateral stress creeps above
+  // the target after the peak); the integral term carries the dilation speed so the error returns to zero.
+  const double t = sim_.params.thickness, s = tc_.confining_stress, vmax = lateral_vmax();
+  const auto& P = sim_.particles;
+  for (int w : {kLeft, kRight}) {
+    const double p = sim_.servo_velocity(w, s * sim_.height() * t, 1e300);  // proportional term, unlimited
+    double& I = servo_integral_[w == kLeft ? 0 : 1];
+    I = std::max(-vmax, std::min(vmax, I + tc_.servo_integral * p));
+    // feed-forward: the overlap-weighted mean x-velocity of the particles touching the wall
+    const Wall& wl = sim_.walls[w];
+    double so = 0, sv = 0;
+    for (auto k : wl.cand) {
+      const double ov = P.r[k] - wl.normal * (P.x[k] - wl.pos);
+      if (ov > 0) { so += ov; sv += ov * P.vx[k]; }
+    }
+    const double ff = so > 0 ? tc_.servo_feed_forward * sv / so : 0.0;
+    // the limit applies to the correction, not to the feed-forward: a sample that fails dynamically after
+    // the peak bulges at a speed set by its released elastic energy, not by the platens
+    sim_.walls[w].vel = ff + std::max(-vmax, std::min(vmax, p + I));
+  }
+}
+
+StressStrainSample BiaxialTest::current() const {
+  StressStrainSample s;
+  s.step = sim_.step_count;
+  s.time = sim_.time;
+  const double H = sim_.height(), W = sim_.width();
+  if (phase_ != Phase::confining) {
+    s.axial_strain = (H0_ - H) / H0_;
+    s.lateral_strain = (W0_ - W) / W0_;
+    s.volumetric_strain = 1.0 - (H * W) / (H0_ * W0_);
+  }
+  s.axial_stress = sim_.axial_stress();
+  s.lateral_stress = sim_.lateral_stress();
+  s.deviatoric_stress = s.axial_stress - s.lateral_stress;
+  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+    if (sim_.cracks[k].cause != CrackCause::load) continue;
+    if (sim_.cracks[k].mode == CrackMode::tensile) ++s.tensile_cracks;
+    else if (sim_.cracks[k].mode == CrackMode::shear) ++s.shear_cracks;
+  }
+  return s;
+}
+
+void BiaxialTest::take_sample() {
+  record_.push_back(current());
+  if (on_sample) on_sample(record_.back());
+}
+
+void BiaxialTest::start_loading() {
+  phase_ = Phase::loading;
+  H0_ = sim_.height();
+  W0_ = sim_.width();
+  loading_start_step_ = sim_.step_count;
+  first_crack_ = sim_.cracks.size();
+  const double v = 0.5 * tc_.axial_strain_rate * H0_;  // each platen moves at rate*H0/2
+  sim_.walls[kBottom].vel = +v;
+  sim_.walls[kTop].vel = -v;
+  next_record_ = tc_.record_strain_interval;
+  if (on_phase) on_phase(phase_);
+  take_sample();
+}
+
+void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
+  if (phase_ != Phase::confining) throw InputError("loading parameters can only change before loading starts");
+  if (strain_rate < 0 || !(stop_peak_fraction >= 0 && stop_peak_fraction < 1) || max_axial_strain < 0 ||
+      max_axial_strain >= 0.5)
+    throw InputError("loading: strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  if (strain_rate > 0) tc_.axial_strain_rate = strain_rate;
+  if (stop_peak_fraction > 0) tc_.stop_at_fraction_of_peak = stop_peak_fraction;
+  if (max_axial_strain > 0) tc_.max_axial_strain = max_axial_strain;
+}
+
+bool BiaxialTest::advance() {
+  if (phase_ == Phase::done) return false;
+  if (!stop_request_.empty()) {
+    stop_reason_ = stop_request_;
+    phase_ = Phase::done;
+    for (auto& w : sim_.walls) w.vel = 0;
+    if (on_phase) on_phase(phase_);
+    return false;
+  }
+  const double s = tc_.confining_stress;
+  if (phase_ == Phase::confining) {
+    if (confined_) {  // a released hold: loading starts now, exactly where the CLI's would have
+      if (!hold_) start_loading();
+      return true;
+    }
+    // A confining stress below the stress the sample starts at (an unconfined test: 0) is reached along a
+    // linear ramp over release_steps cycles, then held: the stress locked in by genesis is released
+    // quasi-statically instead of by the walls jumping away. A higher one is servoed to directly.
+    const std::int64_t k = sim_.step_count - start_step_;
+    const bool release = s < release_from_ && tc_.release_steps > 0;
+    double target = s;
+    if (release && k < tc_.release_steps)
+      target = release_from_ + (s - release_from_) * static_cast<double>(k + 1) / tc_.release_steps;
+    sim_.servo_walls(target, target);
+    sim_.step();
+    const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
+    const double tol = tc_.confine_tolerance * std::max(s, 1e5);
+    held_ = (ea < tol && el < tol && (!release || k + 1 >= tc_.release_steps)) ? held_ + 1 : 0;
+    if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) confined_ = true;
+    if (confined_ && !hold_) start_loading();
+    return true;
+  }
+  // loading
+  servo_lateral();
+  sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
+  sim_.step();
+  confinement_error_step_max_ = std::max(confinement_error_step_max_, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
+  const double ea = (H0_ - sim_.height()) / H0_;
+  if (ea >= next_record_) {
+    take_sample();
+    confinement_error_max_ = std::max(confinement_error_max_, std::fabs(record_.back().lateral_stress - tc_.confining_stress));
+    while (next_record_ <= ea) next_record_ += tc_.record_strain_interval;
+    const auto& last = record_.back();
+    peak_axial_ = std::max(peak_axial_, last.axial_stress);
+    if (last.axial_stress < tc_.stop_at_fraction_of_peak * peak_axial_ && peak_axial_ > tc_.confining_stress) {
+      stop_reason_ = "post_peak";
+      phase_ = Phase::done;
+    }
+  }
+  if (phase_ != Phase::done && ea >= tc_.max_axial_strain) {
+    stop_reason_ = "strain_limit";
+    phase_ = Phase::done;
+  }
+  if (phase_ == Phase::done) {
+    for (auto& w : sim_.walls) w.vel = 0;
+    if (on_phase) on_phase(phase_);
+    return false;
+  }
+  return true;
+}
+
+BiaxialTestState BiaxialTest::state() const {
+  BiaxialTestState st;
+  st.phase = static_cast<int>(phase_);
+  st.record = record_;
+  st.start_step = start_step_;
+  st.loading_start_step = loading_start_step_;
+  st.H0 = H0_;
+  st.W0 = W0_;
+  st.next_record = next_record_;
+  st.peak_axial = peak_axial_;
+  st.confinement_error_max = confinement_error_max_;
+  st.confinement_error_step_max = confinement_error_step_max_;
+  st.servo_integral[0] = servo_integral_[0];
+  st.servo_integral[1] = servo_integral_[1];
+  st.held = held_;
+  st.release_from = release_from_;
+  st.hold = hold_;
+  st.confined = confined_;
+  st.first_crack = static_cast<std::int64_t>(first_crack_);
+  st.stop_reason = stop_reason_;
+  st.axial_strain_rate = tc_.axial_strain_rate;
+  st.stop_at_fraction_of_peak = tc_.stop_at_fraction_of_peak;
+  st.max_axial_strain = tc_.max_axial_strain;
+  return st;
+}
+
+void BiaxialTest::restore(const BiaxialTestState& st) {
+  if (st.phase < 0 || st.phase > 2 || st.first_crack < 0 || static_cast<std::size_t>(st.first_crack) > sim_.cracks.size())
+    throw InputError("checkpoint: test state out of range (phase or first crack)");
+  phase_ = static_cast<Phase>(st.phase);
+  record_ = st.record;
+  start_step_ = st.start_step;
+  loading_start_step_ = st.loading_start_step;
+  H0_ = st.H0;
+  W0_ = st.W0;
+  next_record_ = st.next_record;
+  peak_axial_ = st.peak_axial;
+  confinement_error_max_ = st.confinement_error_max;
+  confinement_error_step_max_ = st.confinement_error_step_max;
+  servo_integral_[0] = st.servo_integral[0];
+  servo_integral_[1] = st.servo_integral[1];
+  held_ = st.held;
+  release_from_ = st.release_from;
+  hold_ = st.hold;
+  confined_ = st.confined;
+  first_crack_ = static_cast<std::size_t>(st.first_crack);
+  stop_reason_ = st.stop_reason;
+  tc_.axial_strain_rate = st.axial_strain_rate;
+  tc_.stop_at_fraction_of_peak = st.stop_at_fraction_of_peak;
+  tc_.max_axial_strain = st.max_axial_strain;
+}
+
+void BiaxialTest::run() {
+  while (advance()) {
+  }
+}
+
+void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu) {
+  E = std::numeric_limits<double>::quiet_NaN();
+  nu = E;
+  if (rec.size() < 2) return;
+  std::size_t ip = 0;
+  for (std::size_t k = 0; k < rec.size(); ++k)
+    if (rec[k].deviatoric_stress > rec[ip].deviatoric_stress) ip = k;
+  const double q0 = rec.front().deviatoric_stress;
+  const double peak = rec[ip].deviatoric_stress - q0;  // deviatoric increment from the start of loading
+  const double lo = q0 + (fraction - window) * peak, hi = q0 + (fraction + window) * peak;
+  double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0;
+  int n = 0;
+  for (std::size_t k = 0; k <= ip; ++k) {
+    const auto& s = rec[k];
+    if (s.deviatoric_stress < lo || s.deviatoric_stress > hi) continue;
+    const double x = s.axial_strain, y = s.deviatoric_stress, z = s.lateral_strain;
+    sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; sxz += x * z;
+    ++n;
+  }
+  if (n >= 3) {
+    const double den = n * sxx - sx * sx;
+    if (den > 0) {
+      E = (n * sxy - sx * sy) / den;
+      nu = -(n * sxz - sx * sz) / den;
+      return;
+    }
+  }
+  // too few points in the window: secant from the start of loading to the first point above f*peak
+  for (std::size_t k = 1; k <= ip; ++k)
+    if (rec[k].deviatoric_stress >= q0 + fraction * peak && rec[k].axial_strain > rec[0].axial_strain) {
+      const double dx = rec[k].axial_strain - rec[0].axial_strain;
+      E = (rec[k].deviatoric_stress - q0) / dx;
+      nu = -(rec[k].lateral_strain - rec[0].lateral_strain) / dx;
+      return;
+    }
+}
+
+BiaxialSummary BiaxialTest::summarize() const {
+  BiaxialSummary s;
+  for (const auto& r : record_) {
+    if (r.axial_stress > s.peak_axial_stress) s.peak_axial_stress = r.axial_stress;
+    if (r.deviatoric_stress > s.peak_deviatoric_stress) {
+      s.peak_deviatoric_stress = r.deviatoric_stress;
+      s.strain_at_peak = r.axial_strain;
+    }
+  }
+  fit_elastic(record_, tc_.modulus_fraction, tc_.modulus_window, s.youngs_modulus, s.poisson_ratio);
+  s.crack_initiation_stress = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+    const auto& c = sim_.cracks[k];
+    if (c.cause != CrackCause::load) continue;
+    if (std::isnan(s.crack_initiation_stress)) s.crack_initiation_stress = c.axial_stress;
+    if (c.mode == CrackMode::tensile) ++s.tensile_cracks;
+    else if (c.mode == CrackMode::shear) ++s.shear_cracks;
+  }
+  // residual strength: the mean axial stress of the rows in the last 2e-4 of axial strain before the stop
+  // (at least the last row), after the peak
+  if (record_.size() > 1 && phase_ != Phase::confining) {
+    const double e_end = record_.back().axial_strain;
+    s.strain_at_stop = e_end;
+    double sum = 0;
+    int n = 0;
+    for (auto it = record_.rbegin(); it != record_.rend(); ++it) {
+      if (it->axial_strain <= s.strain_at_peak || (n > 0 && it->axial_strain < e_end - 2e-4)) break;
+      sum += it->axial_stress;
+      ++n;
+    }
+    s.residual_stress = n ? sum / n : std::numeric_limits<double>::quiet_NaN();
+  } else {
+    s.residual_stress = std::numeric_limits<double>::quiet_NaN();
+  }
+  s.confinement_error_max = confinement_error_max_;
+  s.confinement_error_step_max = confinement_error_step_max_;
+  s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
+  s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
+  {
+    const std::int64_t end = phase_ == Phase::confining ? sim_.step_count + 1 : loading_start_step_;
+    for (const auto& c : sim_.cracks)
+      if (c.cause == CrackCause::load && c.step >= start_step_ && c.step < end) ++s.cracks_before_loading;
+  }
+  s.stop_reason = stop_reason_;
+  return s;
+}
+
+}  // namespace pcc

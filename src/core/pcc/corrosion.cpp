@@ -1,0 +1,115 @@
+// pcc_lab core: PCC corrosion kinetics and the corrosion process.
+#include "pcc_lab/pcc/corrosion.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace pcc {
+
+std::vector<std::string> solution_names() { return {"air", "pH3", "pH5", "pH7", "distilled_water", "custom"}; }
+
+CorrosionKinetics kinetics_for(const std::string& solution, double b1, double b2, double c) {
+  // Table 6 (paper), read as in model-notes Sec. 4: pH5's b2 printed "0.11" is 0.011 (else D_p > 1).
+  CorrosionKinetics k;
+  k.solution = solution;
+  if (solution == "pH3") { k.b1 = -1.25e-4; k.b2 = 0.015; k.c = 0.015; }
+  else if (solution == "pH5") { k.b1 = -1.12e-4; k.b2 = 0.011; k.c = 0.009; }
+  else if (solution == "pH7") { k.b1 = -3.12e-5; k.b2 = 0.004; k.c = 5e-4; }
+  else if (solution == "distilled_water") { k.b1 = -2.5e-5; k.b2 = 0.003; k.c = 1.2e-4; }
+  else if (solution == "air") { k.b1 = 0; k.b2 = 0; k.c = 0; }
+  else if (solution == "custom") { k.b1 = b1; k.b2 = b2; k.c = c; }
+  else {
+    std::string names;
+    for (const auto& n : solution_names()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("unknown solution '" + solution + "' (known: " + names + ")");
+  }
+  return k;
+}
+
+CorrosionKinetics kinetics_from_config(const Config& cfg) {
+  const auto& c = cfg.corrosion;
+  return kinetics_for(c.solution, c.custom_b1, c.custom_b2, c.custom_c);
+}
+
+double CorrosionKinetics::vertex() const {
+  return b1 < 0 ? -b2 / (2 * b1) : std::numeric_limits<double>::infinity();
+}
+
+double CorrosionKinetics::damage(double days, std::vector<std::string>* warnings) const {
+  if (!(days >= 0)) {
+    std::ostringstream os;
+    os << "corrosion days must be >= 0 (got " << days << ")";
+    throw InputError(os.str());
+  }
+  if (solution == "air") return 0.0;
+  // Eq. 9, held at the vertex value beyond it: damage does not heal
+  const double tv = vertex();
+  const double t = std::min(days, tv);
+  const double D = b1 * t * t + b2 * t + c;
+  if (warnings) {
+    std::ostringstream os;
+    if (days > tv) {
+      os << "solution " << solution << ": " << days << " d is past the vertex of Eq. 9 (" << tv
+         << " d); D_p held at its maximum " << D;
+      warnings->push_back(os.str());
+    } else if (days > 60) {
+      os << "solution " << solution << ": " << days << " d extrapolates Eq. 9 beyond the 60-day data";
+      warnings->push_back(os.str());
+    }
+  }
+  if (!(D >= 0 && D < 1)) {
+    std::ostringstream os;
+    os << "corrosion damage D_p = " << D << " for " << solution << " at " << days
+       << " d is outside [0, 1): check the Eq. 9 coefficients (corrosion.custom_b1/b2/c)";
+    throw InputError(os.str());
+  }
+  return D;
+}
+
+void apply_bond_damage(Simulation& sim, double D) {
+  if (!(D >= 0 && D < 1)) {
+    std::ostringstream os;
+    os << "bond damage D_p must be in [0, 1) (got " << D << ")";
+    throw InputError(os.str());
+  }
+  auto& B = sim.bonds;
+  for (std::size_t k = 0; k < B.size(); ++k) {
+    if (D > B.damage[k]) B.damage[k] = D;
+    B.update_geometry(k, sim.params.thickness);  // Eq. 8 and consistent Eq. 10
+  }
+  sim.bonds_changed();
+}
+
+CorrosionReport run_corrosion(Simulation& sim, const Config& cfg, const std::function<void(int, double)>& on_increment) {
+  CorrosionReport rep;
+  const auto& cc = cfg.corrosion;
+  const CorrosionKinetics kin = kinetics_from_config(cfg);
+  rep.solution = kin.solution;
+  rep.days = cc.days;
+  const double Dend = kin.damage(cc.days, &rep.warnings);
+  rep.bond_damage = Dend;
+  if (Dend <= 0) return rep;
+  const std::size_t first = sim.cracks.size();
+  const CrackCause saved = sim.context_cause;
+  sim.context_cause = CrackCause::corrosion;
+  const double s = cc.confining_stress;
+  for (int inc = 1; inc <= cc.increments; ++inc) {
+    // damage grows along Eq. 9 in time; uniform over the bonds (the paper's shrink of every bond)
+    const double day = cc.days * inc / cc.increments;
+    apply_bond_damage(sim, kin.damage(day));
+    for (int k = 0; k < cc.relax_steps; ++k) {
+      // stress-free: walls follow the sample at zero stress; under load: held at s
+      sim.servo_walls(s, s);
+      sim.step();
+      ++rep.steps;
+    }
+    if (on_increment) on_increment(inc, kin.damage(day));
+  }
+  for (auto& w : sim.walls) w.vel = 0;
+  sim.context_cause = saved;
+  rep.corrosion_cracks = sim.cracks.size() - first;
+  return rep;
+}
+
+}  // namespace pcc
