@@ -26,6 +26,9 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 
+# the shared Python of nodes, scripts and tests (src/pcc_lab, setup.py); before generate_messages
+catkin_python_setup()
+
 add_message_files(FILES StressStrain.msg CrackEvent.msg CrackCounts.msg LabStatus.msg Porosity.msg)
 add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfinement.srv StartLoading.srv
   GetSummary.srv SampleFile.srv MeasurePorosity.srv)
@@ -124,6 +127,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   set_tests_properties(genesis_seeds PROPERTIES LABELS "regression" TIMEOUT 900)
   add_test(NAME cli COMMAND bash ${PROJECT_SOURCE_DIR}/test/test_cli.sh ${PCC_CLI} ${PROJECT_SOURCE_DIR})
   add_test(NAME plot_result COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_plot_result.py)
+  add_test(NAME python_logfile COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_logfile.py)
   # ---- ROS integration tests (rostest), each through test/ros/run_rostest.sh (sources devel/setup.bash)
   # ROSTESTS-BEGIN
   # test/ros/<name>.test + <name>.py (rostest), small sample (~750 disks), one thread each; label "ros"

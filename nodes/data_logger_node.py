@@ -4,7 +4,7 @@
 Subscribes to everything the lab publishes (stress_strain, cracks, crack_counts, lab_status, test_info,
 summary, porosity, load_frame/status, load_frame/protocol) and writes one HDF5 file per test with h5py,
 laid out like the CLI's biaxial result file (src/core/io/hdf5_io.cpp write_header / write_record /
-write_cracks, src/core/jobs/app.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
+write_cracks, src/core/io/hdf5_io.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
 /porosity, /status, /crack_counts, /load_frame and /gaps. docs/logger_and_probe.md describes the layout.
 
 Private parameters:
@@ -33,154 +33,17 @@ import os
 import threading
 import time
 
-import h5py
-import numpy as np
 import rospy
 from std_msgs.msg import String
 
+from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, fixed, fnum  # noqa: F401
 from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
 
-LOGGER_VERSION = "1.0.0"
-
-# ------------------------------------------------------------------------------------------ layout
-# group -> (chunk rows, [(dataset, dtype, units, description)]); rows are tuples in this column order.
-S = "S"  # fixed-length byte strings (never variable length: kill-safe, SWMR-friendly)
-LAYOUT = {
-    # stress_strain and cracks: the columns of the data schema (config/schema.yaml), set by load_schema()
-    "stress_strain": (1024, []),
-    "cracks": (4096, []),
-    "crack_counts": (1024, [
-        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
-        ("tensile", "i8", "-", "load-induced tensile cracks in the current test"),
-        ("shear", "i8", "-", "load-induced shear cracks in the current test"),
-        ("corrosion", "i8", "-", "bonds broken during corrosion"),
-        ("total", "i8", "-", "all broken bonds"),
-        ("bonds", "i8", "-", "bonds in the sample"),
-        ("intact_bonds", "i8", "-", "intact bonds"),
-    ]),
-    "porosity": (64, [
-        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
-        ("source", S + "16", "-", "dem (virtual NMR probe) or lab_table2 (replayed Table 2 data)"),
-        ("solution", S + "32", "-", "corrosive solution"),
-        ("days", "f8", "d", "immersion time (days: the paper's unit; 1 d = 86400 s)"),
-        ("porosity", "f8", "-", "pore area fraction n"),
-        ("reference_porosity", "f8", "-", "uncorroded porosity n0 (NaN if unknown)"),
-        ("damage", "f8", "-", "Eq. 1 damage (n - n0)/(1 - n0) (NaN if no reference)"),
-        ("bond_damage", "f8", "-", "bond damage D_p applied to the bonds (NaN if unknown)"),
-    ]),
-    "status": (256, [
-        ("stamp", "f8", "s", "ROS header stamp, seconds since the Unix epoch"),
-        ("phase", S + "16", "-", "lab phase (pcc_lab/LabStatus constants)"),
-        ("message", S + "256", "-", "status message (UTF-8, truncated to 256 bytes)"),
-        ("progress", "f8", "-", "0..1 within the phase"),
-        ("step", "i8", "-", "DEM cycle"),
-        ("test_id", "i8", "-", "test id of the simulation node"),
-        ("axial_strain", "f8", "-", "axial strain"),
-        ("axial_stress", "f8", "Pa", "axial stress"),
-        ("lateral_stress", "f8", "Pa", "lateral stress"),
-    ]),
-    "load_frame": (64, [
-        ("stamp", "f8", "s", "ROS time of arrival (std_msgs/String has no header)"),
-        ("status", S + "1024", "-", "load_frame/status text (UTF-8, truncated to 1024 bytes)"),
-    ]),
-    "gaps": (64, [
-        ("stamp", "f8", "s", "header stamp of the message that revealed the gap"),
-        ("topic", S + "32", "-", "topic whose seq_no jumped"),
-        ("expected", "i8", "-", "seq_no expected next"),
-        ("got", "i8", "-", "seq_no received"),
-    ]),
-}
-
-
-def package_dir():
-    """The pcc_lab package folder (source or install share), where config/schema.yaml lives."""
-    try:
-        import rospkg
-        return rospkg.RosPack().get_path("pcc_lab")
-    except Exception:  # noqa: BLE001 (no ROS environment: the source tree this file is in)
-        return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def load_schema(path=None):
-    """Fill LAYOUT's stress_strain and cracks columns from the data schema, the file the C++ writer reads
-    (config/schema.yaml, or $PCC_LAB_SCHEMA): one description of the HDF5 tables for both writers."""
-    import yaml
-    path = path or os.environ.get("PCC_LAB_SCHEMA") or os.path.join(package_dir(), "config", "schema.yaml")
-    with open(path) as f:
-        schema = yaml.safe_load(f)
-    # the order in which this logger builds its rows (on_ss, on_crack): the schema must list the same columns
-    order = {"stress_strain": ["step", "time", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress",
-                               "lateral_stress", "deviatoric_stress", "tensile_cracks", "shear_cracks", "seq_no", "stamp"],
-             "cracks": ["step", "time", "axial_strain", "axial_stress", "x", "y", "orientation", "size", "mode",
-                        "bond_id", "cause", "seq_no", "stamp"]}
-    for table in ("stress_strain", "cracks"):
-        names = [c["name"] for c in schema["tables"][table]]
-        if names != order[table]:
-            raise RuntimeError("data_logger: %s columns of %s are %s, the logger writes %s" % (table, path, names, order[table]))
-        chunk = LAYOUT[table][0]
-        LAYOUT[table] = (chunk, [(c["name"], c["dtype"], str(c["units"]), c["description"]) for c in schema["tables"][table]])
-    return schema
-
-
-load_schema()
-GROUP_ATTRS = {
-    "cracks": {"mode_names": "1: tensile, 2: shear", "cause_names": "0: load, 1: corrosion"},
-    "gaps": {"description": "sequence-number discontinuities: got > expected means got - expected "
-                            "messages were lost; got < expected (not 0) means a repeat or reordering"},
-}
-SAMPLE_GROUPS = ("cracks", "crack_counts", "porosity", "status", "load_frame", "gaps")
 RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
-
-
-def fixed(text, n):
-    """UTF-8 bytes of `text`, truncated to n bytes without splitting a character."""
-    b = (text or "").encode("utf-8")
-    if len(b) <= n:
-        return b
-    return b[:n].decode("utf-8", "ignore").encode("utf-8")
 
 
 def hstamp(header):
     return header.stamp.secs + 1e-9 * header.stamp.nsecs
-
-
-def fnum(v):
-    """A float, NaN for None/non-numbers."""
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-class Table(object):
-    """One group of equal-length 1-D datasets, appended in blocks."""
-
-    def __init__(self, f, name):
-        chunk, cols = LAYOUT[name]
-        g = f.require_group(name)
-        for k, v in GROUP_ATTRS.get(name, {}).items():
-            g.attrs[k] = v
-        self.cols = cols
-        self.ds = []
-        for cname, dt, units, desc in cols:
-            d = g.create_dataset(cname, shape=(0,), maxshape=(None,), dtype=dt, chunks=(chunk,))
-            d.attrs["units"] = units
-            d.attrs["description"] = desc
-            self.ds.append(d)
-        self.rows = []
-        self.count = 0
-
-    def write(self):
-        """Append the buffered rows (resize, then write: all datasets stay equally long)."""
-        if not self.rows:
-            return
-        n0, n = self.count, len(self.rows)
-        cols = list(zip(*self.rows))
-        for (cname, dt, _, _), d, col in zip(self.cols, self.ds, cols):
-            d.resize((n0 + n,))
-            d[n0:n0 + n] = np.asarray(col, dtype=dt)
-        self.count = n0 + n
-        self.rows = []
 
 
 class DataLogger(object):
@@ -198,11 +61,8 @@ class DataLogger(object):
         self.stop = threading.Event()
 
         # writer-thread state
-        self.f = None                     # open h5py.File
+        self.log = None                   # the open LogFile (pcc_lab.logfile)
         self.path = None
-        self.tables = {}
-        self.test_id = None
-        self.has_info = False
         self.closing_at = None            # monotonic deadline once the test is over
         self.close_reason = "summary"
         self.pending = {g: [] for g in SAMPLE_GROUPS}  # sample-level rows before a test file opens
@@ -271,10 +131,8 @@ class DataLogger(object):
                 getattr(self, "on_" + kind)(msg, rt)
             except Exception as e:  # one bad message must not cost the rest of the batch
                 rospy.logerr("data_logger: %s message: %s: %s", kind, type(e).__name__, e)
-        if self.f is not None:
-            for t in self.tables.values():
-                t.write()
-            self.f.flush()
+        if self.log is not None:
+            self.log.flush()
             if self.closing_at is not None and time.monotonic() >= self.closing_at:
                 self.close(self.close_reason)
 
@@ -303,8 +161,8 @@ class DataLogger(object):
         if first and has_ss and infos:
             # a test that ended within the logger's first batch: its stress_strain is here, log it
             skip.discard(max(infos))
-        if self.f is not None:
-            skip.discard(self.test_id)
+        if self.log is not None:
+            skip.discard(self.log.test_id)
         self.batch_skip = set(skip)
         skip -= self.finished_ids
         if skip:
@@ -330,85 +188,23 @@ class DataLogger(object):
         self.path = self.file_path(tid)
         if os.path.exists(self.path):
             rospy.logwarn("data_logger: overwriting %s", self.path)
-        self.f = h5py.File(self.path, "w")
-        self.tables = {name: Table(self.f, name) for name in LAYOUT}
-        self.f.require_group("summary")
-        a = self.f.attrs
-        a["program"] = "pcc_lab"
-        a["kind"] = "ros_test_log"
-        a["units"] = "SI (m, kg, s, N, Pa, rad); disk thickness t in m; porosity days in d"
-        a["logger_version"] = LOGGER_VERSION
-        a["protocol"] = self.protocol
-        a["complete"] = np.int64(0)
-        a["closed_reason"] = ""
-        self.test_id = tid
-        self.has_info = False
-        if tid is not None:
-            a["test_id"] = np.int64(tid)
-        if info is not None:
-            self.write_info(info)
+        self.log = LogFile(self.path, tid, info, self.protocol)
         self.closing_at = None
         self.ss_expected = 0
         if tid is not None:
             self.logged_ids.add(tid)
         # the sample's history since it was made (corrosion cracks, porosity, status) belongs to the test
         for g, rows in self.pending.items():
-            self.tables[g].rows.extend(rows)
+            self.log.extend(g, rows)
         self.pending = {g: [] for g in SAMPLE_GROUPS}
-        for t in self.tables.values():
-            t.write()
-        self.f.flush()
+        self.log.flush()
         rospy.loginfo("data_logger: test %s -> %s", tid, self.path)
 
-    def write_info(self, info):
-        a = self.f.attrs
-        for k in ("program", "version", "config", "solution"):
-            if k in info and info[k] is not None:
-                a[k] = str(info[k])
-        if "seed" in info:
-            a["seed"] = np.int64(info["seed"])
-        for k in ("days", "bond_damage", "confining_stress"):
-            if k in info:
-                a[k] = np.float64(fnum(info[k]))
-        for k in ("particles", "bonds", "flaws"):
-            if k in info:
-                a[k] = np.int64(info[k])
-        sol = str(info.get("solution", "air"))
-        days = fnum(info.get("days", 0.0))
-        a["label"] = sol + ("" if sol == "air" else ", %g d" % days)
-        a["test_info_json"] = json.dumps(info)
-        self.has_info = True
-
-    def write_summary(self, j, text):
-        g = self.f.require_group("summary")
-        for k, v in j.items():
-            if isinstance(v, bool):
-                g.attrs[k] = np.int64(v)
-            elif isinstance(v, int):
-                g.attrs[k] = np.int64(v)
-            elif isinstance(v, float):
-                g.attrs[k] = np.float64(v)
-            elif v is None:
-                g.attrs[k] = np.float64(float("nan"))
-            elif isinstance(v, str):
-                g.attrs[k] = v
-            else:
-                g.attrs[k] = json.dumps(v)
-        g.attrs["summary_json"] = text
-
     def close(self, reason):
-        if self.f is None:
+        if self.log is None:
             return
-        for t in self.tables.values():
-            t.write()
-        a = self.f.attrs
-        a["protocol"] = self.protocol
-        a["complete"] = np.int64(1 if "summary_json" in self.f["summary"].attrs else 0)
-        a["closed_reason"] = reason
-        counts = {k: t.count for k, t in self.tables.items()}
-        self.f.close()
-        self.f = None
-        self.tables = {}
+        counts = self.log.close(reason, self.protocol)
+        self.log = None
         self.closing_at = None
         self.written.append(self.path)
         rospy.loginfo("data_logger: closed %s (%s): %d stress_strain rows, %d cracks, %d porosity, %d gaps",
@@ -416,14 +212,14 @@ class DataLogger(object):
                       counts["gaps"])
 
     def start_closing(self, reason):
-        if self.f is not None:
+        if self.log is not None:
             if self.closing_at is None or reason == "summary":
                 self.close_reason = reason
             self.closing_at = time.monotonic() + self.close_grace
 
     def add(self, group, row):
-        if self.f is not None:
-            self.tables[group].rows.append(row)
+        if self.log is not None:
+            self.log.add(group, row)
         else:
             self.pending[group].append(row)
 
@@ -448,21 +244,20 @@ class DataLogger(object):
         tid = int(tid) if tid is not None else None
         if tid is not None and tid in self.finished_ids:
             return
-        if self.f is not None and self.test_id == tid:
-            if not self.has_info:
-                self.write_info(info)
+        if self.log is not None and self.log.test_id == tid:
+            if not self.log.has_info:
+                self.log.write_info(info)
             return
-        if self.f is not None and self.test_id is not None and tid is not None and tid < self.test_id:
+        if self.log is not None and self.log.test_id is not None and tid is not None and tid < self.log.test_id:
             return  # stale
         if tid is not None and tid in self.logged_ids:
             return  # repeated latched message of a test already logged
-        if self.f is not None and not self.has_info:
+        if self.log is not None and not self.log.has_info:
             # the file was opened by the test's first stress_strain (test_info came late or was missed)
-            self.test_id = tid
+            self.log.set_test_id(tid)
             if tid is not None:
-                self.f.attrs["test_id"] = np.int64(tid)
                 self.logged_ids.add(tid)
-            self.write_info(info)
+            self.log.write_info(info)
             return
         self.close("new_test")
         self.open(tid, info)
@@ -470,8 +265,8 @@ class DataLogger(object):
     def on_ss(self, m, rt):
         seq = int(m.seq_no)
         stamp = hstamp(m.header)
-        rows = self.tables["stress_strain"].count + len(self.tables["stress_strain"].rows) if self.f else 0
-        if self.f is None:
+        rows = self.log.rows("stress_strain") if self.log else 0
+        if self.log is None:
             if seq != 0 and self.ss_expected is not None and seq == self.ss_expected:
                 rospy.logwarn("data_logger: stress_strain seq_no %d arrived after its test's file was closed: "
                               "dropped (raise ~close_grace)", seq)
@@ -484,7 +279,7 @@ class DataLogger(object):
         if seq != self.ss_expected:
             self.gap("stress_strain", self.ss_expected, seq, stamp)
         self.ss_expected = seq + 1
-        self.tables["stress_strain"].rows.append((
+        self.log.add("stress_strain", (
             m.step, m.time, m.axial_strain, m.lateral_strain, m.volumetric_strain, m.axial_stress,
             m.lateral_stress, m.deviatoric_stress, m.tensile_cracks, m.shear_cracks, seq, stamp))
 
@@ -525,11 +320,11 @@ class DataLogger(object):
                 phase == LabStatus.SAMPLE_READY and prev not in (None, LabStatus.CORRODING, LabStatus.SAMPLE_READY,
                                                                  LabStatus.IDLE))
             if new_sample:
-                if self.f is not None:
+                if self.log is not None:
                     self.close("sample_changed" if self.closing_at is None else self.close_reason)
                 self.pending = {g: [] for g in SAMPLE_GROUPS}  # a new sample (or none): drop the old history
-            if phase in (LabStatus.DONE, LabStatus.ERROR) and self.f is not None and \
-                    (self.test_id is None or self.test_id == int(m.test_id)):
+            if phase in (LabStatus.DONE, LabStatus.ERROR) and self.log is not None and \
+                    (self.log.test_id is None or self.log.test_id == int(m.test_id)):
                 self.start_closing(phase)
         key = (fixed(phase, 16), fixed(m.message, 256), m.progress, m.step, m.test_id, m.axial_strain,
                m.axial_stress, m.lateral_stress)
@@ -542,8 +337,8 @@ class DataLogger(object):
         j = self.parse(msg)
         tid = j.get("test_id")
         tid = int(tid) if tid is not None else None
-        if self.f is not None and (tid is None or self.test_id is None or tid == self.test_id):
-            self.write_summary(j, msg.data)
+        if self.log is not None and (tid is None or self.log.test_id is None or tid == self.log.test_id):
+            self.log.write_summary(j, msg.data)
             self.start_closing("summary")
         elif tid is not None:
             self.finished_ids.add(tid)
@@ -557,8 +352,8 @@ class DataLogger(object):
 
     def on_lf_protocol(self, m, rt):
         self.protocol = m.data
-        if self.f is not None:
-            self.f.attrs["protocol"] = m.data
+        if self.log is not None:
+            self.log.set_protocol(m.data)
 
 
 def main():

@@ -41,61 +41,12 @@ import sys
 import threading
 import time
 
-import rospkg
 import rospy
 import yaml
 from std_msgs.msg import String
 
-try:
-    from std_srvs.srv import Trigger
-except ImportError:  # Debian's python3-std-srvs is not installed: a minimal std_srvs/Trigger client type
-    import struct
-
-    import genpy
-
-    class _TriggerRequest(genpy.Message):
-        _md5sum = "d41d8cd98f00b204e9800998ecf8427e"
-        _type = "std_srvs/TriggerRequest"
-        _has_header = False
-        _full_text = ""
-        __slots__ = []
-        _slot_types = []
-
-        def serialize(self, buff):
-            pass
-
-        def deserialize(self, data):
-            return self
-
-    class _TriggerResponse(genpy.Message):
-        _md5sum = "937c9679a518e3a18d831e57125ea522"
-        _type = "std_srvs/TriggerResponse"
-        _has_header = False
-        _full_text = "bool success\nstring message\n"
-        __slots__ = ["success", "message"]
-        _slot_types = ["bool", "string"]
-
-        def __init__(self, *args, **kwds):
-            super().__init__(*args, **kwds)
-            self.success = bool(getattr(self, "success", None) or False)
-            self.message = getattr(self, "message", None) or ""
-
-        def serialize(self, buff):
-            m = self.message.encode("utf-8")
-            buff.write(struct.pack("<BI", int(bool(self.success)), len(m)) + m)
-
-        def deserialize(self, data):
-            self.success = bool(data[0])
-            (n,) = struct.unpack("<I", data[1:5])
-            self.message = data[5:5 + n].decode("utf-8", "replace")
-            return self
-
-    class Trigger(object):
-        _type = "std_srvs/Trigger"
-        _md5sum = "937c9679a518e3a18d831e57125ea522"
-        _request_class = _TriggerRequest
-        _response_class = _TriggerResponse
-
+from pcc_lab.compat import Trigger  # noqa: E402
+from pcc_lab.paths import package_dir  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, GenerateSample,
                          GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, StartLoading,
@@ -176,10 +127,7 @@ def _convert(key, value, typ):
 
 
 def package_path():
-    try:
-        return rospkg.RosPack().get_path("pcc_lab")
-    except rospkg.ResourceNotFound:
-        return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    return package_dir()
 
 
 def load_protocol():

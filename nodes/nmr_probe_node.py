@@ -10,8 +10,8 @@ and publishes each measurement (pcc_lab/Porosity, source "dem") on `porosity`.
 
 It keeps every series it has seen, one per (source, solution), and once a series has at least 3
 distinct immersion times, counting the untouched state t = 0, D = 0 that is always included, it fits
-the damage law of the paper's Eq. 2, D = a1*t^2 + a2*t + c (t in days, numpy.polyfit, ordinary least
-squares as pcc::fit_damage_law), and publishes the fit as JSON (std_msgs/String, latched) on
+the damage law of the paper's Eq. 2, D = a1*t^2 + a2*t + c (t in days; pcc::fit_damage_law through
+`pcc_lab nmr`, pcc_lab.nmr), and publishes the fit as JSON (std_msgs/String, latched) on
 `porosity_fit`.
 
 Lab data replay: with ~replay_table2 true the rows of Table 2 (data/table2_nmr_porosity.csv of the
@@ -29,56 +29,18 @@ Private parameters:
   ~service             name of the sim node's service (default measure_porosity)
   ~service_timeout     [s] longest wait for a measurement (default 120)
 """
-import csv
 import json
 import math
-import os
 import queue
 import threading
 
-import numpy as np
-import rospkg
 import rospy
 from std_msgs.msg import String
-try:
-    from std_srvs.srv import Trigger, TriggerResponse
-except ImportError:  # Debian package python3-std-srvs missing: no ~replay service
-    Trigger = TriggerResponse = None
+from pcc_lab import nmr  # Eq. 1, the Table 2 reader and the Eq. 2 fit: the core's, via `pcc_lab nmr`
+from pcc_lab.compat import Trigger, TriggerResponse
 
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import MeasurePorosity, MeasurePorosityRequest
-
-
-def damage_eq1(n0, n):
-    """Paper Eq. 1: D = (n - n0)/(1 - n0)."""
-    return (n - n0) / (1.0 - n0)
-
-
-def read_table2(path):
-    """Rows (solution, days, n0, n) of the Table 2 CSV; porosities as fractions."""
-    rows = []
-    with open(path) as fh:
-        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
-    for r in csv.DictReader(lines):
-        rows.append((r["solution"].strip(), float(r["days"]), float(r["initial_porosity_pct"]) / 100.0,
-                     float(r["corroded_porosity_pct"]) / 100.0))
-    return rows
-
-
-def fit_eq2(points):
-    """Eq. 2 fit D = a1 t^2 + a2 t + c over [(t, D)] plus (0, 0); None below 3 distinct t."""
-    t = [0.0] + [p[0] for p in points]
-    y = [0.0] + [p[1] for p in points]
-    if len(set(t)) < 3:
-        return None
-    a1, a2, c = np.polyfit(np.asarray(t), np.asarray(y), 2)
-    fitted = np.polyval([a1, a2, c], t)
-    res = np.asarray(y) - fitted
-    return {"a1": float(a1), "a2": float(a2), "c": float(c),
-            "rms_residual": float(math.sqrt(np.mean(res ** 2))),
-            "max_abs_residual": float(np.max(np.abs(res))),
-            "n": len(t), "t": [float(v) for v in t], "D": [float(v) for v in y],
-            "fitted": [float(v) for v in fitted]}
 
 
 class NmrProbe(object):
@@ -95,7 +57,7 @@ class NmrProbe(object):
         self.pub = rospy.Publisher("porosity", Porosity, queue_size=100)
         self.pub_fit = rospy.Publisher("porosity_fit", String, queue_size=20, latch=True)
         self.lock = threading.Lock()
-        self.series = {}          # (source, solution) -> [(days, damage)]
+        self.series = {}          # (source, solution) -> [(days, n0, n)]
         self.measurements = []    # every Porosity message published, in order
         self.phase = None
         self.requests = queue.Queue()
@@ -103,10 +65,7 @@ class NmrProbe(object):
         self.timer = None
         self.worker = threading.Thread(target=self.work, name="nmr_probe_worker", daemon=True)
         self.worker.start()
-        if Trigger is not None:
-            self.srv = rospy.Service("~replay", Trigger, self.on_replay)
-        else:
-            rospy.logwarn("nmr_probe: python3-std-srvs is not installed: no ~replay service")
+        self.srv = rospy.Service("~replay", Trigger, self.on_replay)
         self.sub = rospy.Subscriber("lab_status", LabStatus, self.on_status, queue_size=50)
         if self.replay_table2:
             threading.Timer(max(0.0, self.replay_delay), self.replay_quiet).start()
@@ -174,8 +133,8 @@ class NmrProbe(object):
                 return  # the reference (t = 0, D = 0) is the anchor point of every fit
             key = (m.source, m.solution)
             pts = self.series.setdefault(key, [])
-            pts.append((float(m.days), float(m.damage)))
-            fit = fit_eq2(pts)
+            pts.append((float(m.days), float(m.reference_porosity), float(m.porosity)))
+            fit = nmr.fit_eq2(pts, solution=key[1] or "series")
         if fit is not None:
             fit.update({"law": "D = a1*t^2 + a2*t + c (paper Eq. 2, t in days, D of Eq. 1)",
                         "source": key[0], "solution": key[1], "units": {"a1": "1/d^2", "a2": "1/d", "c": "-"}})
@@ -187,15 +146,15 @@ class NmrProbe(object):
     def table2_path(self):
         if self.table2_file:
             return self.table2_file
-        return os.path.join(rospkg.RosPack().get_path("pcc_lab"), "data", "table2_nmr_porosity.csv")
+        return nmr.table2_path()
 
     def replay(self):
         path = self.table2_path()
-        rows = read_table2(path)
+        rows = nmr.table2_rows(path)
         with self.lock:  # a replay restarts the lab series (no doubled points)
             for key in [k for k in self.series if k[0] == "lab_table2"]:
                 del self.series[key]
-        for sol, days, n0, n in rows:
+        for sol, days, n0, n, d_eq1 in rows:
             m = Porosity()
             m.header.stamp = rospy.Time.now()
             m.source = "lab_table2"
@@ -203,7 +162,7 @@ class NmrProbe(object):
             m.days = days
             m.porosity = n
             m.reference_porosity = n0
-            m.damage = damage_eq1(n0, n)
+            m.damage = d_eq1
             m.bond_damage = float("nan")
             self.publish(m)
         rospy.loginfo("nmr_probe: replayed %d Table 2 rows from %s", len(rows), path)
@@ -214,14 +173,14 @@ class NmrProbe(object):
             return
         try:
             self.replay()
-        except (OSError, KeyError, ValueError, rospkg.ResourceNotFound) as e:
+        except (OSError, KeyError, ValueError, RuntimeError) as e:
             rospy.logerr("nmr_probe: Table 2 replay failed: %s", e)
 
     def on_replay(self, _req):
         try:
             n, path = self.replay()
             return TriggerResponse(success=True, message="published %d Table 2 rows from %s" % (n, path))
-        except (OSError, KeyError, ValueError, rospkg.ResourceNotFound) as e:
+        except (OSError, KeyError, ValueError, RuntimeError) as e:
             return TriggerResponse(success=False, message="replay failed: %s" % e)
 
 

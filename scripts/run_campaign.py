@@ -40,16 +40,13 @@ import subprocess
 import sys
 import time
 
-def _schema_matrices():
-    """The campaign matrices of the data schema (config/schema.yaml), the file `pcc_lab campaign` reads."""
-    import yaml
-    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    path = os.environ.get("PCC_LAB_SCHEMA") or os.path.join(here, "config", "schema.yaml")
-    with open(path) as f:
-        return yaml.safe_load(f)["matrices"]
+try:
+    from pcc_lab.schema import matrices
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+    from pcc_lab.schema import matrices
 
-
-MATRICES = _schema_matrices()
+MATRICES = matrices()  # the campaign matrices of the data schema (config/schema.yaml), as `pcc_lab campaign`
 SOLUTIONS = [s for s in MATRICES["table1"]["solutions"] if s != "air"]
 DAYS = [int(d) if float(d).is_integer() else float(d) for d in MATRICES["table1"]["days"]]
 COLUMNS = ["solution", "days", "seed", "result", "applied_confining_stress_mpa", "peak_axial_stress_mpa",

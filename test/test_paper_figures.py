@@ -19,18 +19,16 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pychecks import check, run_checks  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "scripts", "paper_figures.py")
 PY = "/usr/bin/python3"
 TINY = "sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5"
 SOLUTIONS = ["pH3", "pH5", "pH7", "distilled_water"]
 EXPECTED_CONDS = [("air", 0)] + [(s, d) for s in SOLUTIONS for d in (20, 40, 60)]
-results = {"passed": 0, "failed": 0}
 
-
-def check(name, cond, detail=""):
-    results["passed" if cond else "failed"] += 1
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else "  [%s]" % detail), flush=True)
 
 
 def run(args, timeout=300):
@@ -185,9 +183,8 @@ def main():
     finally:
         if not keep:
             shutil.rmtree(tmp, ignore_errors=True)
-    print("%d passed, %d failed" % (results["passed"], results["failed"]))
-    return 0 if results["failed"] == 0 else 1
+    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_checks(main))

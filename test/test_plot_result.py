@@ -13,18 +13,16 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pychecks import check, run_checks  # noqa: E402
+
 import numpy as np
 import h5py
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "scripts", "plot_result.py")
 PY = "/usr/bin/python3"
-results = {"passed": 0, "failed": 0}
 
-
-def check(name, cond, detail=""):
-    results["passed" if cond else "failed"] += 1
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else f"  [{detail}]"))
 
 
 def ds(g, name, data, units):
@@ -173,9 +171,8 @@ def main():
     else:
         with tempfile.TemporaryDirectory() as d:
             tests(d)
-    print(f"{results['passed']} passed, {results['failed']} failed")
-    return 1 if results["failed"] else 0
+    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_checks(main))

@@ -17,15 +17,13 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pychecks import check, run_checks  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "scripts", "table8_figures.py")
 TINY = ["sample.width=0.016", "sample.height=0.032", "sample.rmin=0.0004", "test.axial_strain_rate=5"]
-results = {"passed": 0, "failed": 0}
 
-
-def check(name, cond, detail=""):
-    results["passed" if cond else "failed"] += 1
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else "  [%s]" % detail), flush=True)
 
 
 def is_png(path, min_bytes=20000):
@@ -174,9 +172,8 @@ def main():
         check("table8_figures.py on a missing folder exits non-zero", p.returncode != 0)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    print("%d passed, %d failed" % (results["passed"], results["failed"]))
-    return 0 if results["failed"] == 0 else 1
+    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_checks(main))

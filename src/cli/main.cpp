@@ -308,7 +308,8 @@ int run(int argc, char** argv) {
       for (auto m : {pcc::DamageMeasure::damage_eq1, pcc::DamageMeasure::change_rate}) {
         auto f = pcc::fit_damage_law(rows, s, m);
         j["fits"].push_back({{"solution", s}, {"measure", m == pcc::DamageMeasure::damage_eq1 ? "damage_eq1" : "change_rate"},
-                             {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals}});
+                             {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals},
+                             {"n", f.n}, {"t", f.t}, {"D", f.y}, {"fitted", f.fitted}});
       }
     std::cout << j.dump() << std::endl;
     return 0;

@@ -20,77 +20,16 @@ from pcc_lab.msg import LabStatus
 SMALL_OVERRIDES = "sample.width=0.02 sample.height=0.04 sample.rmin=0.0004 test.axial_strain_rate=5"
 SEED = 1
 
-try:
-    from std_srvs.srv import Trigger
-except ImportError:  # Debian's python3-std-srvs missing: a minimal std_srvs/Trigger client type
-    import struct
-
-    import genpy
-
-    class _TriggerRequest(genpy.Message):
-        _md5sum = "d41d8cd98f00b204e9800998ecf8427e"
-        _type = "std_srvs/TriggerRequest"
-        _has_header = False
-        _full_text = ""
-        __slots__ = []
-        _slot_types = []
-
-        def serialize(self, buff):
-            pass
-
-        def deserialize(self, data):
-            return self
-
-    class _TriggerResponse(genpy.Message):
-        _md5sum = "937c9679a518e3a18d831e57125ea522"
-        _type = "std_srvs/TriggerResponse"
-        _has_header = False
-        _full_text = "bool success\nstring message\n"
-        __slots__ = ["success", "message"]
-        _slot_types = ["bool", "string"]
-
-        def __init__(self, *args, **kwds):
-            super().__init__(*args, **kwds)
-            self.success = bool(getattr(self, "success", None) or False)
-            self.message = getattr(self, "message", None) or ""
-
-        def serialize(self, buff):
-            m = self.message.encode("utf-8")
-            buff.write(struct.pack("<BI", int(bool(self.success)), len(m)) + m)
-
-        def deserialize(self, data):
-            self.success = bool(data[0])
-            (n,) = struct.unpack("<I", data[1:5])
-            self.message = data[5:5 + n].decode("utf-8", "replace")
-            return self
-
-    class Trigger(object):
-        _type = "std_srvs/Trigger"
-        _md5sum = "937c9679a518e3a18d831e57125ea522"
-        _request_class = _TriggerRequest
-        _response_class = _TriggerResponse
-
+from pcc_lab.compat import Trigger  # noqa: E402  (std_srvs/Trigger or the built-in fallback)
 
 def package_path():
     return rospkg.RosPack().get_path("pcc_lab")
 
 
 def find_cli():
-    """The pcc_lab CLI of this build: $PCC_LAB_CLI, else <devel>/lib/pcc_lab/pcc_lab next to the messages."""
-    env = os.environ.get("PCC_LAB_CLI")
-    if env:
-        return env
-    cands = []
-    for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
-        if p:
-            cands.append(os.path.join(p, "lib", "pcc_lab", "pcc_lab"))
-    import pcc_lab  # the generated messages live in <devel>/lib/python3/dist-packages/pcc_lab
-    devel = os.path.abspath(os.path.join(os.path.dirname(pcc_lab.__file__), "..", "..", "..", ".."))
-    cands.insert(0, os.path.join(devel, "lib", "pcc_lab", "pcc_lab"))
-    for c in cands:
-        if os.path.isfile(c) and os.access(c, os.X_OK):
-            return c
-    raise RuntimeError("pcc_lab CLI not found (tried %s); set PCC_LAB_CLI" % ", ".join(cands))
+    """The pcc_lab CLI of this build (pcc_lab.paths.find_cli: $PCC_LAB_CLI, the workspaces, the devel space)."""
+    from pcc_lab.paths import find_cli as f
+    return f()
 
 
 def free_port():

@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""The data logger's file writer (src/pcc_lab/logfile.py) without ROS: the columns come from the data
+schema (config/schema.yaml) in its order, with units; rows flushed are readable while the file is open;
+the file is complete only with a summary, and closing releases it."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))  # the package from the source tree, no ROS needed
+sys.dont_write_bytecode = True
+
+import h5py  # noqa: E402
+import yaml  # noqa: E402
+
+from pcc_lab import logfile  # noqa: E402
+
+
+class LogFileTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="pcc_logfile_")
+        with open(os.path.join(HERE, "..", "config", "schema.yaml")) as f:
+            self.schema = yaml.safe_load(f)
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_columns_follow_the_schema(self):
+        for table in ("stress_strain", "cracks"):
+            want = [(c["name"], c["dtype"], str(c["units"])) for c in self.schema["tables"][table]]
+            got = [(n, d, u) for n, d, u, _ in logfile.LAYOUT[table][1]]
+            self.assertEqual(got, want, table)
+
+    def test_rows_summary_and_close(self):
+        path = os.path.join(self.dir, "t.h5")
+        log = logfile.LogFile(path, test_id=3, info={"seed": 7, "solution": "pH3", "days": 60.0, "particles": 10},
+                              protocol="p")
+        ss = (5, 1e-3, 0.001, -0.0002, 0.0006, 2e7, 1e7, 1e7, 1, 0, 0, 1.5)
+        log.add("stress_strain", ss)
+        log.add("cracks", (5, 1e-3, 0.001, 2e7, 0.01, 0.02, 0.3, 4e-4, 1, 17, 0, 0, 1.5))
+        log.flush()
+        # readable by another process while the writer holds it (the flushed rows), as after a SIGKILL
+        probe = ("import h5py, sys; f = h5py.File(sys.argv[1], 'r'); d = f['stress_strain/axial_stress']; "
+                 "print(d[()].tolist(), d.attrs['units'], int(f.attrs['complete']))")
+        out = subprocess.run([sys.executable, "-c", probe, path], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             universal_newlines=True, env=dict(os.environ, HDF5_USE_FILE_LOCKING="FALSE"))
+        self.assertEqual(out.stdout.split(), ["[20000000.0]", "Pa", "0"], out.stderr)
+        self.assertEqual(log.rows("stress_strain"), 1)
+        summary = {"peak_axial_stress_mpa": 123.5, "stop_reason": "post_peak", "tips": [1, 2], "n1": None}
+        log.write_summary(summary, json.dumps(summary))
+        counts = log.close("summary", protocol="p2")
+        self.assertEqual(counts["stress_strain"], 1)
+        self.assertEqual(counts["cracks"], 1)
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            self.assertEqual(a["kind"], "ros_test_log")
+            self.assertEqual(int(a["complete"]), 1)
+            self.assertEqual(a["closed_reason"], "summary")
+            self.assertEqual(a["protocol"], "p2")
+            self.assertEqual(int(a["test_id"]), 3)
+            self.assertEqual(int(a["seed"]), 7)
+            self.assertEqual(a["label"], "pH3, 60 d")
+            self.assertEqual(float(f["summary"].attrs["peak_axial_stress_mpa"]), 123.5)
+            self.assertEqual(json.loads(f["summary"].attrs["tips"]), [1, 2])
+            self.assertEqual(json.loads(f["summary"].attrs["summary_json"]), summary)
+            self.assertEqual(f["cracks/bond_id"][()].tolist(), [17])
+
+    def test_without_summary_the_file_is_incomplete(self):
+        path = os.path.join(self.dir, "u.h5")
+        log = logfile.LogFile(path)
+        log.add("status", (1.0, b"loading", b"axial 20 MPa", 0.5, 100, 1, 1e-3, 2e7, 1e7))
+        log.close("shutdown")
+        with h5py.File(path, "r") as f:
+            self.assertEqual(int(f.attrs["complete"]), 0)
+            self.assertEqual(f.attrs["closed_reason"], "shutdown")
+            self.assertEqual(f["status/phase"][()].tolist(), [b"loading"])
+
+    def test_fixed_strings_truncate_without_splitting_a_character(self):
+        self.assertEqual(logfile.fixed("abc", 2), b"ab")
+        self.assertEqual(logfile.fixed("\u00e9\u00e9", 3), "\u00e9".encode("utf-8"))
+        self.assertEqual(logfile.fixed(None, 4), b"")
+
+
+if __name__ == "__main__":
+    unittest.main()
