@@ -53,6 +53,65 @@ inline void bond_them(pcc::Simulation& s, double sigma_c, double tau_c, const pc
   s.invalidate();
 }
 
+// ------------------------------------------------------------------ shared drivers (two-particle tests)
+
+/// What drive_pair saw: the bond's (or contact's) force before each cycle, and the first crack.
+struct DriveResult {
+  std::vector<double> normal_force, shear_force;  ///< bond fn, fs [N] before each cycle
+  double force_before = 0;   ///< |fn| (or |fs| when driven in shear) the cycle before the break [N]
+  pcc::CrackMode mode = pcc::CrackMode::none;
+  std::size_t cracks = 0;
+};
+
+/// Drive disk 1 of a pair at constant velocity (vx, vy) [m/s] (disk 0 fixed by its mass) for up to
+/// `steps` cycles; stops after the first crack when `stop_at_crack`. Fn, Fs of bond 0 are recorded.
+inline DriveResult drive_pair(pcc::Simulation& s, double vx, double vy, int steps, bool stop_at_crack = true) {
+  DriveResult r;
+  s.particles.vx[1] = vx;
+  s.particles.vy[1] = vy;
+  const bool shear = std::fabs(vy) > std::fabs(vx);
+  for (int k = 0; k < steps && !(stop_at_crack && !s.cracks.empty()); ++k) {
+    if (s.bonds.size() > 0) {
+      r.normal_force.push_back(s.bonds.fn[0]);
+      r.shear_force.push_back(s.bonds.fs[0]);
+      r.force_before = std::fabs(shear ? s.bonds.fs[0] : s.bonds.fn[0]);
+    }
+    s.particles.vx[1] = vx;  // imposed: the heavy disk keeps its speed, this makes it exact
+    s.particles.vy[1] = vy;
+    s.step();
+  }
+  r.cracks = s.cracks.size();
+  if (!s.cracks.empty()) r.mode = s.cracks[0].mode;
+  return r;
+}
+
+/// Pull (normal) or slide (shear) disk 1 of a bonded pair until the bond breaks, about 20000 cycles of
+/// dt = 1e-8 s to the strength: sigma_c*A (or tau_c*A) over kbar*A*dt per cycle.
+inline DriveResult drive_to_break(pcc::Simulation& s, bool shear) {
+  s.dt = 1e-8;
+  const double knA = s.bonds.kn[0] * s.bonds.area[0], ksA = s.bonds.ks[0] * s.bonds.area[0];
+  const double target = shear ? s.bonds.tau_c[0] * s.bonds.area[0] : s.bonds.sigma_c[0] * s.bonds.area[0];
+  const double v = target / (shear ? ksA : knA) / s.dt / 20000.0;
+  return drive_pair(s, shear ? 0.0 : v, shear ? v : 0.0, 40000);
+}
+
+/// Rotate the whole system rigidly by `angle` [rad] about (cx, cy): positions, velocities, orientations
+/// (bond and contact forces are recomputed by the next cycle). For objectivity tests.
+inline void rotate_rigidly(pcc::Simulation& s, double angle, double cx, double cy) {
+  const double c = std::cos(angle), sn = std::sin(angle);
+  auto& P = s.particles;
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    const double dx = P.x[k] - cx, dy = P.y[k] - cy;
+    P.x[k] = cx + c * dx - sn * dy;
+    P.y[k] = cy + sn * dx + c * dy;
+    const double vx = P.vx[k], vy = P.vy[k];
+    P.vx[k] = c * vx - sn * vy;
+    P.vy[k] = sn * vx + c * vy;
+    P.theta[k] += angle;
+  }
+  s.invalidate();
+}
+
 /// The one error-expecting helper: `f` must throw pcc::InputError whose message contains every needle.
 template <class F>
 void expect_input_error(F&& f, const std::vector<std::string>& needles) {

@@ -79,51 +79,35 @@ TEST(ParallelBond, ForcesOnParticlesAreEqualAndOpposite) {
 }
 
 namespace {
-struct BreakResult {
-  double force_before = 0;  // |normal or shear force| the step before the break
-  double step_increment = 0;
-  CrackMode mode = CrackMode::none;
-  std::size_t cracks = 0;
-};
-
-// Pull (normal) or slide (shear) particle 1 at constant speed until the bond breaks.
-BreakResult drive_to_break(bool shear, double sigma_c, double tau_c) {
+// A bonded pair of equal disks (heavy: imposed velocities stay constant), driven to the bond's break.
+DriveResult break_pair(bool shear, double sigma_c, double tau_c) {
   Simulation s(engine_params(quiet_config()));
   two_disks(s, R, R, 0.0, 1e15);
   bond_them(s, sigma_c, tau_c);
-  s.dt = 1e-8;
-  const double A = 2 * R * t;
-  const double target = (shear ? tau_c : sigma_c) * A;
-  const double v = target / knA(R, R) / s.dt / 20000.0;  // ~20000 steps to failure
-  if (shear) s.particles.vy[1] = v; else s.particles.vx[1] = v;
-  BreakResult r;
-  for (int k = 0; k < 40000 && s.cracks.empty(); ++k) {
-    r.force_before = std::fabs(shear ? s.bonds.fs[0] : s.bonds.fn[0]);
-    s.step();
-  }
-  r.step_increment = knA(R, R) * v * s.dt;
-  r.cracks = s.cracks.size();
-  if (!s.cracks.empty()) r.mode = s.cracks[0].mode;
-  return r;
+  return drive_to_break(s, shear);
+}
+double increment(bool shear, double sigma_c, double tau_c) {  // force added per cycle by drive_to_break [N]
+  const double A = 2 * R * t, target = (shear ? tau_c : sigma_c) * A;
+  return target / 20000.0;
 }
 }  // namespace
 
 TEST(ParallelBond, TensileBreakAtSigmaC) {
   const double sc = 185e6, A = 2 * R * t;
-  auto r = drive_to_break(false, sc, 1e30);
+  auto r = break_pair(false, sc, 1e30);
   ASSERT_EQ(r.cracks, 1u);
   EXPECT_EQ(r.mode, CrackMode::tensile);
   // the break happens within one load increment above sigma_c*A
-  EXPECT_NEAR(r.force_before + r.step_increment, sc * A, 0.005 * sc * A);
+  EXPECT_NEAR(r.force_before + increment(false, sc, 1e30), sc * A, 0.005 * sc * A);
   EXPECT_LE(r.force_before, sc * A);
 }
 
 TEST(ParallelBond, ShearBreakAtTauC) {
   const double tc = 120e6, A = 2 * R * t;
-  auto r = drive_to_break(true, 1e30, tc);
+  auto r = break_pair(true, 1e30, tc);
   ASSERT_EQ(r.cracks, 1u);
   EXPECT_EQ(r.mode, CrackMode::shear);
-  EXPECT_NEAR(r.force_before + r.step_increment, tc * A, 0.005 * tc * A);
+  EXPECT_NEAR(r.force_before + increment(true, 1e30, tc), tc * A, 0.005 * tc * A);
 }
 
 TEST(ParallelBond, BendingMomentCountsInTensileStress) {
@@ -227,4 +211,58 @@ TEST(ParallelBond, IncrementAndTensileBreak) {
   auto mode = parallel_bond(1.0, 0.0, 0.0, 1e-8, 1e14, 1e14, 1e-4, 1e-12, 1e-4, 1e6, 1e6, fn, fs, m);
   EXPECT_DOUBLE_EQ(fn, -1e14 * 1e-4 * 1e-8);
   EXPECT_EQ(mode, CrackMode::tensile);  // sigma = 1e2/1e-4 = 1e6 >= 1e6
+}
+
+TEST(ParallelBond, LoadingAndUnloadingIsLinearAndElastic) {
+  // P&C 2004 Eq. 3: dFn = -kbar_n*A*dUn, so a bond pulled for N cycles and pushed back for N cycles
+  // follows the same straight line both ways and ends at zero force
+  Simulation s(engine_params(quiet_config()));
+  two_disks(s, R, R, 0.0, 1e15);
+  bond_them(s, 1e30, 1e30);
+  s.dt = 1e-8;
+  const double v = 1e-3;
+  const int n = 500;
+  auto up = drive_pair(s, v, 0.0, n, false);
+  auto down = drive_pair(s, -v, 0.0, n, false);
+  const double k = knA(R, R) * v * s.dt;  // force per cycle
+  for (int i = 1; i < n; ++i) {
+    EXPECT_NEAR(std::fabs(up.normal_force[i]), k * i, 1e-9 * k * n) << "loading, cycle " << i;
+    EXPECT_NEAR(std::fabs(down.normal_force[i]), k * (n - i), 1e-9 * k * n) << "unloading, cycle " << i;
+  }
+  EXPECT_NEAR(s.bonds.fn[0], 0.0, 1e-9 * k * n);
+  EXPECT_NEAR(s.bonds.fs[0], 0.0, 1e-9 * k * n);
+}
+
+TEST(ParallelBond, ObjectiveUnderRigidBodyRotation) {
+  // the same relative motion seen in a frame turned by 37 deg gives the same bond forces and moment, and
+  // the resultant on each disk turns with the frame
+  auto run = [](double angle, double& fn, double& fs, double& m, double& fx, double& fy) {
+    Simulation s(engine_params(quiet_config()));
+    two_disks(s, R, 1.3 * R, 0.0, 1e15);
+    bond_them(s, 1e30, 1e30);
+    s.dt = 1e-8;
+    const double x0 = s.particles.x[0], y0 = s.particles.y[0];
+    rotate_rigidly(s, angle, x0, y0);
+    const double c = std::cos(angle), sn = std::sin(angle);
+    const double vx = 2e-3, vy = 1.5e-3;  // oblique: normal and shear at once
+    s.particles.w[1] = 3.0;               // and a relative rotation (bending)
+    drive_pair(s, c * vx - sn * vy, sn * vx + c * vy, 300, false);
+    fn = s.bonds.fn[0];
+    fs = s.bonds.fs[0];
+    m = s.bonds.mom[0];
+    fx = c * s.particles.fx[1] + sn * s.particles.fy[1];  // back in the unrotated frame
+    fy = -sn * s.particles.fx[1] + c * s.particles.fy[1];
+  };
+  double fn0, fs0, m0, fx0, fy0, fn1, fs1, m1, fx1, fy1;
+  run(0.0, fn0, fs0, m0, fx0, fy0);
+  run(37.0 * kPi / 180.0, fn1, fs1, m1, fx1, fy1);
+  ASSERT_GT(std::fabs(fn0), 0.0);
+  ASSERT_GT(std::fabs(fs0), 0.0);
+  ASSERT_GT(std::fabs(m0), 0.0);
+  const double f = std::hypot(fx0, fy0);
+  EXPECT_NEAR(fn1, fn0, 1e-9 * std::fabs(fn0));
+  EXPECT_NEAR(fs1, fs0, 1e-9 * std::fabs(fs0) + 1e-12 * f);
+  EXPECT_NEAR(m1, m0, 1e-9 * std::fabs(m0));
+  EXPECT_NEAR(fx1, fx0, 1e-9 * f);
+  EXPECT_NEAR(fy1, fy0, 1e-9 * f);
 }

@@ -93,16 +93,9 @@ TEST(BondDamage, CorrodedBondBreaksAtOneMinusDTimesTheIntactForce) {
     two_disks(s, R, R, 0.0, 1e15);
     bond_them(s, 185e6, 1e30);
     if (D > 0) apply_bond_damage(s, D);
-    s.dt = 1e-8;
-    const double knA = s.bonds.kn[0] * s.bonds.area[0];
-    s.particles.vx[1] = 185e6 * s.bonds.area[0] / knA / s.dt / 20000.0;
-    double f = 0;
-    for (int k = 0; k < 40000 && s.cracks.empty(); ++k) {
-      f = std::fabs(s.bonds.fn[0]);
-      s.step();
-    }
-    EXPECT_EQ(s.cracks.size(), 1u);
-    return f;
+    const auto r = drive_to_break(s, false);  // the shared driver (test/helpers.hpp)
+    EXPECT_EQ(r.cracks, 1u);
+    return r.force_before;
   };
   const double f0 = break_force(0.0);
   for (double D : {0.09, 0.265, 0.465}) EXPECT_NEAR(break_force(D) / f0, 1 - D, 0.005) << D;
