@@ -87,7 +87,7 @@ corrosion:
   custom_c: 0                      # [-] Eq. 9 c for solution: custom (default 0)
 
 probe:
-  nmr_offset: 0.047778342700712455 # [-] virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (fitted on intact and pH3 60 d of Table 2, docs/nmr_probe.md) (default 0.047778342700712455)
+  nmr_offset: 0.047778342700712455 # [-] virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (fitted on intact and pH3 60 d of Table 2, docs/nmr.md) (default 0.047778342700712455)
   nmr_gain: 0.21115550898884014    # [-] virtual NMR probe calibration gain (see nmr_offset; 1 and offset 0 give the raw DEM void fraction) (default 0.21115550898884014)
 
 output:

@@ -1,6 +1,6 @@
 # pcc_lab data schema: written once, read by the C++ core (src/core/base/schema.cpp: the HDF5 writer, the
 # campaigns) and by the Python side (nodes/data_logger_node.py, scripts/run_campaign.py) through
-# nodes/pcc_schema.py. Units are SI (REP 103); days only where the paper counts immersion in days.
+# src/pcc_lab/schema.py. Units are SI (REP 103); days only where the paper counts immersion in days.
 #
 # tables: HDF5 groups of one dataset per column, in this order. dtype: i4/i8 integers, f8 doubles.
 #   source: both (the CLI result files and the data logger), logger (only the data logger writes it).

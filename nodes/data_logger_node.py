@@ -5,7 +5,7 @@ Subscribes to everything the lab publishes (stress_strain, cracks, crack_counts,
 summary, porosity, load_frame/status, load_frame/protocol) and writes one HDF5 file per test with h5py,
 laid out like the CLI's biaxial result file (src/core/io/hdf5_io.cpp write_header / write_record /
 write_cracks, src/core/io/hdf5_io.cpp write_result): root attributes, /stress_strain, /cracks, /summary, plus
-/porosity, /status, /crack_counts, /load_frame and /gaps. docs/logger_and_probe.md describes the layout.
+/porosity, /status, /crack_counts, /load_frame and /gaps. docs/ros.md describes the layout.
 
 Private parameters:
   ~output_dir    folder of the files (default ~/pcc_lab_results; created)

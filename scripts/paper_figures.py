@@ -403,7 +403,7 @@ def figure7(binary, out, fig6=None):
     path = os.path.join(out, "fig7_damage_vs_days.csv")
     write_csv(path, ["solution", "days", "bond_damage", "eq9_unclamped"], csv_rows,
               ["Fig. 7: D_p(t) from pcc_lab damage --days 90 (Eq. 9, Table 6 as corrected in "
-               "docs/model-notes.md; held at its maximum past the vertex)",
+               "docs/model.md section 0; held at its maximum past the vertex)",
                "eq9_unclamped = b1*t^2 + b2*t + c as printed (falls past the vertex); "
                "air is D_p = 0 at any time"])
     return {"png": png, "csv": path, "curves": summary}

@@ -4,7 +4,7 @@
 #   scripts/setup.sh            -> install + build
 #   PCC_SKIP_APT=1 scripts/setup.sh  -> build only
 # Build folder: $PCC_BUILD_DIR, default <repo>/../<repo-name>_build (out of tree on purpose:
-# an in-tree build/ confuses rosrun, see docs/ros-on-debian notes).
+# an in-tree build/ confuses rosrun, see docs/ros.md).
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${PCC_BUILD_DIR:-$(dirname "$repo")/$(basename "$repo")_build}

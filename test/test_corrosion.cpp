@@ -12,7 +12,7 @@ using namespace pcc;
 using namespace pcc_test;
 
 TEST(Kinetics, Table6ValuesAt20_40_60Days) {
-  // model-notes Sec. 4 table (D_p at 20 / 40 / 60 d)
+  // docs/model.md section 0, Table 6 as read there (D_p at 20 / 40 / 60 d)
   struct Row { const char* s; double d20, d40, d60; };
   for (Row r : {Row{"pH3", 0.265, 0.415, 0.465}, Row{"pH7", 0.068, 0.111, 0.128}, Row{"distilled_water", 0.050, 0.080, 0.090}}) {
     auto k = kinetics_for(r.s);

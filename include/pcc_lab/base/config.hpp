@@ -93,7 +93,7 @@ struct InputError : std::runtime_error {
   X(double, custom_c, 0.0, "-", "Eq. 9 c for solution: custom")
 
 #define PCC_PROBE_KEYS(X)                                                                       \
-  X(double, nmr_offset, 0.047778342700712455, "-", "virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (fitted on intact and pH3 60 d of Table 2, docs/nmr_probe.md)") \
+  X(double, nmr_offset, 0.047778342700712455, "-", "virtual NMR probe calibration: NMR porosity = nmr_offset + nmr_gain x DEM void fraction (fitted on intact and pH3 60 d of Table 2, docs/nmr.md)") \
   X(double, nmr_gain, 0.21115550898884014, "-", "virtual NMR probe calibration gain (see nmr_offset; 1 and offset 0 give the raw DEM void fraction)")
 
 #define PCC_OUTPUT_KEYS(X)                                                                      \

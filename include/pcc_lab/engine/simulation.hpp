@@ -204,7 +204,7 @@ class Simulation {
   double porosity() const;
 
   // ---- wall servo (confinement) ----
-  /// Velocity that drives wall w toward the target normal force (servo of model-notes Sec. 1:
+  /// Velocity that drives wall w toward the target normal force (the PFC numerical servo, Potyondy & Cundall 2004 Sec. 3.1:
   /// v = G*(F_target - F), G = alpha_s/(K_wall*dt)), limited to servo_max_velocity.
   double servo_velocity(int w, double target_force, double vmax = -1) const;
   /// Set the velocities of all four walls so they hold the given axial (platens) and lateral stresses [Pa].

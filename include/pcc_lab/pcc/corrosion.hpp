@@ -2,7 +2,7 @@
 //   Kinetics, Eq. 9:        D_p(t) = b1*t^2 + b2*t + c   (t in days), per solution (Table 6, corrected);
 //   Bond damage, Eq. 7-8:   R_c = (1 - D_p)*Rbar;
 //   Geometry, Eq. 10 in the form consistent with Eq. 5 and 8 (the printed A*D_p, I*D_p^3 is an erratum,
-//   model-notes Sec. 4): A_c = (1 - D_p)*A, I_c = (1 - D_p)^3*I. Bond stiffness kbar*A and force capacity
+//   docs/model.md section 0): A_c = (1 - D_p)*A, I_c = (1 - D_p)^3*I. Bond stiffness kbar*A and force capacity
 //   follow the area; the strength criteria use A_c, I_c, R_c.
 #pragma once
 #include <string>
@@ -23,7 +23,7 @@ struct CorrosionKinetics {
   double vertex() const;
 };
 
-/// Presets: "pH3", "pH5", "pH7", "distilled_water" (Table 6 as corrected in model-notes), "air" (none).
+/// Presets: "pH3", "pH5", "pH7", "distilled_water" (Table 6 as read in docs/model.md section 0), "air" (none).
 /// Throws InputError naming an unknown solution.
 CorrosionKinetics kinetics_for(const std::string& solution, double b1 = 0, double b2 = 0, double c = 0);
 /// From the config's corrosion section.

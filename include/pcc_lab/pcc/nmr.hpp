@@ -61,7 +61,7 @@ enum class DamageMeasure {
 };
 
 /// Paper Eq. 2 fitted for one solution: the points (days, measure) of every row of `solution`
-/// plus the untouched state (t = 0, D = 0) as one more data point (model-notes section 3), then
+/// plus the untouched state (t = 0, D = 0) as one more data point (docs/model.md section 0), then
 /// fit_quadratic. Throws InputError for a solution absent from `rows`, listing the known ones.
 QuadFit fit_damage_law(const std::vector<NmrRecord>& rows, const std::string& solution,
                        DamageMeasure m);

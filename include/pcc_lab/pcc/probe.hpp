@@ -1,4 +1,4 @@
-// pcc_lab core: the virtual NMR porosity probe (docs/nmr_probe.md).
+// pcc_lab core: the virtual NMR porosity probe (docs/nmr.md).
 //
 // It rasterises the sample inside the wall box on a regular pixel grid and classifies each pixel
 // (sampled at its centre) as

@@ -10,7 +10,7 @@ namespace pcc {
 std::vector<std::string> solution_names() { return {"air", "pH3", "pH5", "pH7", "distilled_water", "custom"}; }
 
 CorrosionKinetics kinetics_for(const std::string& solution, double b1, double b2, double c) {
-  // Table 6 (paper), read as in model-notes Sec. 4: pH5's b2 printed "0.11" is 0.011 (else D_p > 1).
+  // Table 6 (paper), read as in docs/model.md section 0: pH5's b2 printed "0.11" is 0.011 (else D_p > 1).
   CorrosionKinetics k;
   k.solution = solution;
   if (solution == "pH3") { k.b1 = -1.25e-4; k.b2 = 0.015; k.c = 0.015; }

@@ -205,7 +205,7 @@ QuadFit fit_quadratic(const std::vector<double>& t, const std::vector<double>& y
 
 QuadFit fit_damage_law(const std::vector<NmrRecord>& rows, const std::string& solution,
                        DamageMeasure m) {
-  // The untouched state (t = 0, D = 0) is a data point (model-notes section 3).
+  // The untouched state (t = 0, D = 0) is a data point (docs/model.md section 0).
   std::vector<double> t{0.0}, y{0.0};
   for (const auto& r : rows) {
     if (r.solution != solution) continue;

@@ -1,4 +1,4 @@
-// pcc_lab core: the virtual NMR porosity probe (see probe.hpp and docs/nmr_probe.md).
+// pcc_lab core: the virtual NMR porosity probe (see probe.hpp and docs/nmr.md).
 #include "pcc_lab/pcc/probe.hpp"
 
 #include <algorithm>
