@@ -58,6 +58,8 @@ simulation:
   blocks: 0                        # [-] particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once (default 0)
   backend: auto                    # [-] engine backend of the force loops: auto (the widest this CPU runs), scalar, avx2 or avx512; all give bit-identical results (default auto)
   check_interval: 50               # [steps] interval of the numerical blow-up check (NaN, runaway motion) (default 50)
+  max_cycles: 2.0e+08              # [cycles] refuse a test whose estimated cycles (confinement + loading to test.max_axial_strain at the sample's time step) exceed this (0: no limit; pcc_lab --force) (default 2.0e+08)
+  max_memory: 8.0e+09              # [B] refuse a sample whose estimated memory (particles from the geometry x 1200 B) exceeds this (0: no limit; pcc_lab --force) (default 8.0e+09)
 
 test:
   confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (default 1.0e+07)

@@ -146,6 +146,13 @@ bad_input skin_tiny      simulation.skin          biaxial "${SMALL[@]}" "${QUIET
 bad_input rate_absurd    "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e12
 bad_input strain_tiny    test.max_axial_strain    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.max_axial_strain=1e-9
 bad_input confine_absurd test.confining_stress    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.confining_stress=1e12
+bad_input iso_absurd     genesis.isotropic_stress biaxial "${SMALL[@]}" "${QUIET[@]}" --set genesis.isotropic_stress=1e12
+bad_input lambda_absurd  material.bond_radius_multiplier biaxial "${SMALL[@]}" "${QUIET[@]}" --set material.bond_radius_multiplier=100
+# a run whose cost is out of all proportion: refused before it starts, with both numbers (--force lifts it)
+bad_input rate_tiny      simulation.max_cycles    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e-9
+bad_input density_tiny   simulation.max_cycles    biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.density=1e-30
+bad_input sample_huge    simulation.max_memory    biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin=1e-6
+bad_input genesis_huge   simulation.max_memory    genesis "${SMALL[@]}" "${QUIET[@]}" --set sample.width=1000 --out "$tmp/never.h5"
 # integer flags: no silent wrap or ignore
 bad_input threads_negative --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads -7
 bad_input threads_wrap     --threads          biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 4294967297
@@ -174,6 +181,7 @@ check "biaxial --quiet: no progress line on stderr" bash -c "! grep -q '^\[pcc_l
 run progress biaxial "${SMALL[@]}" --seed 3 --set output.progress_seconds=0.01 --set test.max_axial_strain=0.001
 check "biaxial without --quiet: exit 0" rc_is progress 0
 check "biaxial without --quiet: progress line '[pcc_lab] ...' on stderr" grep -q '^\[pcc_lab\]' "$tmp/progress.err"
+check "biaxial progress lines carry the elapsed time" grep -q 'elapsed [0-9]* s' "$tmp/progress.err"
 check "biaxial without --quiet: stdout still ends with JSON" jq "$tmp/progress.out"
 
 # ================================================================ 6. determinism

@@ -16,6 +16,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "pcc_lab/jobs/app.hpp"
@@ -75,6 +76,8 @@ const char* kUsage =
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
+    "Before a run its cost is estimated: a sample above simulation.max_memory or a test above\n"
+    "simulation.max_cycles is refused with both numbers; --force lifts both limits.\n"
     "Exit codes: 0 ok, 1 internal or write error (full disk), 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
 
 struct Args {
@@ -94,7 +97,7 @@ struct Args {
   bool summary_only = false;  // campaign: tables from the run JSONs present, no run
   bool forward_check = false;
   std::vector<std::string> sets;
-  bool has_seed = false, quiet = false;
+  bool has_seed = false, quiet = false, force = false;
   long long seed = 0;
   int threads = -1;
   long long steps = 20000;
@@ -156,6 +159,7 @@ Args parse(int argc, char** argv) {
     else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
     else if (f == "--resume") a.resume = value();
     else if (f == "--quiet") a.quiet = true;
+    else if (f == "--force") a.force = true;
     else if (f == "--summary-only") a.summary_only = true;
     else if (f == "--solution") a.solution = value();
     else if (f == "--seeds") { a.seeds = to_int_in(f, value(), 1, 100000); a.has_seeds = true; }
@@ -214,6 +218,18 @@ pcc::Config load_config(const Args& a) {
   if (a.has_seed) c.seed = a.seed;
   if (a.threads >= 0) c.simulation.threads = a.threads;
   if (a.quiet) c.output.progress = false;
+  if (a.force) {  // the user takes the cost: no limit on a test's cycles or a sample's memory
+    c.simulation.max_cycles = 0;
+    c.simulation.max_memory = 0;
+  }
+  {  // more threads than cores only slows a run down (results do not depend on the count)
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (c.simulation.threads > 4 * cores) {
+      std::fprintf(stderr, "[pcc_lab] warning: %d threads on %d cores: using %d (results do not depend on it)\n",
+                   c.simulation.threads, cores, cores);
+      c.simulation.threads = cores;
+    }
+  }
   if (!a.solution.empty()) c.set("corrosion.solution", a.solution);
   if (!a.days.empty()) c.set("corrosion.days", a.days);
   c.validate();
@@ -225,13 +241,29 @@ pcc::AppProgress make_progress(const pcc::Config& c) {
   auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   const double every = c.output.progress_seconds;
   const bool on = c.output.progress;
-  return [last, every, on](const pcc::AppStatus& s) {
+  struct Clock {
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), phase_start = start;
+    std::string phase;
+  };
+  auto clk = std::make_shared<Clock>();
+  return [last, every, on, clk](const pcc::AppStatus& s) {
     if (!on) return;
     auto now = std::chrono::steady_clock::now();
+    if (s.phase != clk->phase) {
+      clk->phase = s.phase;
+      clk->phase_start = now;
+    }
     if (!s.force && std::chrono::duration<double>(now - *last).count() < every) return;
     *last = now;
-    std::fprintf(stderr, "[pcc_lab] %-10s %5.1f%%  step %lld  %s\n", s.phase.c_str(), 100.0 * s.fraction,
-                 static_cast<long long>(s.step), s.detail.c_str());
+    // elapsed since the start, and an ETA of the phase from its fraction done (the loading's: to its strain
+    // limit, an upper bound: the test usually stops after the peak, before it)
+    const double elapsed = std::chrono::duration<double>(now - clk->start).count();
+    const double in_phase = std::chrono::duration<double>(now - clk->phase_start).count();
+    char eta[48] = "";
+    if (s.fraction > 0.01 && s.fraction < 1.0 && in_phase > 1.0)
+      std::snprintf(eta, sizeof eta, ", ETA %.0f s", in_phase * (1.0 - s.fraction) / s.fraction);
+    std::fprintf(stderr, "[pcc_lab] %-10s %5.1f%%  step %lld  elapsed %.0f s%s  %s\n", s.phase.c_str(), 100.0 * s.fraction,
+                 static_cast<long long>(s.step), elapsed, eta, s.detail.c_str());
     std::fflush(stderr);
   };
 }

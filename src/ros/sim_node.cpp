@@ -390,7 +390,7 @@ class SimNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "pcc_sim_node");
   try {
-    ros::AsyncSpinner spinner(2);
+    ros::AsyncSpinner spinner(4);  // long calls wait on the worker; status, summary, stop and reset stay free
     spinner.start();
     SimNode node;
     ros::waitForShutdown();

@@ -156,6 +156,7 @@ class StatusWatch(object):
         self.cv = threading.Condition()
         self.last = None
         self.history = []   # (phase, test_id, message) at each change
+        self.count = 0      # messages received
         self.sub = rospy.Subscriber("lab_status", LabStatus, self.cb, queue_size=100)
 
     def cb(self, m):
@@ -163,6 +164,7 @@ class StatusWatch(object):
             if self.last is None or (m.phase, m.test_id) != (self.last.phase, self.last.test_id):
                 self.history.append((m.phase, m.test_id, m.message))
             self.last = m
+            self.count += 1
             self.cv.notify_all()
 
     def wait(self, pred, timeout, what):

@@ -63,7 +63,9 @@ struct InputError : std::runtime_error {
   X(int, threads, 0, "-", "OpenMP threads (0: all cores); results do not depend on it (bit-identical on 1 or N threads)") \
   X(int, blocks, 0, "-", "particle blocks of the force loops (0: automatic, the largest power of two <= N/4096, at most 16); the summation order, and so the result, depends on it; at most this many threads work at once") \
   X(std::string, backend, "auto", "-", "engine backend of the force loops: auto (the widest this CPU runs), scalar, avx2 or avx512; all give bit-identical results") \
-  X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)")
+  X(int, check_interval, 50, "steps", "interval of the numerical blow-up check (NaN, runaway motion)") \
+  X(double, max_cycles, 2e8, "cycles", "refuse a test whose estimated cycles (confinement + loading to test.max_axial_strain at the sample's time step) exceed this (0: no limit; pcc_lab --force)") \
+  X(double, max_memory, 8e9, "B", "refuse a sample whose estimated memory (particles from the geometry x 1200 B) exceeds this (0: no limit; pcc_lab --force)")
 
 #define PCC_TEST_KEYS(X)                                                                        \
   X(double, confining_stress, 10e6, "Pa", "confining (lateral) stress of the biaxial test")      \
@@ -139,6 +141,13 @@ struct Config {
   std::string to_commented_yaml() const;
   std::string get(const std::string& key) const;
 };
+
+/// Particles a genesis of `cfg` places: N = (1 - genesis.target_porosity)*W*H / (pi*E[R^2]), radii uniform
+/// in [Rmin, radius_ratio*Rmin] (genesis.cpp uses this count).
+std::size_t estimated_particles(const Config& cfg);
+/// Memory of a sample of `cfg` [B]: estimated_particles x 1200 B (measured 787 B per disk at 1 M disks with
+/// 2.1 bonds each, docs/benchmark.md, plus the genesis' neighbour lists).
+double estimated_memory(const Config& cfg);
 
 struct ConfigKeyInfo {
   std::string key, type, unit, doc, default_value;

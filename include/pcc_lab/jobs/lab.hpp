@@ -122,6 +122,9 @@ class Lab {
   /// prints and the ROS lab publishes. Throws InputError before a test has finished.
   const nlohmann::ordered_json& summary() const;
   bool has_summary() const { return !summary_.is_null(); }
+  /// Cycles the test is expected to take at most (confine() estimates it: loading to the strain limit at
+  /// the sample's time step, plus an unconfined test's release ramp); 0 before.
+  double estimated_cycles() const { return estimated_cycles_; }
 
   /// Progress of genesis, corrosion and the test (throttled by the caller).
   AppProgress progress;
@@ -146,6 +149,7 @@ class Lab {
   CorrosionReport corrosion_;
   nlohmann::ordered_json summary_;
   double reference_porosity_ = std::numeric_limits<double>::quiet_NaN();
+  double estimated_cycles_ = 0;
   std::atomic<LabPhase> phase_{LabPhase::empty};
   std::atomic<bool> cancel_{false};
   std::chrono::steady_clock::time_point t0_;

@@ -249,6 +249,15 @@ std::string Config::to_commented_yaml() const {
   return os.str();
 }
 
+std::size_t estimated_particles(const Config& cfg) {
+  const double a = cfg.sample.rmin, b = cfg.sample.rmin * cfg.sample.radius_ratio;
+  const double mean_area = 3.14159265358979323846 * (a * a + a * b + b * b) / 3.0;  // pi*E[R^2], R uniform
+  const double n = (1.0 - cfg.genesis.target_porosity) * cfg.sample.width * cfg.sample.height / mean_area;
+  return n > 0 && std::isfinite(n) ? static_cast<std::size_t>(std::llround(std::min(n, 1e18))) : 0;
+}
+
+double estimated_memory(const Config& cfg) { return 1200.0 * static_cast<double>(estimated_particles(cfg)); }
+
 void Config::validate() const {
   auto positive = [](const char* key, double v) {
     if (!(v > 0)) throw InputError("config key '" + std::string(key) + "' must be > 0 (got " + fmt_double(v) + ")");
@@ -276,6 +285,8 @@ void Config::validate() const {
   positive("material.wall_modulus", material.wall_modulus);
   nonneg("material.wall_friction", material.wall_friction);
   positive("material.bond_radius_multiplier", material.bond_radius_multiplier);
+  if (material.bond_radius_multiplier > 1.0)
+    throw InputError("config key 'material.bond_radius_multiplier' must be in (0, 1] (Rbar = lambda*min(R1,R2): the cement is at most as wide as the smaller grain; P&C 2004 use 1), got " + fmt_double(material.bond_radius_multiplier));
   positive("material.bond_modulus", material.bond_modulus);
   positive("material.bond_stiffness_ratio", material.bond_stiffness_ratio);
   positive("material.bond_normal_strength_mean", material.bond_normal_strength_mean);
@@ -365,6 +376,19 @@ void Config::validate() const {
   if (corrosion.increments < 1) throw InputError("config key 'corrosion.increments' must be >= 1");
   if (corrosion.relax_steps < 0) throw InputError("config key 'corrosion.relax_steps' must be >= 0");
   nonneg("corrosion.confining_stress", corrosion.confining_stress);
+  if (genesis.isotropic_stress > 1e9)
+    throw InputError("config key 'genesis.isotropic_stress' must be at most 1e9 Pa (1 GPa; it is a small seating stress, "
+                     "default 1e6), got " + fmt_double(genesis.isotropic_stress));
+  nonneg("simulation.max_cycles", simulation.max_cycles);
+  nonneg("simulation.max_memory", simulation.max_memory);
+  if (simulation.max_memory > 0 && estimated_memory(*this) > simulation.max_memory) {
+    std::ostringstream os;
+    os << "the sample (sample.width " << sample.width << " m x sample.height " << sample.height << " m at sample.rmin "
+       << sample.rmin << " m) would hold about " << estimated_particles(*this) << " particles, about "
+       << estimated_memory(*this) / 1e9 << " GB, above simulation.max_memory = " << simulation.max_memory / 1e9
+       << " GB: refused (raise simulation.max_memory, or --force)";
+    throw InputError(os.str());
+  }
 }
 
 }  // namespace pcc

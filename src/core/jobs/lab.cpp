@@ -359,6 +359,19 @@ void Lab::confine(double confining_stress) {
   } catch (const std::exception&) {
   }
   sim_->update_timestep();
+  // the test's cost before it starts: loading to the strain limit at this time step (plus the release
+  // ramp of an unconfined test); refused past simulation.max_cycles, with both numbers
+  const auto& tc = cfg_.test;
+  estimated_cycles_ = tc.max_axial_strain / (tc.axial_strain_rate * sim_->dt) + (confining_stress < 1e-9 ? tc.release_steps : 0);
+  const double limit = cfg_.simulation.max_cycles;
+  if (limit > 0 && !(estimated_cycles_ <= limit)) {
+    std::ostringstream os;
+    os << "set_confinement: the test would take about " << estimated_cycles_ << " cycles (test.max_axial_strain "
+       << tc.max_axial_strain << " at test.axial_strain_rate " << tc.axial_strain_rate << " /s with a time step of "
+       << sim_->dt << " s), above simulation.max_cycles = " << limit
+       << ": refused (a faster rate, a smaller strain limit, raise simulation.max_cycles, or --force)";
+    throw InputError(os.str());
+  }
   make_test(cfg_.test);
   summary_ = nullptr;
   set_phase(LabPhase::confining);
@@ -370,6 +383,19 @@ void Lab::start_loading(double strain_rate, double stop_peak_fraction, double ma
   if (!(strain_rate >= 0) || !(stop_peak_fraction >= 0) || stop_peak_fraction >= 1 || !(max_axial_strain >= 0) ||
       max_axial_strain >= 0.5)
     throw InputError("start_loading: strain_rate >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  if (strain_rate > 0 || max_axial_strain > 0) {  // a loading other than the config's: its cost again
+    const double rate = strain_rate > 0 ? strain_rate : cfg_.test.axial_strain_rate;
+    const double emax = max_axial_strain > 0 ? max_axial_strain : cfg_.test.max_axial_strain;
+    const double est = emax / (rate * sim_->dt);
+    const double limit = cfg_.simulation.max_cycles;
+    if (limit > 0 && !(est <= limit)) {
+      std::ostringstream os;
+      os << "start_loading: the loading would take about " << est << " cycles (max_axial_strain " << emax
+         << " at strain_rate " << rate << " /s, time step " << sim_->dt << " s), above simulation.max_cycles = " << limit;
+      throw InputError(os.str());
+    }
+    estimated_cycles_ = est;
+  }
   test_->set_loading(strain_rate, stop_peak_fraction, max_axial_strain);
   test_->release_hold();
 }

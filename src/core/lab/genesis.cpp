@@ -93,8 +93,7 @@ GenesisReport run_genesis(Simulation& sim, const Config& cfg, const ProgressFn& 
   const double W = cfg.sample.width, H = cfg.sample.height;
   const double a = cfg.sample.rmin, b = cfg.sample.rmin * cfg.sample.radius_ratio;
   // count from the target porosity: N*pi*E[R^2] = (1 - n)*W*H, E[R^2] = (a^2 + ab + b^2)/3 (uniform R)
-  const double mean_area = kPi * (a * a + a * b + b * b) / 3.0;
-  const std::size_t n = static_cast<std::size_t>(std::llround((1.0 - g.target_porosity) * W * H / mean_area));
+  const std::size_t n = estimated_particles(cfg);
   Rng geo(mix_seed(cfg.seed, 0));
   std::vector<double> radii(n);
   for (auto& R : radii) R = geo.uniform(a, b);
