@@ -47,6 +47,7 @@ add_library(pcc_core
   # layers, lowest first: an include only points down (test/check_layers.py)
   src/core/base/config.cpp
   src/core/base/schema.cpp
+  src/core/base/paths.cpp
   src/core/engine/model.cpp
   src/core/engine/neighbor.cpp
   src/core/engine/simulation.cpp

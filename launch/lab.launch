@@ -41,6 +41,8 @@
     <param name="frame_id" type="str" value="$(arg frame_id)"/>
     <param name="marker_period" type="double" value="$(arg marker_period)"/>
     <param name="color_field" type="str" value="$(arg color_field)"/>
+    <!-- save_sample writes only here; load_sample and material_file read from here or the config's folder -->
+    <param name="files_dir" type="str" value="$(arg output_dir)"/>
   </node>
 
   <node if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen"

@@ -30,6 +30,7 @@ import collections
 import datetime
 import json
 import os
+import sys
 import threading
 import time
 
@@ -37,6 +38,7 @@ import rospy
 from std_msgs.msg import String
 
 from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, fixed, fnum  # noqa: F401
+from pcc_lab.paths import check_file_name
 from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
 
 RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
@@ -51,6 +53,8 @@ class DataLogger(object):
         self.output_dir = os.path.expanduser(rospy.get_param("~output_dir", "~/pcc_lab_results") or
                                              "~/pcc_lab_results")
         self.test_name = str(rospy.get_param("~test_name", "") or "")
+        if self.test_name:
+            check_file_name(self.test_name, "data_logger ~test_name")  # never a path out of output_dir
         self.flush_period = min(1.0, max(0.01, float(rospy.get_param("~flush_period", 0.5))))
         self.close_grace = max(0.0, float(rospy.get_param("~close_grace", 2.0)))
         self.startup_wait = max(0.0, float(rospy.get_param("~startup_wait", 1.0)))
@@ -358,7 +362,11 @@ class DataLogger(object):
 
 def main():
     rospy.init_node("data_logger")
-    DataLogger()
+    try:
+        DataLogger()
+    except ValueError as e:  # a bad parameter: say which and stop (a required node takes the launch down)
+        rospy.logfatal("data_logger: %s", e)
+        sys.exit(2)
     rospy.spin()
 
 

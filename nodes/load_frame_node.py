@@ -46,7 +46,7 @@ import yaml
 from std_msgs.msg import String
 
 from pcc_lab.compat import Trigger  # noqa: E402
-from pcc_lab.paths import package_dir  # noqa: E402
+from pcc_lab.paths import check_file_name, package_dir  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, GenerateSample,
                          GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, StartLoading,
@@ -507,6 +507,12 @@ def main():
         protocol_path, protocol = load_protocol()
         if not lf.test_name:
             lf.test_name = lf.default_test_name(protocol)
+        try:  # a plain file name: never a path out of output_dir (../x, /abs/path)
+            check_file_name(lf.test_name, "test_name")
+        except ValueError as e:
+            bad_name = lf.test_name
+            lf.test_name = ""  # write nothing under a name that is not one
+            raise ProtocolError("%s (got %r)" % (e, bad_name))
         rospy.loginfo("load_frame: protocol %s: %s", protocol_path, json.dumps(protocol))
         lf.pub_protocol.publish(String(data=json.dumps({"test_name": lf.test_name, "protocol_file": protocol_path,
                                                         "protocol": protocol})))

@@ -31,3 +31,14 @@ def find_cli():
         if os.path.isfile(c) and os.access(c, os.X_OK):
             return c
     raise RuntimeError("pcc_lab CLI not found (tried %s); set PCC_LAB_CLI" % ", ".join(cands) or "nothing")
+
+
+def check_file_name(name, what="test_name"):
+    """A plain result file name: letters, digits, '.', '_', '-', at most 100 characters, not starting with
+    '.' (the rule of pcc::check_file_name, include/pcc_lab/base/paths.hpp). ValueError naming `what`."""
+    import re
+    if not (isinstance(name, str) and 0 < len(name) <= 100 and not name.startswith(".")
+            and re.fullmatch(r"[A-Za-z0-9._-]+", name)):
+        raise ValueError("%s %r is not a plain file name (letters, digits, '.', '_', '-'; at most 100 characters, "
+                         "not starting with '.')" % (what, name))
+    return name

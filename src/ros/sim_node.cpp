@@ -9,6 +9,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <deque>
 #include <functional>
 #include <future>
@@ -26,6 +28,7 @@
 #include "pcc_lab/SampleFile.h"
 #include "pcc_lab/SetConfinement.h"
 #include "pcc_lab/StartLoading.h"
+#include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/jobs/lab.hpp"
 #include "pcc_lab/base/version.hpp"
 
@@ -43,6 +46,20 @@ class SimNode {
     pnh_.param("marker_period", marker_period_, 0.5);
     pnh_.param<std::string>("color_field", color_field_, "displacement");
     pnh_.param("status_period", status_period_, 0.2);
+    // files a service writes stay under ~files_dir; files it reads come from there, ~read_dirs (':'-separated)
+    // or the folder of the node's config (material files beside it)
+    const char* home = std::getenv("HOME");
+    pnh_.param<std::string>("files_dir", files_dir_, std::string(home ? home : "/tmp") + "/pcc_lab_results");
+    if (files_dir_.rfind("~/", 0) == 0 && home) files_dir_ = std::string(home) + files_dir_.substr(1);
+    read_dirs_ = {files_dir_};
+    std::string extra, cfg_path;
+    pnh_.param<std::string>("read_dirs", extra, "");
+    std::istringstream rd(extra);
+    for (std::string d; std::getline(rd, d, ':');)
+      if (!d.empty()) read_dirs_.push_back(d);
+    pnh_.param<std::string>("config", cfg_path, "");
+    for (const auto& c : {cfg_path, pcc::default_config_path()})
+      if (!c.empty()) read_dirs_.push_back(std::filesystem::path(c).parent_path().string());
     pub_ss_ = nh_.advertise<pcc_lab::StressStrain>("stress_strain", 1000);
     pub_crack_ = nh_.advertise<pcc_lab::CrackEvent>("cracks", 10000);
     pub_counts_ = nh_.advertise<pcc_lab::CrackCounts>("crack_counts", 10);
@@ -60,7 +77,8 @@ class SimNode {
     serve<pcc_lab::GenerateSample>("generate_sample", LabAction::generate, [this](auto& rq, auto& rs) {
       if (rq.width < 0 || rq.height < 0 || rq.rmin < 0) throw pcc::InputError("width, height and rmin must be >= 0 (0 keeps the config)");
       pcc::Config c = base_;
-      if (!rq.material_file.empty()) c.merge_file(rq.material_file);  // on top of the node's config
+      if (!rq.material_file.empty())  // on top of the node's config
+        c.merge_file(pcc::path_inside(read_dirs_, rq.material_file, "generate_sample: material_file"));
       c.output.progress = false;
       if (base_.simulation.threads) c.simulation.threads = base_.simulation.threads;
       if (rq.width > 0) c.sample.width = rq.width;
@@ -76,7 +94,7 @@ class SimNode {
     });
     serve<pcc_lab::SampleFile>("load_sample", LabAction::load, [this](auto& rq, auto&) {
       if (rq.path.empty()) throw pcc::InputError("path is empty");
-      lab_.load(rq.path);
+      lab_.load(pcc::path_inside(read_dirs_, rq.path, "load_sample: path"));
       return new_sample("loaded " + rq.path + ": " + std::to_string(lab_.sim().particles.size()) + " particles");
     });
     serve<pcc_lab::CreateFlaws>("create_flaws", LabAction::cut_flaws, [this](auto& rq, auto& rs) {
@@ -138,8 +156,9 @@ class SimNode {
     });
     serve<pcc_lab::SampleFile>("save_sample", LabAction::save, [this](auto& rq, auto&) {
       if (rq.path.empty()) throw pcc::InputError("path is empty");
-      lab_.save(rq.path);
-      return "saved " + rq.path;
+      const std::string path = pcc::path_inside({files_dir_}, rq.path, "save_sample: path");
+      lab_.save(path);
+      return "saved " + path;
     });
     // answered by the service thread: the summary is a copy, never waits for the worker
     srv_.push_back(nh_.advertiseService<pcc_lab::GetSummary::Request, pcc_lab::GetSummary::Response>(
@@ -369,7 +388,8 @@ class SimNode {
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_markers_;
   std::vector<ros::ServiceServer> srv_;
   std::vector<double> x_ref_, y_ref_;
-  std::string frame_, color_field_, message_, summary_;
+  std::string frame_, color_field_, message_, summary_, files_dir_;
+  std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;
   std::mutex mx_;
   std::condition_variable cv_;

@@ -95,6 +95,11 @@ class BadServiceCalls(unittest.TestCase):
         self.bad("load_sample missing file", "load_sample", SampleFile, os.path.join(d, "missing.h5"),
                  re.escape(os.path.join(d, "missing.h5")))
         self.bad("load_sample empty path", "load_sample", SampleFile, "", r"path is empty")
+        # paths outside the lab's folders (files_dir /tmp here): refused, never opened
+        self.bad("load_sample outside the lab's folders", "load_sample", SampleFile, "/etc/passwd", r"outside the lab")
+        self.bad("load_sample traversal", "load_sample", SampleFile, "../../../../etc/passwd", r"outside the lab")
+        self.bad("generate_sample material_file outside", "generate_sample", GenerateSample,
+                 GenerateSampleRequest(seed=-1, material_file="/etc/passwd"), r"outside the lab")
         self.assertEqual(self.phase(), LabStatus.IDLE, "phase after the refused calls without a sample")
 
         # ---- with a sample
@@ -118,6 +123,8 @@ class BadServiceCalls(unittest.TestCase):
         self.bad("create_flaws negative aperture", "create_flaws", CreateFlaws,
                  CreateFlawsRequest(layout="two_flaw_beta45", aperture=-1e-3), r"aperture")
         self.bad("save_sample empty path", "save_sample", SampleFile, "", r"path is empty")
+        self.bad("save_sample outside the lab's folder", "save_sample", SampleFile, "/etc/pcc_lab_x.h5", r"outside the lab")
+        self.bad("save_sample traversal", "save_sample", SampleFile, "../../etc/pcc_lab_x.h5", r"outside the lab")
         self.bad("measure_porosity negative pixel size", "measure_porosity", MeasurePorosity,
                  MeasurePorosityRequest(pixel_size=-1e-5), r"pixel_size")
         self.bad("get_summary before any test (with a sample)", "get_summary", GetSummary, None, r"no finished test")

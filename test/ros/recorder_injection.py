@@ -68,6 +68,8 @@ def main():
         p = launch(["record:=true", "output_dir:=" + tmp, "test_name:=../escaped"], timeout=240)
         check("test_name ../escaped: no bag outside output_dir", not os.path.exists(os.path.join(os.path.dirname(tmp), "escaped.bag")))
         check("test_name ../escaped: no bag in output_dir either", not glob.glob(os.path.join(tmp, "*escaped*")))
+        check("test_name ../escaped: no result file outside output_dir",
+              not glob.glob(os.path.join(os.path.dirname(tmp), "escaped.*")))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("%d passed, %d failed" % (results["passed"], results["failed"]))
