@@ -141,6 +141,11 @@ bad_input unknown_command  frobnicate            frobnicate
 bad_input unknown_option   --frobnicate          biaxial "${SMALL[@]}" "${QUIET[@]}" --frobnicate
 bad_input missing_config   "$missing_cfg"        biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$missing_cfg"
 bad_input set_without_eq   sample.rmin           biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.rmin
+printf 'sample:\n  width: 0.02\n  width: 0.03\n' >"$tmp/dup.yaml"
+bad_input duplicate_key    "given twice"         biaxial "${SMALL[@]}" "${QUIET[@]}" --config "$tmp/dup.yaml"
+bad_input empty_solution   --solution            biaxial "${SMALL[@]}" "${QUIET[@]}" --solution ""
+bad_input hex_layout       two_flaw_beta0x2d     biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta0x2d
+bad_input exp_layout       two_flaw_beta1e1      biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta1e1
 # plausible nonsense refused before the run, naming the key and the limit
 bad_input skin_tiny      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=1e-9
 bad_input rate_absurd    "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e12

@@ -142,6 +142,18 @@ def main():
               rep_r.get("ran") == 1 and rep_r.get("skipped") == 29 and "rerun pH5_beta75_seed1" in p.stderr,
               str(rep_r) + p.stderr[-300:])
         check("resume: the rerun JSON is whole again", "peak_axial_stress_mpa" in json.load(open(jp)))
+        # each run records the hash of its effective config; a run made with another config is rerun
+        jh = os.path.join(out, "runs", "air_beta45_seed2.json")
+        jd = json.load(open(jh))
+        check("run JSON: config_hash of the effective config", len(jd.get("config_hash", "")) == 16, str(jd.get("config_hash")))
+        jd["config_hash"] = "0" * 16
+        json.dump(jd, open(jh, "w"))
+        p = subprocess.run(cmd_r, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=200)
+        lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+        rep_h = json.loads(lines[-1]) if lines else {}
+        check("resume: a run whose config hash differs is rerun (ran 1, skipped 29) and says so",
+              rep_h.get("ran") == 1 and rep_h.get("skipped") == 29 and "made with another config" in p.stderr,
+              str(rep_h) + p.stderr[-300:])
         # resuming with another loading condition is refused; nothing recorded is touched
         cmd2 = [binary, "campaign", "--matrix", "table7", "--out", out, "--seeds", "2", "--quiet", "--confinement", "10e6"]
         for s in TINY:

@@ -161,7 +161,10 @@ Args parse(int argc, char** argv) {
     else if (f == "--quiet") a.quiet = true;
     else if (f == "--force") a.force = true;
     else if (f == "--summary-only") a.summary_only = true;
-    else if (f == "--solution") a.solution = value();
+    else if (f == "--solution") {
+      a.solution = value();
+      if (a.solution.empty()) throw pcc::InputError("--solution needs a name (air, pH3, pH5, pH7, distilled_water, custom)");
+    }
     else if (f == "--seeds") { a.seeds = to_int_in(f, value(), 1, 100000); a.has_seeds = true; }
     else if (f == "--max-iter") a.max_iter = to_int_in(f, value(), 1, 1000);
     else if (f == "--tolerance") {
@@ -177,11 +180,17 @@ Args parse(int argc, char** argv) {
     else if (f == "--base-measured") a.base_measured = value();
     else if (f == "--targets") a.targets = value();
     else if (f == "--forward-check") a.forward_check = true;
-    else if (f == "--flaws") a.flaws = value();
+    else if (f == "--flaws") {
+      a.flaws = value();
+      if (a.flaws.empty()) throw pcc::InputError("--flaws needs a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
+    }
     else if (f == "--matrix") a.matrix = value();
     else if (f == "--confinement") { a.confinement = to_double(f, value()); a.has_confinement = true; }
     else if (f == "--workers") { a.workers = to_int_in(f, value(), 1, 1024); a.has_workers = true; }
-    else if (f == "--days") a.days = value();
+    else if (f == "--days") {
+      a.days = value();
+      if (a.days.empty()) throw pcc::InputError("--days needs a number of days");
+    }
     else if (f == "--result") a.result = value();
     else if (f == "--tip-distance") a.crack.tip_distance = to_double(f, value());
     else if (f == "--link-distance") a.crack.link_distance = to_double(f, value());

@@ -39,6 +39,9 @@ std::vector<Flaw> echelon_layout(const Simulation& sim, const FlawLayoutParams& 
 /// Named layouts: "two_flaw_beta45", "two_flaw_beta75", "two_flaw_beta105", "three_flaw_beta45", ...
 /// (any "two_flaw_beta<deg>" / "three_flaw_beta<deg>"; alpha 45 deg, 4 mm flaws, 4 mm bridge).
 std::vector<Flaw> flaw_layout(const std::string& name, const Simulation& sim);
+/// The parameters a layout name stands for (two_flaw_beta<deg>, three_flaw_beta<deg>, plain decimal degrees
+/// in (0, 180)); InputError naming the layout otherwise. Checks a name before any sample exists.
+FlawLayoutParams parse_flaw_layout(const std::string& name);
 /// Remove every particle the flaws cross (disk within aperture/2 of the centre segment; bonds to removed
 /// particles go with them). Throws InputError if a flaw leaves the sample or two flaws overlap.
 /// Returns the number of particles removed.

@@ -7,6 +7,7 @@
 #include <functional>
 #include <iomanip>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace pcc {
@@ -138,9 +139,12 @@ const Entry& find(const std::string& key_in) {
 
 void walk(Config& c, const YAML::Node& node, const std::string& prefix) {
   if (node.IsMap()) {
+    std::set<std::string> seen;  // YAML keeps the last of two equal keys: here a key given twice is an error
     for (const auto& kv : node) {
       std::string k = kv.first.as<std::string>();
-      walk(c, kv.second, prefix.empty() ? k : prefix + "." + k);
+      const std::string full = prefix.empty() ? k : prefix + "." + k;
+      if (!seen.insert(k).second) throw InputError("config key '" + full + "' is given twice");
+      walk(c, kv.second, full);
     }
   } else if (node.IsScalar()) {
     find(prefix).set(c, node.Scalar());

@@ -105,6 +105,7 @@ nlohmann::ordered_json run_cracks_job(const std::string& result_file, const Crac
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
   // The lab procedure (pcc::Lab, lab.hpp), in the order of the paper's experiments: sample, flaws,
   // immersion, confinement, axial loading.
+  if (!job.flaw_layout.empty()) parse_flaw_layout(job.flaw_layout);  // a bad name fails now, not after genesis
   Lab lab(job.config);
   lab.progress = progress;
   if (!job.resume_file.empty()) {

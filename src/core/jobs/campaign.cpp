@@ -2,6 +2,7 @@
 #include "pcc_lab/jobs/campaign.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -268,6 +269,37 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
   }
   for (const auto& kv : sample_error)  // a mismatched sample is the user's error: stop before any case runs
     if (kv.second.find("was made with another") != std::string::npos) throw InputError(kv.second);
+  // the run of a case, and the hash of its effective config (every key that changes its numbers: not the
+  // thread count, the progress output or the cost limits), recorded in its JSON as config_hash
+  auto make_job = [&](const CampaignCase& c, const std::string& stem) {
+    BiaxialJob job;
+    job.config = base;
+    job.sample_file = out_dir + "/samples/seed_" + std::to_string(c.seed) + ".h5";
+    job.config.seed = c.seed;
+    job.config.simulation.threads = 1;
+    job.config.output.progress = false;
+    job.config.corrosion.solution = c.solution;
+    job.config.corrosion.days = c.days;
+    std::ostringstream lay;
+    lay << data_schema().matrix(matrix).flaw_layout << static_cast<int>(std::lround(c.beta_deg));
+    job.flaw_layout = lay.str();
+    job.result_file = stem + ".h5";
+    return job;
+  };
+  auto run_hash = [](const BiaxialJob& job) {
+    Config c = job.config;
+    const Config d{};
+    c.simulation.threads = d.simulation.threads;
+    c.simulation.max_cycles = d.simulation.max_cycles;
+    c.simulation.max_memory = d.simulation.max_memory;
+    c.output = d.output;
+    const std::string text = c.to_yaml() + "\nflaw_layout: " + job.flaw_layout + "\n";
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit (an identity check, not a security hash)
+    for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return std::string(buf);
+  };
   auto worker = [&]() {
     for (;;) {
       const std::size_t k = next++;
@@ -276,18 +308,22 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
       const std::string stem = out_dir + "/runs/" + c.name();
       if (fs::exists(stem + ".json")) {  // resumable: a finished case has its JSON (written last)
         bool whole = false;
+        std::string hash;
         try {
           nlohmann::json jj;
           std::ifstream(stem + ".json") >> jj;
           whole = jj.is_object() && jj.contains("peak_axial_stress_mpa") && jj.value("case", std::string()) == c.name();
+          hash = jj.value("config_hash", std::string());
         } catch (...) {
         }
-        if (whole) {
+        const std::string want = run_hash(make_job(c, stem));
+        if (whole && (hash.empty() || hash == want)) {
           ++skipped;
-          say("skip " + c.name() + " (done)");
+          say("skip " + c.name() + (hash.empty() ? " (done; a run from before config hashes: kept)" : " (done)"));
           continue;
         }
-        say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
+        if (whole) say("rerun " + c.name() + ": made with another config (hash " + hash + ", now " + want + ")");
+        else say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
         fs::remove(stem + ".json");
       }
       auto fail = [&](const std::string& why) {
@@ -303,20 +339,10 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
         continue;
       }
       try {
-        BiaxialJob job;
-        job.config = base;
-        job.sample_file = out_dir + "/samples/seed_" + std::to_string(c.seed) + ".h5";
-        job.config.seed = c.seed;
-        job.config.simulation.threads = 1;
-        job.config.output.progress = false;
-        job.config.corrosion.solution = c.solution;
-        job.config.corrosion.days = c.days;
-        std::ostringstream lay;
-        lay << data_schema().matrix(matrix).flaw_layout << static_cast<int>(std::lround(c.beta_deg));
-        job.flaw_layout = lay.str();
-        job.result_file = stem + ".h5";
+        BiaxialJob job = make_job(c, stem);
         auto j = run_biaxial_job(job);
         j["case"] = c.name();
+        j["config_hash"] = run_hash(job);
         j["beta_deg"] = c.beta_deg;
         j["sample_file"] = "samples/seed_" + std::to_string(c.seed) + ".h5";  // relative to the campaign folder
         std::ofstream f(stem + ".json.tmp");

@@ -1,6 +1,7 @@
 // pcc_lab core: pre-existing flaws.
 #include "pcc_lab/lab/flaws.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -85,17 +86,24 @@ std::vector<Flaw> echelon_layout(const Simulation& sim, const FlawLayoutParams& 
 }
 
 std::vector<Flaw> flaw_layout(const std::string& name, const Simulation& sim) {
+  return echelon_layout(sim, parse_flaw_layout(name));
+}
+
+FlawLayoutParams parse_flaw_layout(const std::string& name) {
   FlawLayoutParams p;
   std::string rest;
   if (name.rfind("two_flaw_beta", 0) == 0) { p.count = 2; rest = name.substr(13); }
   else if (name.rfind("three_flaw_beta", 0) == 0) { p.count = 3; rest = name.substr(15); }
   else throw InputError("unknown flaw layout '" + name + "' (two_flaw_beta<deg>, three_flaw_beta<deg>)");
+  // plain decimal degrees only (strtod alone would read "0x2d" as 45 and "1e1" as 10)
+  const bool decimal = !rest.empty() && rest.find_first_not_of("0123456789.") == std::string::npos &&
+                       std::count(rest.begin(), rest.end(), '.') <= 1 && rest.front() != '.' && rest.back() != '.';
   char* end = nullptr;
-  const double deg = std::strtod(rest.c_str(), &end);
-  if (rest.empty() || *end != '\0' || !(deg > 0 && deg < 180))
+  const double deg = decimal ? std::strtod(rest.c_str(), &end) : 0.0;
+  if (!decimal || *end != '\0' || !(deg > 0 && deg < 180))
     throw InputError("flaw layout '" + name + "': the bridge angle must be a number of degrees in (0, 180)");
   p.beta = deg * kPi / 180.0;
-  return echelon_layout(sim, p);
+  return p;
 }
 
 std::size_t create_flaws(Simulation& sim, const std::vector<Flaw>& flaws, const std::vector<Flaw>& existing) {
