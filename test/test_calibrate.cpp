@@ -56,11 +56,30 @@ TEST(Inverse, RoundTripRecoversTable6Damage) {
     std::printf("pH3 %g d: target peak %.2f MPa, D_p true %.4f found %.4f (%d runs)\n", days[k], targets[k].peak / 1e6,
                 kin.damage(days[k]), res.damage[k], res.evaluations[k]);
     EXPECT_NEAR(res.damage[k], kin.damage(days[k]), 0.02);
+    EXPECT_TRUE(res.converged[k]) << res.reasons[k];
   }
   ASSERT_EQ(res.fits.size(), 1u);
   const auto& f = res.fits[0];
   for (double t = 20; t <= 60; t += 5)
     EXPECT_NEAR(f.b1 * t * t + f.b2 * t + f.c, kin.damage(t), 0.02) << t;
+}
+
+TEST(Inverse, UnreachableTargetsAreMarkedNotConverged) {
+  // a peak above the uncorroded sample's, and one below the peak at D_p = 0.95: no D_p gives them
+  Config c = pcc_test::small_config(1);
+  std::vector<InverseTarget> targets(2);
+  targets[0].solution = targets[1].solution = "pH3";
+  targets[0].days = 20;
+  targets[0].peak = 5e9;
+  targets[1].days = 40;
+  targets[1].peak = 1e3;
+  auto res = inverse_analysis(c, targets, 1, 0.005);
+  ASSERT_EQ(res.converged.size(), 2u);
+  EXPECT_FALSE(res.converged[0]);
+  EXPECT_FALSE(res.converged[1]);
+  EXPECT_NE(res.reasons[0].find("above the uncorroded"), std::string::npos) << res.reasons[0];
+  EXPECT_NE(res.reasons[1].find("below the peak at D_p"), std::string::npos) << res.reasons[1];
+  EXPECT_FALSE(res.all_converged());
 }
 
 TEST(Inverse, TargetsFileErrors) {

@@ -166,6 +166,12 @@ bad_input workers_zero     --workers          campaign --matrix table7 --out "$t
 bad_input base_measured    --base-measured       calibrate "${SMALL[@]}" --base-measured 230,55
 bad_input calib_workers    --workers             calibrate "${SMALL[@]}" --workers 0
 
+# an inverse analysis whose target no D_p reaches: marked in the JSON, exit 4 (not 0 with D_p = 0)
+printf 'solution,days,peak_mpa\npH3,20,5000\n' >"$tmp/unreachable.csv"
+run inverse_unreachable inverse "${SMALL[@]}" "${QUIET[@]}" --seeds 1 --targets "$tmp/unreachable.csv"
+check "inverse with an unreachable target: exit 4" rc_is inverse_unreachable 4
+check "inverse with an unreachable target: JSON says converged false" jq "$tmp/inverse_unreachable.out" "d['converged'] is False and d['targets'][0]['converged'] is False"
+
 # ================================================================ 4. numerical blow-up -> exit 3
 run blowup biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.timestep=1e-5
 check "blow-up (timestep 1e-5 s): exit 3" rc_is blowup 3

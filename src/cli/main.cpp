@@ -78,7 +78,8 @@ const char* kUsage =
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
     "Before a run its cost is estimated: a sample above simulation.max_memory or a test above\n"
     "simulation.max_cycles is refused with both numbers; --force lifts both limits.\n"
-    "Exit codes: 0 ok, 1 internal or write error (full disk), 2 bad input, 3 numerical blow-up, 4 calibration not converged.\n";
+    "Exit codes: 0 ok, 1 internal or write error (full disk), 2 bad input, 3 numerical blow-up, 4 calibration or\n"
+    "inverse analysis not converged.\n";
 
 struct Args {
   std::string cmd, config, out, sample, case_dir, solution, days, targets, flaws, matrix = "table7";
@@ -532,13 +533,19 @@ int run(int argc, char** argv) {
     for (std::size_t k = 0; k < r.targets.size(); ++k)
       j["targets"].push_back({{"solution", r.targets[k].solution}, {"days", r.targets[k].days},
                               {"target_peak_mpa", r.targets[k].peak / 1e6}, {"bond_damage", r.damage[k]},
-                              {"peak_found_mpa", r.peak_found[k] / 1e6}, {"runs", r.evaluations[k]}});
+                              {"peak_found_mpa", r.peak_found[k] / 1e6}, {"runs", r.evaluations[k]},
+                              {"converged", static_cast<bool>(r.converged[k])}, {"reason", r.reasons[k]}});
     j["fits"] = ordered_json::array();
     for (const auto& f : r.fits)
       j["fits"].push_back({{"solution", f.solution}, {"b1", f.b1}, {"b2", f.b2}, {"c", f.c}, {"rms", f.rms}, {"points", f.points}});
     j["seeds"] = a.seeds;
+    j["converged"] = r.all_converged();
     std::cout << j.dump() << std::endl;
-    return 0;
+    for (std::size_t k = 0; k < r.targets.size(); ++k)
+      if (!r.converged[k])
+        std::fprintf(stderr, "pcc_lab: inverse: %s %g d not converged: %s\n", r.targets[k].solution.c_str(),
+                     r.targets[k].days, r.reasons[k].c_str());
+    return r.all_converged() ? 0 : 4;  // not converged: the numbers are there, marked, and the exit says so
   }
   if (a.cmd == "biaxial") {
     pcc::Config c = load_config(a);

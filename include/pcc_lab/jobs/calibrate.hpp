@@ -60,6 +60,13 @@ struct InverseResult {
   std::vector<double> damage;       ///< D_p found for each target
   std::vector<double> peak_found;   ///< peak at that D_p [Pa]
   std::vector<int> evaluations;     ///< forward runs per target
+  std::vector<bool> converged;      ///< D_p found within the tolerance (false: the target is out of reach)
+  std::vector<std::string> reasons; ///< why not, per target ('' when converged)
+  bool all_converged() const {
+    for (bool c : converged)
+      if (!c) return false;
+    return true;
+  }
   struct Fit { std::string solution; double b1 = 0, b2 = 0, c = 0, rms = 0; int points = 0; };
   std::vector<Fit> fits;            ///< Eq. 9 per solution over time
 };

@@ -216,12 +216,24 @@ InverseResult inverse_analysis(const Config& base, const std::vector<InverseTarg
   for (const auto& tg : targets) {
     const int e0 = fm.evaluations();
     double D;
+    bool conv = true;
+    std::string why;
     if (tg.peak >= p0) {
       D = 0.0;
+      if (tg.peak > 1.01 * p0) {  // stronger than the uncorroded sample: no D_p in [0, 1) reaches it
+        conv = false;
+        std::ostringstream os;
+        os << "target peak " << tg.peak / 1e6 << " MPa is above the uncorroded sample's " << p0 / 1e6 << " MPa";
+        why = os.str();
+      }
     } else {
       if (pmax_d < 0) pmax_d = fm.peak(dmax);
       if (tg.peak <= pmax_d) {
         D = dmax;
+        conv = false;
+        std::ostringstream os;
+        os << "target peak " << tg.peak / 1e6 << " MPa is below the peak at D_p = " << dmax << " (" << pmax_d / 1e6 << " MPa)";
+        why = os.str();
       } else {
         // bracket [a, b] with f(a) = peak(a) - target > 0 > f(b); regula falsi, bisection when stalling
         double a = 0, b = dmax, fa = p0 - tg.peak, fb = pmax_d - tg.peak;
@@ -238,9 +250,17 @@ InverseResult inverse_analysis(const Config& base, const std::vector<InverseTarg
             log(os.str());
           }
         }
+        if (b - a > tol_damage) {
+          conv = false;
+          std::ostringstream os;
+          os << "D_p bracket [" << a << ", " << b << "] wider than " << tol_damage << " after 30 iterations";
+          why = os.str();
+        }
       }
     }
     res.damage.push_back(D);
+    res.converged.push_back(conv);
+    res.reasons.push_back(why);
     res.peak_found.push_back(fm.peak(D));
     res.evaluations.push_back(fm.evaluations() - e0);
   }
