@@ -395,6 +395,9 @@ TEST(Probe, BadInput) {
   EXPECT_NE(with([](pcc::ProbeConfig& c) { c.t2_min = 1.0, c.t2_max = 0.1; }).find("probe.t2_max"),
             std::string::npos);
   EXPECT_NE(with([](pcc::ProbeConfig& c) { c.pixel_size = 1e-9; }).find("probe.pixel_size"), std::string::npos);
+  // a pixel wider than the grains resolves no pore (the ROS call that gave porosity 0)
+  EXPECT_NE(with([](pcc::ProbeConfig& c) { c.pixel_size = 10.0; }).find("larger than the smallest particle radius"),
+            std::string::npos);
   EXPECT_NE(with([](pcc::ProbeConfig& c) { c.bulk_relaxation_time = -1; }).find("probe.bulk_relaxation_time"),
             std::string::npos);
   EXPECT_NE(error_of([&] { pcc::measure_porosity(s, {}, 1.5); }).find("reference_porosity"), std::string::npos);

@@ -127,6 +127,8 @@ class BadServiceCalls(unittest.TestCase):
         self.bad("save_sample traversal", "save_sample", SampleFile, "../../etc/pcc_lab_x.h5", r"outside the lab")
         self.bad("measure_porosity negative pixel size", "measure_porosity", MeasurePorosity,
                  MeasurePorosityRequest(pixel_size=-1e-5), r"pixel_size")
+        self.bad("measure_porosity pixel larger than the grains", "measure_porosity", MeasurePorosity,
+                 MeasurePorosityRequest(pixel_size=10.0), r"pixel_size.*larger than the smallest particle")
         self.bad("get_summary before any test (with a sample)", "get_summary", GetSummary, None, r"no finished test")
         self.bad("set_confinement negative pressure", "set_confinement", SetConfinement, -1e6, r"pressure")
         self.bad("set_confinement above 1e9 Pa", "set_confinement", SetConfinement, 2e9, r"pressure")

@@ -160,6 +160,11 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
 
   // ---- grid ----
   const double h = cfg.pixel_size > 0 ? cfg.pixel_size : rmin / 8.0;
+  // the pores lie between the grains: a pixel wider than the smallest grain's radius cannot resolve them
+  // (porosity 0 or 1 by rounding, whatever the sample), so it is not a measurement
+  if (h > rmin)
+    fail("probe.pixel_size", num(h) + " m is larger than the smallest particle radius " + num(rmin) +
+                                 " m: the pores cannot be resolved (at most Rmin; default Rmin/8)");
   const double fx = std::ceil(W / h - 1e-9), fy = std::ceil(H / h - 1e-9);
   // labels and the fill stack are 32-bit
   if (fx * fy > std::min(static_cast<double>(cfg.max_pixels), 2147483647.0))
