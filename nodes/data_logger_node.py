@@ -38,6 +38,7 @@ import rospy
 from std_msgs.msg import String
 
 from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, fixed, fnum  # noqa: F401
+from pcc_lab.logfile import crack_problem, info_problem, ss_problem
 from pcc_lab.paths import check_file_name
 from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
 
@@ -242,8 +243,15 @@ class DataLogger(object):
             return {}
 
     # -------------------------------------------------------------------------------- handlers
+    def malformed(self, topic, why):
+        """A message the lab did not send (garbage on an input topic): a warning, never a file."""
+        rospy.logwarn_throttle(5.0, "data_logger: ignored a malformed %s message: %s" % (topic, why))
+
     def on_info(self, msg, rt):
         info = self.parse(msg)
+        why = info_problem(info) or ("" if info.get("program", "pcc_lab") == "pcc_lab" else "not from pcc_lab")
+        if why:
+            return self.malformed("test_info", why)
         tid = info.get("test_id")
         tid = int(tid) if tid is not None else None
         if tid is not None and tid in self.finished_ids:
@@ -267,6 +275,9 @@ class DataLogger(object):
         self.open(tid, info)
 
     def on_ss(self, m, rt):
+        why = ss_problem(m)
+        if why:
+            return self.malformed("stress_strain", why)
         seq = int(m.seq_no)
         stamp = hstamp(m.header)
         rows = self.log.rows("stress_strain") if self.log else 0
@@ -294,6 +305,9 @@ class DataLogger(object):
         return tid
 
     def on_crack(self, m, rt):
+        why = crack_problem(m)
+        if why:
+            return self.malformed("cracks", why)
         seq = int(m.seq_no)
         stamp = hstamp(m.header)
         if self.crack_expected is not None and seq != self.crack_expected and seq != 0:
@@ -339,6 +353,9 @@ class DataLogger(object):
 
     def on_summary(self, msg, rt):
         j = self.parse(msg)
+        why = info_problem(j)
+        if why:
+            return self.malformed("summary", why)
         tid = j.get("test_id")
         tid = int(tid) if tid is not None else None
         if self.log is not None and (tid is None or self.log.test_id is None or tid == self.log.test_id):

@@ -79,6 +79,23 @@ class LogFileTest(unittest.TestCase):
             self.assertEqual(f.attrs["closed_reason"], "shutdown")
             self.assertEqual(f["status/phase"][()].tolist(), [b"loading"])
 
+    def test_malformed_messages_are_recognised(self):
+        from types import SimpleNamespace as NS
+        stamp = NS(secs=5, nsecs=0)
+        ss = NS(header=NS(stamp=stamp), step=10, seq_no=0, time=1e-3, axial_strain=1e-4, lateral_strain=0.0,
+                volumetric_strain=0.0, axial_stress=1e6, lateral_stress=1e6, deviatoric_stress=0.0)
+        self.assertEqual(logfile.ss_problem(ss), "")
+        self.assertIn("stamp", logfile.ss_problem(NS(**dict(vars(ss), header=NS(stamp=NS(secs=0, nsecs=0))))))
+        self.assertIn("finite", logfile.ss_problem(NS(**dict(vars(ss), axial_stress=float("nan")))))
+        self.assertIn("negative", logfile.ss_problem(NS(**dict(vars(ss), step=-1))))
+        cr = NS(header=NS(stamp=stamp), mode=1, cause=0, x=0.01, y=0.02, orientation=0.3, size=1e-3, axial_stress=2e7,
+                axial_strain=1e-3)
+        self.assertEqual(logfile.crack_problem(cr), "")
+        self.assertIn("mode", logfile.crack_problem(NS(**dict(vars(cr), mode=7))))
+        self.assertEqual(logfile.info_problem({"test_id": 3, "program": "pcc_lab"}), "")
+        for bad in ({}, {"test_id": "3"}, {"test_id": -1}, {"test_id": True}, [], "x"):
+            self.assertNotEqual(logfile.info_problem(bad), "", bad)
+
     def test_fixed_strings_truncate_without_splitting_a_character(self):
         self.assertEqual(logfile.fixed("abc", 2), b"ab")
         self.assertEqual(logfile.fixed("\u00e9\u00e9", 3), "\u00e9".encode("utf-8"))

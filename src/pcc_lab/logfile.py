@@ -242,3 +242,46 @@ class LogFile(object):
         self.f.close()
         self.f = None
         return counts
+
+
+# ------------------------------------------------------------------ message checks (what the logger accepts)
+def _finite(*vals):
+    import math
+    try:
+        return all(math.isfinite(float(v)) for v in vals)
+    except (TypeError, ValueError):
+        return False
+
+
+def ss_problem(m):
+    """Why a pcc_lab/StressStrain message is not one the lab sent ('' if it is): the sim node stamps every
+    message, counts steps from 0 and publishes finite numbers. A malformed message never opens a file."""
+    if m.header.stamp.secs == 0 and m.header.stamp.nsecs == 0:
+        return "no header stamp"
+    if int(m.step) < 0 or int(m.seq_no) < 0:
+        return "negative step or seq_no"
+    if not _finite(m.time, m.axial_strain, m.lateral_strain, m.volumetric_strain, m.axial_stress, m.lateral_stress,
+                   m.deviatoric_stress):
+        return "a value is not finite"
+    return ""
+
+
+def crack_problem(m):
+    """As ss_problem for a pcc_lab/CrackEvent (mode 1 or 2, cause 0 or 1, finite position and stress)."""
+    if m.header.stamp.secs == 0 and m.header.stamp.nsecs == 0:
+        return "no header stamp"
+    if int(m.mode) not in (1, 2) or int(m.cause) not in (0, 1):
+        return "mode %d / cause %d unknown" % (int(m.mode), int(m.cause))
+    if not _finite(m.x, m.y, m.orientation, m.size, m.axial_stress, m.axial_strain):
+        return "a value is not finite"
+    return ""
+
+
+def info_problem(j):
+    """As ss_problem for the JSON of test_info or summary: an object from pcc_lab with an integer test_id."""
+    if not isinstance(j, dict) or not j:
+        return "not a JSON object"
+    tid = j.get("test_id")
+    if isinstance(tid, bool) or not isinstance(tid, int) or tid < 0:
+        return "no integer test_id"
+    return ""

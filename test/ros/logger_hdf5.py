@@ -96,6 +96,24 @@ class LoggerHdf5(unittest.TestCase):
         # latched old one and its test_info is ignored (data_logger_node lookahead(); reported to the lead)
         time.sleep(1.8)
         self.assertTrue(self.logger.alive(), self.logger.output())
+        # garbage on the logger's input topics (a stray publisher): warnings, never a file
+        junk_ss = rospy.Publisher("stress_strain", StressStrain, queue_size=10)
+        junk_sum = rospy.Publisher("summary", String, queue_size=10)
+        H.wait_connected(junk_ss)
+        H.wait_connected(junk_sum)
+        junk_ss.publish(StressStrain())                      # no stamp, all zero
+        bad = StressStrain()
+        bad.header.stamp = rospy.Time.now()
+        bad.axial_stress = float("nan")
+        junk_ss.publish(bad)
+        junk_sum.publish(String(data="not JSON at all"))
+        junk_sum.publish(String(data='{"test_id": "x"}'))
+        time.sleep(1.2)
+        self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".h5")], [],
+                         "garbage messages made a file; logger output:\n" + self.logger.output()[-2000:])
+        self.assertTrue(self.logger.alive(), self.logger.output())
+        with self.lock:
+            del self.ss[:]  # our own junk came back to this subscriber too: it is not the lab's
 
         gen = H.call("generate_sample", GenerateSample, GenerateSampleRequest(seed=H.SEED))
         self.assertTrue(gen.success, gen.message)
