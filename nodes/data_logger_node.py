@@ -37,7 +37,7 @@ import time
 import rospy
 from std_msgs.msg import String
 
-from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, fixed, fnum  # noqa: F401
+from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, LogWriteError, fixed, fnum  # noqa: F401
 from pcc_lab.logfile import crack_problem, info_problem, ss_problem
 from pcc_lab.paths import check_file_name
 from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
@@ -84,6 +84,8 @@ class DataLogger(object):
         self.first_batch = True
         self.batch_skip = set()           # tests the lookahead of the current batch found over
         self.written = []                 # closed file paths
+        self.failed_ids = set()           # tests whose file could not be written (disk full): not reopened
+        self.pub_status = rospy.Publisher("~status", String, queue_size=10, latch=True)
 
         sub = lambda topic, typ, kind: rospy.Subscriber(  # noqa: E731
             topic, typ, lambda m, k=kind: self.q.append((k, m, rospy.get_rostime())),
@@ -137,7 +139,11 @@ class DataLogger(object):
             except Exception as e:  # one bad message must not cost the rest of the batch
                 rospy.logerr("data_logger: %s message: %s: %s", kind, type(e).__name__, e)
         if self.log is not None:
-            self.log.flush()
+            try:
+                self.log.flush()
+            except LogWriteError as e:
+                self.write_failed(str(e))
+                return
             if self.closing_at is not None and time.monotonic() >= self.closing_at:
                 self.close(self.close_reason)
 
@@ -191,6 +197,7 @@ class DataLogger(object):
 
     def open(self, tid, info):
         self.path = self.file_path(tid)
+        self.pub_status.publish(String(data="writing " + self.path))
         if os.path.exists(self.path):
             rospy.logwarn("data_logger: overwriting %s", self.path)
         self.log = LogFile(self.path, tid, info, self.protocol)
@@ -202,13 +209,21 @@ class DataLogger(object):
         for g, rows in self.pending.items():
             self.log.extend(g, rows)
         self.pending = {g: [] for g in SAMPLE_GROUPS}
-        self.log.flush()
+        try:
+            self.log.flush()
+        except LogWriteError as e:
+            self.write_failed(str(e))
+            return
         rospy.loginfo("data_logger: test %s -> %s", tid, self.path)
 
     def close(self, reason):
         if self.log is None:
             return
-        counts = self.log.close(reason, self.protocol)
+        try:
+            counts = self.log.close(reason, self.protocol)
+        except (OSError, RuntimeError, ValueError) as e:
+            self.write_failed("closing: %s" % e)
+            return
         self.log = None
         self.closing_at = None
         self.written.append(self.path)
@@ -243,6 +258,19 @@ class DataLogger(object):
             return {}
 
     # -------------------------------------------------------------------------------- handlers
+    def write_failed(self, why):
+        """The disk is full (or the file went away): keep what was flushed, mark the file incomplete, release
+        it, say so on ~status and the log; the rest of this test is not written (no retry every second)."""
+        path = self.path
+        self.failed_ids.update({self.log.test_id, self.last_status_test_id} - {None})
+        self.log.abandon("write_error: " + why)
+        self.log = None
+        self.closing_at = None
+        self.written.append(path)
+        msg = "error: %s; the rows flushed before are kept in %s (marked complete = 0)" % (why, path)
+        rospy.logerr("data_logger: %s", msg)
+        self.pub_status.publish(String(data=msg))
+
     def malformed(self, topic, why):
         """A message the lab did not send (garbage on an input topic): a warning, never a file."""
         rospy.logwarn_throttle(5.0, "data_logger: ignored a malformed %s message: %s" % (topic, why))
@@ -287,10 +315,14 @@ class DataLogger(object):
                               "dropped (raise ~close_grace)", seq)
                 self.ss_expected = seq + 1
                 return
+            if self.last_status_test_id in self.failed_ids:
+                return  # its file failed (disk full): the rest of the test is not written
             self.open(self.guess_test_id(), None)
         elif seq == 0 and rows > 0:
             self.close("new_test")
             self.open(self.guess_test_id(), None)
+        if self.log is None:
+            return  # the file could not be created
         if seq != self.ss_expected:
             self.gap("stress_strain", self.ss_expected, seq, stamp)
         self.ss_expected = seq + 1

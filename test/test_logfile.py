@@ -79,6 +79,39 @@ class LogFileTest(unittest.TestCase):
             self.assertEqual(f.attrs["closed_reason"], "shutdown")
             self.assertEqual(f["status/phase"][()].tolist(), [b"loading"])
 
+    def test_full_disk_keeps_the_flushed_rows(self):
+        """On a 1 MiB tmpfs: rows go in until a flush fails (LogWriteError, not a crash); abandon() marks the
+        file incomplete if it can and releases it; the rows flushed before the disk filled are readable."""
+        mnt = os.path.join(self.dir, "small")
+        os.makedirs(mnt)
+        if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", mnt],
+                                               stderr=subprocess.DEVNULL).returncode != 0:
+            self.skipTest("cannot mount a small tmpfs here (needs root): the full-disk case is not checked")
+        try:
+            path = os.path.join(mnt, "full.h5")
+            log = logfile.LogFile(path, test_id=1)
+            row = (5, 1e-3, 0.001, -0.0002, 0.0006, 2e7, 1e7, 1e7, 1, 0, 0, 1.5)
+            flushed, err = 0, None
+            for k in range(200000):
+                for _ in range(500):
+                    log.add("stress_strain", row)
+                try:
+                    log.flush()
+                    flushed = log.rows("stress_strain")
+                except logfile.LogWriteError as e:
+                    err = e
+                    break
+            self.assertIsNotNone(err, "1 MiB never filled")
+            self.assertIn("full.h5", str(err))
+            log.abandon("write_error: %s" % err)
+            self.assertIsNone(log.f)
+            self.assertGreater(flushed, 0)
+            with h5py.File(path, "r") as f:
+                self.assertGreaterEqual(f["stress_strain/step"].shape[0], flushed - 0)
+                self.assertEqual(int(f.attrs["complete"]), 0)
+        finally:
+            subprocess.run(["umount", mnt])
+
     def test_malformed_messages_are_recognised(self):
         from types import SimpleNamespace as NS
         stamp = NS(secs=5, nsecs=0)

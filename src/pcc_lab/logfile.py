@@ -142,6 +142,10 @@ class Table(object):
         self.rows = []
 
 
+class LogWriteError(Exception):
+    """Writing the file failed (e.g. the disk is full); the rows flushed before stay in it."""
+
+
 class LogFile(object):
     """One open test file: `add(group, row)` buffers a row (a tuple in LAYOUT's column order), `flush()`
     appends the buffered rows and flushes the file, `close(reason)` marks it complete (a summary was
@@ -185,10 +189,49 @@ class LogFile(object):
     def extend(self, group, rows):
         self.tables[group].rows.extend(rows)
 
-    def flush(self):
+    # free space kept on the file system: HDF5 does not survive running out of it mid-write (h5py crashed
+    # in our full-disk test), so the writer stops before, with the room left to mark the file and close it
+    FREE_MARGIN = 256 * 1024
+
+    def _room_for_pending(self):
+        need = 64 * 1024  # chunk and metadata headroom
         for t in self.tables.values():
-            t.write()
-        self.f.flush()
+            if t.rows:
+                need += len(t.rows) * sum(np.dtype(dt).itemsize for _, dt, _, _ in t.cols)
+        try:
+            st = os.statvfs(os.path.dirname(os.path.abspath(self.path)))
+            free = st.f_bavail * st.f_frsize
+        except OSError:
+            return
+        if free < need + self.FREE_MARGIN:
+            raise LogWriteError("the disk is full: %d bytes free on the file system of %s, %d needed for the "
+                                "next rows (a margin of %d kept to close the file)" % (free, self.path, need,
+                                                                                         self.FREE_MARGIN))
+
+    def flush(self):
+        self._room_for_pending()
+        try:
+            for t in self.tables.values():
+                t.write()
+            self.f.flush()
+        except (OSError, RuntimeError, ValueError) as e:
+            raise LogWriteError("writing %s failed: %s" % (self.path, e))
+
+    def abandon(self, reason):
+        """After a write error: mark the file incomplete (complete 0, closed_reason) if the file still takes
+        it, and release it; never raises. The rows flushed before the error stay readable."""
+        try:
+            for t in self.tables.values():
+                t.rows = []  # what did not fit is lost; what was flushed is kept
+            self.f.attrs["complete"] = np.int64(0)
+            self.f.attrs["closed_reason"] = reason[:200]
+        except Exception:  # noqa: BLE001 (a full disk may refuse even the attributes)
+            pass
+        try:
+            self.f.close()
+        except Exception:  # noqa: BLE001
+            pass
+        self.f = None
 
     def write_info(self, info):
         """Root attributes from the lab's test_info (seed, config, treatment, sample size)."""
