@@ -112,6 +112,17 @@ inline void rotate_rigidly(pcc::Simulation& s, double angle, double cx, double c
   s.invalidate();
 }
 
+/// The message of the pcc::InputError `f` throws, "<no InputError>" (never a match) if it throws none.
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const pcc::InputError& e) {
+    return e.what();
+  }
+  return "<no InputError>";
+}
+
 /// The one error-expecting helper: `f` must throw pcc::InputError whose message contains every needle.
 template <class F>
 void expect_input_error(F&& f, const std::vector<std::string>& needles) {

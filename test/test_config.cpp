@@ -1,6 +1,8 @@
 // Config: the shipped YAML documents every key; bad input gives errors naming the key.
 #include <gtest/gtest.h>
 
+#include "helpers.hpp"
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -12,14 +14,7 @@
 using namespace pcc;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using pcc_test::error_of;
 void flatten(const YAML::Node& n, const std::string& prefix, std::set<std::string>& out) {
   if (n.IsMap()) {
     for (const auto& kv : n) flatten(kv.second, prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>(), out);

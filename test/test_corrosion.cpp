@@ -53,10 +53,7 @@ TEST(Kinetics, HeldAtMaximumBeyondTheVertexWithAWarning) {
 }
 
 TEST(Kinetics, BadInputIsNamed) {
-  auto msg = [](const std::function<void()>& f) {
-    try { f(); } catch (const InputError& e) { return std::string(e.what()); }
-    return std::string();
-  };
+  auto msg = [](const std::function<void()>& f) { return pcc_test::error_of(f); };
   EXPECT_NE(msg([] { kinetics_for("pH4"); }).find("pH4"), std::string::npos);
   EXPECT_NE(msg([] { kinetics_for("pH3").damage(-1); }).find("days"), std::string::npos);
   EXPECT_NE(msg([] { kinetics_for("custom", 0, 0.1, 0).damage(20); }).find("outside [0, 1)"), std::string::npos);

@@ -3,6 +3,8 @@
 // crack set, and a campaign that resumes after being stopped.
 #include <gtest/gtest.h>
 
+#include "helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,10 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 const double kPi = 3.14159265358979323846;
-std::string err(const std::function<void()>& f) {
-  try { f(); } catch (const InputError& e) { return e.what(); }
-  return "";
-}
+std::string err(const std::function<void()>& f) { return pcc_test::error_of(f); }
 }  // namespace
 
 TEST(Flaws, RemovesExactlyTheParticlesTheSegmentCrosses) {

@@ -2,6 +2,8 @@
 // pore sizes and T2.
 #include <gtest/gtest.h>
 
+#include "helpers.hpp"
+
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -88,14 +90,7 @@ pcc::ProbeConfig fine_pixels() {
 
 double sum(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const pcc::InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
+using pcc_test::error_of;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/jobs/app.hpp"
 
 namespace pcc_ros {
@@ -103,6 +104,34 @@ std::string status_phase(pcc::LabPhase p, bool post_peak) {
     case P::failed: return S::ERROR;
   }
   return S::ERROR;
+}
+
+pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample::Request& rq,
+                          const std::vector<std::string>& read_dirs) {
+  if (rq.width < 0 || rq.height < 0 || rq.rmin < 0)
+    throw pcc::InputError("width, height and rmin must be >= 0 (0 keeps the config)");
+  pcc::Config c = base;
+  if (!rq.material_file.empty()) c.merge_file(pcc::path_inside(read_dirs, rq.material_file, "generate_sample: material_file"));
+  c.output.progress = false;
+  if (base.simulation.threads) c.simulation.threads = base.simulation.threads;
+  if (rq.width > 0) c.sample.width = rq.width;
+  if (rq.height > 0) c.sample.height = rq.height;
+  if (rq.rmin > 0) c.sample.rmin = rq.rmin;
+  if (rq.seed >= 0) c.seed = rq.seed;
+  return c;
+}
+
+pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pcc_lab::Corrode::Request& rq) {
+  if (rq.under_load && !(rq.stress >= 0)) throw pcc::InputError("stress must be >= 0");
+  pcc::CorrosionConfig cc = base;
+  cc.solution = rq.solution;
+  cc.custom_b1 = rq.b1;
+  cc.custom_b2 = rq.b2;
+  cc.custom_c = rq.c;
+  cc.days = rq.days;
+  if (rq.increments > 0) cc.increments = rq.increments;
+  cc.confining_stress = rq.under_load ? rq.stress : 0.0;
+  return cc;
 }
 
 pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack) {

@@ -4,7 +4,9 @@
 #include <ros/ros.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "pcc_lab/Corrode.h"
 #include "pcc_lab/CrackCounts.h"
+#include "pcc_lab/GenerateSample.h"
 #include "pcc_lab/CrackEvent.h"
 #include "pcc_lab/LabStatus.h"
 #include "pcc_lab/Porosity.h"
@@ -31,6 +33,12 @@ pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const st
 pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord& r, const std::string& frame);
 /// LabStatus.phase of a Lab phase (loading past 95 % of the peak on the way down: post_peak).
 std::string status_phase(pcc::LabPhase p, bool post_peak);
+/// The config of a generate_sample request: the node's config, `material_file` merged on top (read only from
+/// `read_dirs`), width, height, rmin (0 keeps) and seed (< 0 keeps); InputError naming a bad field.
+pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample::Request& rq,
+                          const std::vector<std::string>& read_dirs);
+/// The corrosion settings of a corrode request on top of the lab's (increments <= 0 keep).
+pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pcc_lab::Corrode::Request& rq);
 /// Cumulative counts: corrosion cracks, and the test's tensile / shear cracks (events from `first_test_crack`).
 pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack);
 

@@ -75,16 +75,7 @@ class SimNode {
     lab_.on_sample = [this](const pcc::StressStrainSample& s) { publish_sample(s); };
     lab_.interrupt = [this] { publish_new_cracks(); };
     serve<pcc_lab::GenerateSample>("generate_sample", LabAction::generate, [this](auto& rq, auto& rs) {
-      if (rq.width < 0 || rq.height < 0 || rq.rmin < 0) throw pcc::InputError("width, height and rmin must be >= 0 (0 keeps the config)");
-      pcc::Config c = base_;
-      if (!rq.material_file.empty())  // on top of the node's config
-        c.merge_file(pcc::path_inside(read_dirs_, rq.material_file, "generate_sample: material_file"));
-      c.output.progress = false;
-      if (base_.simulation.threads) c.simulation.threads = base_.simulation.threads;
-      if (rq.width > 0) c.sample.width = rq.width;
-      if (rq.height > 0) c.sample.height = rq.height;
-      if (rq.rmin > 0) c.sample.rmin = rq.rmin;
-      if (rq.seed >= 0) c.seed = rq.seed;
+      pcc::Config c = pcc_ros::sample_config(base_, rq, read_dirs_);
       const auto rep = lab_.generate(c);
       rs.particles = rep.particles;
       rs.bonds = rep.bonds;
@@ -110,14 +101,7 @@ class SimNode {
     });
     serve<pcc_lab::Corrode>("corrode", LabAction::corrode, [this](auto& rq, auto& rs) {
       if (rq.under_load && !(rq.stress >= 0)) throw pcc::InputError("stress must be >= 0");
-      pcc::CorrosionConfig cc = lab_.config().corrosion;
-      cc.solution = rq.solution;
-      cc.custom_b1 = rq.b1;
-      cc.custom_b2 = rq.b2;
-      cc.custom_c = rq.c;
-      cc.days = rq.days;
-      if (rq.increments > 0) cc.increments = rq.increments;
-      cc.confining_stress = rq.under_load ? rq.stress : 0.0;
+      const auto cc = pcc_ros::corrosion_config(lab_.config().corrosion, rq);
       const auto rep = lab_.corrode(cc);
       publish_new_cracks();
       rs.bond_damage = rep.bond_damage;
@@ -292,20 +276,8 @@ class SimNode {
     pub_counts_.publish(pcc_ros::crack_counts(sim, first_test_crack_));
   }
   void publish_info() {
-    const auto& r = lab_.record();
-    nlohmann::ordered_json j;
-    j["program"] = "pcc_lab";
-    j["version"] = pcc::version();
-    j["seed"] = lab_.config().seed;
-    j["config"] = lab_.config().to_yaml();
+    auto j = lab_.test_info();
     j["test_id"] = test_id_.load();
-    j["solution"] = r.solution;
-    j["days"] = r.days;
-    j["bond_damage"] = r.bond_damage;
-    j["confining_stress"] = lab_.config().test.confining_stress;
-    j["particles"] = lab_.sim().particles.size();
-    j["bonds"] = lab_.sim().bonds.size();
-    j["flaws"] = r.flaws.size();
     std_msgs::String m;
     m.data = j.dump();
     pub_info_.publish(m);

@@ -121,6 +121,9 @@ class Lab {
   /// The summary of the finished test (summary_json, the record, probe, crack analysis): the keys the CLI
   /// prints and the ROS lab publishes. Throws InputError before a test has finished.
   const nlohmann::ordered_json& summary() const;
+  /// What a test starts from (ROS topic test_info, the logger's root attributes): program, version, seed,
+  /// config (YAML), treatment, confining stress [Pa], particles, bonds, flaws.
+  nlohmann::ordered_json test_info() const;
   bool has_summary() const { return !summary_.is_null(); }
   /// Cycles the test is expected to take at most (confine() estimates it: loading to the strain limit at
   /// the sample's time step, plus an unconfined test's release ramp); 0 before.

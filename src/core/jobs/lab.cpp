@@ -5,6 +5,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "pcc_lab/base/version.hpp"
 #include "pcc_lab/io/hdf5_io.hpp"
 
 namespace pcc {
@@ -449,6 +450,22 @@ void Lab::finish() {
   summary_ = std::move(j);
   set_phase(LabPhase::done);
   report("done", 1.0, "stop: " + s.stop_reason, true);
+}
+
+nlohmann::ordered_json Lab::test_info() const {
+  nlohmann::ordered_json j;
+  j["program"] = "pcc_lab";
+  j["version"] = version();
+  j["seed"] = cfg_.seed;
+  j["config"] = cfg_.to_yaml();
+  j["solution"] = record_.solution;
+  j["days"] = record_.days;
+  j["bond_damage"] = record_.bond_damage;
+  j["confining_stress"] = cfg_.test.confining_stress;
+  j["particles"] = sim_ ? sim_->particles.size() : 0;
+  j["bonds"] = sim_ ? sim_->bonds.size() : 0;
+  j["flaws"] = record_.flaws.size();
+  return j;
 }
 
 void Lab::checkpoint(const std::string& path) const {
