@@ -42,7 +42,7 @@ from pcc_lab.logfile import crack_problem, info_problem, ss_problem
 from pcc_lab.paths import check_file_name
 from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
 
-RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
+from pcc_lab.phases import OVER, RUNNING  # noqa: E402,F401
 
 
 def hstamp(header):
@@ -160,7 +160,7 @@ class DataLogger(object):
                 tid = self.parse(msg).get("test_id")
                 if tid is not None:
                     over.add(int(tid))
-            elif kind == "status" and msg.phase in (LabStatus.DONE, LabStatus.ERROR):
+            elif kind == "status" and msg.phase in OVER:
                 over.add(int(msg.test_id))
             elif kind == "info":
                 tid = self.parse(msg).get("test_id")
@@ -373,7 +373,7 @@ class DataLogger(object):
                 if self.log is not None:
                     self.close("sample_changed" if self.closing_at is None else self.close_reason)
                 self.pending = {g: [] for g in SAMPLE_GROUPS}  # a new sample (or none): drop the old history
-            if phase in (LabStatus.DONE, LabStatus.ERROR) and self.log is not None and \
+            if phase in OVER and self.log is not None and \
                     (self.log.test_id is None or self.log.test_id == int(m.test_id)):
                 self.start_closing(phase)
         key = (fixed(phase, 16), fixed(m.message, 256), m.progress, m.step, m.test_id, m.axial_strain,

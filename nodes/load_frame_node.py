@@ -80,7 +80,7 @@ PROTOCOL_KEYS = {
     "max_axial_strain": (0.0, float),
 }
 
-RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)
+from pcc_lab.phases import OVER, RUNNING  # noqa: E402,F401
 
 
 class ProtocolError(Exception):

@@ -6,5 +6,6 @@ Modules:
   paths    the package folder and the pcc_lab CLI of this build
   schema   the data schema (config/schema.yaml): HDF5 tables, campaign matrices
   logfile  the data logger's HDF5 file, ROS-free (unit-tested without ROS)
+  phases   the LabStatus phase groups the nodes act on (RUNNING, OVER)
   nmr      the paper's Eq. 1 / Eq. 2 and Table 2 through the core (`pcc_lab nmr`)
 """

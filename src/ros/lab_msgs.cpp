@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include "pcc_lab/base/paths.hpp"
@@ -33,6 +35,25 @@ pcc::Config node_config(ros::NodeHandle& pnh) {
   c.output.progress = false;
   c.validate();
   return c;
+}
+
+std::vector<std::string> lab_folders(ros::NodeHandle& pnh, std::string& files_dir) {
+  std::vector<std::string> dirs;
+  // files a service writes stay under ~files_dir; files it reads come from there, ~read_dirs (':'-separated)
+  // or the folder of the node's config (material files beside it)
+  const char* home = std::getenv("HOME");
+  pnh.param<std::string>("files_dir", files_dir, std::string(home ? home : "/tmp") + "/pcc_lab_results");
+  if (files_dir.rfind("~/", 0) == 0 && home) files_dir = std::string(home) + files_dir.substr(1);
+  dirs = {files_dir};
+  std::string extra, cfg_path;
+  pnh.param<std::string>("read_dirs", extra, "");
+  std::istringstream rd(extra);
+  for (std::string d; std::getline(rd, d, ':');)
+    if (!d.empty()) dirs.push_back(d);
+  pnh.param<std::string>("config", cfg_path, "");
+  for (const auto& c : {cfg_path, pcc::default_config_path()})
+    if (!c.empty()) dirs.push_back(std::filesystem::path(c).parent_path().string());
+  return dirs;
 }
 
 pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq, const std::string& frame) {

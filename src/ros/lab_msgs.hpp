@@ -16,6 +16,13 @@
 #include "pcc_lab/jobs/lab.hpp"
 #include "pcc_lab/pcc/probe.hpp"
 
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -24,9 +31,49 @@
 
 namespace pcc_ros {
 
+/// Work for the node's one worker thread: run() (any thread) queues a task and waits for its answer, an
+/// exception becoming the message; the worker takes tasks with next() between test cycles.
+class TaskQueue {
+ public:
+  bool run(const std::function<std::string()>& f, std::string& message) {
+    auto task = std::make_shared<std::packaged_task<std::string()>>(f);
+    auto fut = task->get_future();
+    {
+      std::lock_guard<std::mutex> l(mx_);
+      tasks_.push_back([task] { (*task)(); });
+    }
+    cv_.notify_all();
+    try {
+      message = fut.get();
+      return true;
+    } catch (const std::exception& e) {
+      message = e.what();
+      return false;
+    }
+  }
+  /// The next task; when none is queued and `idle`, waits up to `wait` for one. Empty if none.
+  std::function<void()> next(bool idle, std::chrono::milliseconds wait) {
+    std::unique_lock<std::mutex> l(mx_);
+    if (tasks_.empty() && idle) cv_.wait_for(l, wait);
+    if (tasks_.empty()) return {};
+    auto t = std::move(tasks_.front());
+    tasks_.pop_front();
+    return t;
+  }
+  void wake() { cv_.notify_all(); }
+
+ private:
+  std::mutex mx_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> tasks_;
+};
+
 /// The node's config: ~config (a YAML file; '' the default config), ~overrides ("key=value" list or one
 /// string), ~seed and ~threads (< 0 keep), validated.
 pcc::Config node_config(ros::NodeHandle& pnh);
+/// The folders of the node's files: `files_dir` (~files_dir, default ~/pcc_lab_results), where save_sample
+/// writes, and the folders reads may come from: files_dir, ~read_dirs (':'-separated), the config's folder.
+std::vector<std::string> lab_folders(ros::NodeHandle& pnh, std::string& files_dir);
 pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq, const std::string& frame);
 pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame);
 /// A virtual NMR probe reading of the DEM sample (source "dem") with the sample's treatment.

@@ -7,13 +7,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <deque>
 #include <functional>
-#include <future>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -30,7 +25,6 @@
 #include "pcc_lab/StartLoading.h"
 #include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/jobs/lab.hpp"
-#include "pcc_lab/base/version.hpp"
 
 namespace {
 
@@ -46,20 +40,7 @@ class SimNode {
     pnh_.param("marker_period", marker_period_, 0.5);
     pnh_.param<std::string>("color_field", color_field_, "displacement");
     pnh_.param("status_period", status_period_, 0.2);
-    // files a service writes stay under ~files_dir; files it reads come from there, ~read_dirs (':'-separated)
-    // or the folder of the node's config (material files beside it)
-    const char* home = std::getenv("HOME");
-    pnh_.param<std::string>("files_dir", files_dir_, std::string(home ? home : "/tmp") + "/pcc_lab_results");
-    if (files_dir_.rfind("~/", 0) == 0 && home) files_dir_ = std::string(home) + files_dir_.substr(1);
-    read_dirs_ = {files_dir_};
-    std::string extra, cfg_path;
-    pnh_.param<std::string>("read_dirs", extra, "");
-    std::istringstream rd(extra);
-    for (std::string d; std::getline(rd, d, ':');)
-      if (!d.empty()) read_dirs_.push_back(d);
-    pnh_.param<std::string>("config", cfg_path, "");
-    for (const auto& c : {cfg_path, pcc::default_config_path()})
-      if (!c.empty()) read_dirs_.push_back(std::filesystem::path(c).parent_path().string());
+    read_dirs_ = pcc_ros::lab_folders(pnh_, files_dir_);  // files_dir_ first: save_sample writes only there
     pub_ss_ = nh_.advertise<pcc_lab::StressStrain>("stress_strain", 1000);
     pub_crack_ = nh_.advertise<pcc_lab::CrackEvent>("cracks", 10000);
     pub_counts_ = nh_.advertise<pcc_lab::CrackCounts>("crack_counts", 10);
@@ -156,7 +137,7 @@ class SimNode {
     srv_.push_back(nh_.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
         "reset", [this](auto&, auto& rs) {
           lab_.cancel();  // a genesis or corrosion in progress stops at its next progress point
-          rs.success = on_worker([this] {
+          rs.success = tasks_.run([this] {
             lab_.reset();
             set_summary("");
             return status("reset: no sample");
@@ -168,7 +149,7 @@ class SimNode {
   }
   ~SimNode() {
     running_ = false;
-    cv_.notify_all();
+    tasks_.wake();
     if (worker_.joinable()) worker_.join();
   }
 
@@ -191,7 +172,7 @@ class SimNode {
             return true;
           }
           std::string msg;
-          rs.success = on_worker([&] { return f(rq, rs); }, msg);
+          rs.success = tasks_.run([&] { return f(rq, rs); }, msg);
           rs.message = rs.success ? msg : name + " failed: " + msg;
           if (!rs.success) {
             ROS_WARN_STREAM("pcc_sim_node: " << rs.message);
@@ -206,23 +187,6 @@ class SimNode {
     rs.message = why;
     ROS_WARN_STREAM("pcc_sim_node: " << why);
     return true;  // the call itself succeeded: the answer says no
-  }
-  /// Run `f` on the worker thread (between cycles) and wait for it; an exception becomes the message.
-  bool on_worker(const std::function<std::string()>& f, std::string& message) {
-    auto task = std::make_shared<std::packaged_task<std::string()>>(f);
-    auto fut = task->get_future();
-    {
-      std::lock_guard<std::mutex> l(mx_);
-      tasks_.push_back([task] { (*task)(); });
-    }
-    cv_.notify_all();
-    try {
-      message = fut.get();
-      return true;
-    } catch (const std::exception& e) {
-      message = e.what();
-      return false;
-    }
   }
   std::string new_sample(const std::string& msg) {
     x_ref_ = lab_.sim().particles.x;
@@ -294,16 +258,7 @@ class SimNode {
   void work() {
     auto last_status = Clock::now();
     while (running_ && ros::ok()) {
-      std::function<void()> task;
-      {
-        std::unique_lock<std::mutex> l(mx_);
-        const bool stepping = lab_.test_running() && !lab_.holding();
-        if (tasks_.empty() && !stepping) cv_.wait_for(l, std::chrono::milliseconds(50));
-        if (!tasks_.empty()) {
-          task = std::move(tasks_.front());
-          tasks_.pop_front();
-        }
-      }
+      auto task = tasks_.next(!(lab_.test_running() && !lab_.holding()), std::chrono::milliseconds(50));
       if (task) {
         task();
         continue;
@@ -364,8 +319,7 @@ class SimNode {
   std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;
   std::mutex mx_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> tasks_;
+  pcc_ros::TaskQueue tasks_;
   pcc::StressStrainSample last_;
   std::atomic<std::uint64_t> test_id_{0};
   std::uint64_t ss_seq_ = 0, crack_seq_ = 0;

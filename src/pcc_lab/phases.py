@@ -1,0 +1,6 @@
+"""The lab's phases as ROS publishes them (pcc_lab/LabStatus constants; pcc_sim_node maps pcc::LabPhase onto
+them in src/ros/lab_msgs.cpp status_phase), and the groups the nodes act on. Written once for every node."""
+from pcc_lab.msg import LabStatus
+
+RUNNING = (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING, LabStatus.POST_PEAK)  # a test is on
+OVER = (LabStatus.DONE, LabStatus.ERROR)  # the test has ended (its summary, or the error)
