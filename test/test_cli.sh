@@ -177,6 +177,30 @@ run blowup biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.timestep=1e-5
 check "blow-up (timestep 1e-5 s): exit 3" rc_is blowup 3
 check "blow-up: stderr says blow-up" grep -qi "blow-up" "$tmp/blowup.err"
 check "blow-up: no JSON on stdout" no_json blowup
+# a sample that cannot be made is an error (exit 3, a word of the reason, no JSON), never "particles: 0"
+genesis_fails() {
+    local name=$1 needle=$2; shift 2
+    run "$name" biaxial "${SMALL[@]}" "${QUIET[@]}" "$@"
+    if rc_is "$name" 3 && grep -qiF -- "$needle" "$tmp/$name.err" && no_json "$name"; then
+        ok "no sample ($name): exit 3, stderr says '$needle', no JSON"
+    else
+        bad "no sample ($name): exit $(rc_of "$name") (want 3), stderr: $(head -c 300 "$tmp/$name.err")"
+    fi
+}
+genesis_fails ratio_10       "not a bonded sample"   --set sample.radius_ratio=10
+genesis_fails no_damping     "did not converge"      --set simulation.damping=0
+genesis_fails min_contacts   "did not converge"      --set genesis.min_contacts=100
+genesis_fails soft_shear     "did not converge"      --set material.stiffness_ratio=1e-6
+genesis_fails stiff_contacts "did not converge"      --set material.contact_modulus=1e20
+genesis_fails tiny_timestep  "did not converge"      --set simulation.timestep=1e-15
+# more plausible nonsense refused before the run (exit 2, the key named)
+bad_input soft_contacts  "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set material.contact_modulus=1e-3
+bad_input heavy_grains   "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.density=1e30
+bad_input skin_huge      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=100
+# far more threads than cores: capped with a warning, the run goes on
+run threads_1000 biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 1000 --set test.max_axial_strain=0.001
+check "--threads 1000: exit 0 with a warning that it is capped" \
+    bash -c "[ \"\$(cat '$tmp/threads_1000.rc')\" = 0 ] && grep -q 'threads on' '$tmp/threads_1000.err'"
 
 # ================================================================ 5. biaxial run
 run a biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 3 --out "$tmp/a.h5"
