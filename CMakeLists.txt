@@ -48,6 +48,7 @@ add_library(pcc_core
   src/core/base/config.cpp
   src/core/base/schema.cpp
   src/core/base/paths.cpp
+  src/core/base/version.cpp
   src/core/engine/model.cpp
   src/core/engine/neighbor.cpp
   src/core/engine/simulation.cpp
@@ -76,6 +77,19 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   target_compile_definitions(pcc_core PRIVATE PCC_X86_BACKENDS=1)
 endif()
 target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
+# provenance: one version source (package.xml), and the git commit of every build (cmake/git_commit.cmake
+# runs at each build and rewrites git_commit.hpp only when the commit changes)
+file(READ ${PROJECT_SOURCE_DIR}/package.xml PCC_PACKAGE_XML)
+string(REGEX MATCH "<version>([^<]+)</version>" _ "${PCC_PACKAGE_XML}")
+set(PCC_LAB_VERSION "${CMAKE_MATCH_1}")
+add_custom_target(pcc_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+  COMMENT "recording the git commit of the build")
+add_dependencies(pcc_core pcc_git_commit)
+target_include_directories(pcc_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set_source_files_properties(src/core/base/version.cpp PROPERTIES COMPILE_DEFINITIONS "PCC_LAB_VERSION=\"${PCC_LAB_VERSION}\"")
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml"
   PCC_LAB_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/config/schema.yaml"

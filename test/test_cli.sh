@@ -211,6 +211,10 @@ check "biaxial: seed == 3" jq "$tmp/a.out" "d['seed'] == 3"
 check "biaxial: peak_axial_stress_mpa > 0" jq "$tmp/a.out" "d['peak_axial_stress_mpa'] > 0"
 check "biaxial: particles > 0, bonds > 0, steps > 0" jq "$tmp/a.out" "d['particles'] > 0 and d['bonds'] > 0 and d['steps'] > 0"
 check "biaxial: --out file written" test -s "$tmp/a.h5"
+check "biaxial --out: provenance attributes git_commit, created_utc, command_line, host" "$PY" -c "
+import h5py, sys
+a = h5py.File(sys.argv[1], 'r').attrs
+sys.exit(0 if a['git_commit'] and a['created_utc'].endswith('Z') and '--seed 3' in a['command_line'] and a['host'] else 1)" "$tmp/a.h5"
 check "biaxial --quiet: no progress line on stderr" bash -c "! grep -q '^\[pcc_lab\]' '$tmp/a.err'"
 
 run progress biaxial "${SMALL[@]}" --seed 3 --set output.progress_seconds=0.01 --set test.max_axial_strain=0.001

@@ -64,6 +64,8 @@ class LogFileTest(unittest.TestCase):
             self.assertEqual(int(a["test_id"]), 3)
             self.assertEqual(int(a["seed"]), 7)
             self.assertEqual(a["label"], "pH3, 60 d")
+            for k in ("git_commit", "created_utc", "command_line", "host"):  # provenance, as the CLI's files
+                self.assertTrue(a[k], k)
             self.assertEqual(float(f["summary"].attrs["peak_axial_stress_mpa"]), 123.5)
             self.assertEqual(json.loads(f["summary"].attrs["tips"]), [1, 2])
             self.assertEqual(json.loads(f["summary"].attrs["summary_json"]), summary)

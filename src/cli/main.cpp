@@ -284,7 +284,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (argc >= 2 && std::string(argv[1]) == "--version") {
-    std::printf("pcc_lab %s\n", pcc::version());
+    std::printf("pcc_lab %s (git %s)\n", pcc::version(), pcc::git_commit());
     return 0;
   }
   Args a = parse(argc, argv);
@@ -577,6 +577,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pcc::set_command_line(argc, argv);  // provenance of the files this run writes
   try {
     return run(argc, argv);
   } catch (const pcc::InputError& e) {

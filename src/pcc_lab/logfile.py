@@ -6,8 +6,11 @@ cracks columns come from the data schema (config/schema.yaml), the file the C++ 
 Rows are appended to resizable chunked datasets (fixed-length strings only) and the file is flushed on
 every flush(), so a killed writer leaves a readable file holding everything up to its last flush. The
 node (nodes/data_logger_node.py) decides when a test starts and ends; this module only writes."""
+import datetime
 import json
 import os
+import socket
+import sys
 
 import h5py
 import numpy as np
@@ -142,6 +145,28 @@ class Table(object):
         self.rows = []
 
 
+def _build_commit():
+    """The git commit of the pcc_lab build (`pcc_lab --version`), "unknown" without one."""
+    global _COMMIT
+    if _COMMIT is None:
+        _COMMIT = "unknown"
+        try:
+            import re
+            import subprocess
+            from pcc_lab.paths import find_cli
+            out = subprocess.run([find_cli(), "--version"], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                 universal_newlines=True, timeout=10).stdout
+            m = re.search(r"\(git ([^)]+)\)", out)
+            if m:
+                _COMMIT = m.group(1)
+        except Exception:  # noqa: BLE001 (no CLI here: the file still says where and when)
+            pass
+    return _COMMIT
+
+
+_COMMIT = None
+
+
 class LogWriteError(Exception):
     """Writing the file failed (e.g. the disk is full); the rows flushed before stay in it."""
 
@@ -164,6 +189,11 @@ class LogFile(object):
         a["protocol"] = protocol
         a["complete"] = np.int64(0)
         a["closed_reason"] = ""
+        # provenance, as the CLI's files (root attributes git_commit, created_utc, command_line, host)
+        a["git_commit"] = _build_commit()
+        a["created_utc"] = datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ")
+        a["command_line"] = " ".join(sys.argv)
+        a["host"] = socket.gethostname()
         self.test_id = None
         self.has_info = False
         self.set_test_id(test_id)

@@ -24,6 +24,7 @@
 #include "pcc_lab/SetConfinement.h"
 #include "pcc_lab/StartLoading.h"
 #include "pcc_lab/base/paths.hpp"
+#include "pcc_lab/base/version.hpp"
 #include "pcc_lab/jobs/lab.hpp"
 
 namespace {
@@ -334,6 +335,7 @@ class SimNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pcc::set_command_line(argc, argv);  // provenance of the samples save_sample writes
   ros::init(argc, argv, "pcc_sim_node");
   try {
     ros::AsyncSpinner spinner(4);  // long calls wait on the worker; status, summary, stop and reset stay free

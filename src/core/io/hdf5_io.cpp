@@ -223,6 +223,11 @@ void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, std::string>& extra) {
   w.attr("/", "program", std::string("pcc_lab"));
   w.attr("/", "version", std::string(version()));
+  // provenance: which build, when, how and where this file was made
+  w.attr("/", "git_commit", std::string(git_commit()));
+  w.attr("/", "created_utc", utc_now());
+  w.attr("/", "command_line", command_line());
+  w.attr("/", "host", host_name());
   w.attr("/", "seed", static_cast<std::int64_t>(cfg.seed));
   w.attr("/", "config", cfg.to_yaml());
   w.attr("/", "units", std::string("SI (m, kg, s, N, Pa, rad); disk thickness t in m"));
