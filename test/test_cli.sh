@@ -193,10 +193,13 @@ genesis_fails min_contacts   "did not converge"      --set genesis.min_contacts=
 genesis_fails soft_shear     "did not converge"      --set material.stiffness_ratio=1e-6
 genesis_fails stiff_contacts "did not converge"      --set material.contact_modulus=1e20
 genesis_fails tiny_timestep  "did not converge"      --set simulation.timestep=1e-15
+# a phase out of its step limit fails the test with the reason (exit 3), never loads an unconfined sample
+genesis_fails confine_short  "confinement not reached" --set test.confine_max_steps=10
 # more plausible nonsense refused before the run (exit 2, the key named)
 bad_input soft_contacts  "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set material.contact_modulus=1e-3
 bad_input heavy_grains   "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.density=1e30
 bad_input skin_huge      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=100
+bad_input bond_gap_zero  genesis.bond_gap         biaxial "${SMALL[@]}" "${QUIET[@]}" --set genesis.bond_gap=0
 # far more threads than cores: capped with a warning, the run goes on
 run threads_1000 biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 1000 --set test.max_axial_strain=0.001
 check "--threads 1000: exit 0 with a warning that it is capped" \

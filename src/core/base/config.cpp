@@ -308,7 +308,10 @@ void Config::validate() const {
   if (genesis.max_steps < 1) throw InputError("config key 'genesis.max_steps' must be >= 1");
   nonneg("genesis.friction", genesis.friction);
   if (genesis.min_contacts < 0) throw InputError("config key 'genesis.min_contacts' must be >= 0");
-  nonneg("genesis.bond_gap", genesis.bond_gap);
+  if (!(genesis.bond_gap > 0 && genesis.bond_gap <= 0.5))
+    throw InputError("config key 'genesis.bond_gap' must be in (0, 0.5] (a fraction of Rmin; default 0.05): with 0 only "
+                     "the pairs that happen to overlap at the instant of bonding are bonded and the sample is a fifth "
+                     "as strong (a small sample: 52 MPa against 247), got " + fmt_double(genesis.bond_gap));
   nonneg("genesis.relax_stress", genesis.relax_stress);
   if (genesis.relax_steps < 0) throw InputError("config key 'genesis.relax_steps' must be >= 0");
   unit_interval("simulation.damping", simulation.damping, false);

@@ -1,6 +1,8 @@
 // pcc_lab core: biaxial test protocol and curve analysis.
 #include "pcc_lab/lab/biaxial.hpp"
 
+#include <sstream>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -125,7 +127,21 @@ bool BiaxialTest::advance() {
     const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
     const double tol = tc_.confine_tolerance * std::max(s, 1e5);
     held_ = (ea < tol && el < tol && (!release || k + 1 >= tc_.release_steps)) ? held_ + 1 : 0;
-    if (held_ >= 200 || sim_.step_count - start_step_ >= tc_.confine_max_steps) confined_ = true;
+    if (held_ >= 200) {
+      confined_ = true;
+    } else if (sim_.step_count - start_step_ >= tc_.confine_max_steps) {
+      // out of its step limit: within the tolerance at that cycle counts as confined; otherwise the test
+      // fails with the reason (never a loading from a confinement that was not reached)
+      if (held_ > 0) {
+        confined_ = true;
+      } else {
+        std::ostringstream os;
+        os << "confinement not reached within test.confine_max_steps = " << tc_.confine_max_steps << " cycles: axial "
+           << sim_.axial_stress() / 1e6 << " MPa, lateral " << sim_.lateral_stress() / 1e6 << " MPa, target " << s / 1e6
+           << " MPa (test.confine_tolerance " << tc_.confine_tolerance << ")";
+        throw NumericalError(os.str());
+      }
+    }
     if (confined_ && !hold_) start_loading();
     return true;
   }
