@@ -35,6 +35,11 @@ CRACK_FIELDS = ["step", "time", "axial_strain", "axial_stress", "x", "y", "orien
                 "cause", "seq_no"]
 
 
+# root attributes that describe the writing process (pcc_lab.logfile), which differ between the live logger
+# and the one fed from the bag by design
+PROVENANCE = ("created_utc", "command_line", "host")
+
+
 def text(v):
     return v.decode("utf-8") if isinstance(v, bytes) else v
 
@@ -62,6 +67,8 @@ def read_h5(path):
     out = {"attrs": {}, "ss": {}, "cracks": {}}
     with h5py.File(path, "r") as f:
         for k, v in f.attrs.items():
+            if k in PROVENANCE:
+                continue  # when, where and by which command the file was written: not its content
             out["attrs"][k] = text(v) if not isinstance(v, np.ndarray) else v.tolist()
         for g in ("stress_strain", "cracks"):
             key = "ss" if g == "stress_strain" else "cracks"
