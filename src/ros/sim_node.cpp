@@ -52,7 +52,7 @@ class SimNode {
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>(
         "markers", 2, [this](const ros::SingleSubscriberPublisher&) { markers_wanted_ = true; });
     lab_.progress = [this](const pcc::AppStatus& s) {
-      if (s.phase != "done") status(s.phase + ": " + s.detail, s.fraction);  // the end: step_test() reports it
+      if (s.phase != "done") status(s.phase + ": " + s.detail, s.fraction, s.force);  // the end: step_test() reports it
     };
     lab_.on_sample = [this](const pcc::StressStrainSample& s) { publish_sample(s); };
     lab_.interrupt = [this] { publish_new_cracks(); };
@@ -205,7 +205,9 @@ class SimNode {
   }
 
   // ------------------------------------------------------------ topics
-  std::string status(const std::string& msg, double progress = -1) {
+  /// Set the status message (and progress); published now when `now` or the phase changed, else at most
+  /// every ~status_period (the test updates it every 100 cycles: publishing each would flood the topic).
+  std::string status(const std::string& msg, double progress = -1, bool now = true) {
     pcc_lab::LabStatus st;
     st.header.stamp = ros::Time::now();
     {
@@ -213,6 +215,11 @@ class SimNode {
       if (!msg.empty()) message_ = msg;
       if (progress >= 0) progress_ = progress;
       st.phase = pcc_ros::status_phase(lab_.phase(), post_peak_);
+      const auto t = Clock::now();
+      if (!now && st.phase == published_phase_ && std::chrono::duration<double>(t - published_at_).count() < status_period_)
+        return msg;
+      published_phase_ = st.phase;
+      published_at_ = t;
       st.message = message_;
       st.progress = progress_;
       st.step = last_.step;
@@ -293,9 +300,9 @@ class SimNode {
       const double peak = lab_.test().peak_axial_stress();
       post_peak_ = peak > 0 && cur.axial_stress < 0.95 * peak;
       status("axial " + std::to_string(cur.axial_stress / 1e6) + " MPa",
-             std::min(1.0, cur.axial_strain / lab_.test().test_config().max_axial_strain));
+             std::min(1.0, cur.axial_strain / lab_.test().test_config().max_axial_strain), false);
     } else if (lab_.phase() == LabPhase::confined) {
-      status("confined: call start_loading");
+      status("confined: call start_loading", -1, false);
     }
     publish_markers(false);
     if (more) return;
@@ -316,7 +323,7 @@ class SimNode {
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_markers_;
   std::vector<ros::ServiceServer> srv_;
   std::vector<double> x_ref_, y_ref_;
-  std::string frame_, color_field_, message_, summary_, files_dir_;
+  std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_;
   std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;
   std::mutex mx_;
@@ -327,7 +334,7 @@ class SimNode {
   std::size_t published_cracks_ = 0, first_test_crack_ = 0, counted_cracks_ = 0;
   bool counts_sent_ = false;
   std::atomic<bool> post_peak_{false};
-  Clock::time_point last_markers_;
+  Clock::time_point last_markers_, published_at_;
   std::atomic<bool> running_{true}, markers_wanted_{false};
   std::thread worker_;
 };
