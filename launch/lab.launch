@@ -12,6 +12,7 @@
   <arg name="overrides" default="" doc="pcc_sim_node ~overrides: 'key=value key=value' config overrides, e.g. 'sample.rmin=0.0004 test.axial_strain_rate=2'"/>
   <arg name="seed" default="1" doc="pcc_sim_node ~seed: random seed of genesis (-1 = config seed)"/>
   <arg name="threads" default="0" doc="pcc_sim_node ~threads: OpenMP threads (0 = all cores, -1 = config)"/>
+  <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE (idle OpenMP threads sleep) or ACTIVE (they spin; faster on an otherwise idle machine, very slow when other processes compete for the cores, docs/ros.md)"/>
   <arg name="frame_id" default="map" doc="frame of the stress/crack/marker messages"/>
   <arg name="marker_period" default="0.5" doc="[s] minimum interval between two marker updates"/>
   <arg name="color_field" default="displacement" doc="particle colour of the markers: displacement, stress or damage"/>
@@ -34,6 +35,7 @@
   <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
 
   <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" required="true">
+    <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
     <param name="overrides" type="str" value="$(arg overrides)"/>
     <param name="seed" type="int" value="$(arg seed)"/>

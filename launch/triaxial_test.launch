@@ -20,6 +20,7 @@
   <arg name="record" default="false" doc="rosbag record the lab topics (not markers) to &lt;output_dir&gt;/&lt;test_name&gt;.bag"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/pcc_lab.rviz"/>
   <arg name="threads" default="0" doc="OpenMP threads of pcc_sim_node (0 = all cores)"/>
+  <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE or ACTIVE (see lab.launch)"/>
   <arg name="overrides" default="" doc="config overrides for pcc_sim_node, 'key=value key=value' (e.g. 'sample.rmin=0.0004')"/>
   <arg name="config" default="" doc="pcc_sim_node config YAML ('' = config/default.yaml)"/>
   <arg name="protocol" default="$(find pcc_lab)/config/protocol_default.yaml" doc="load-frame protocol YAML (the args above override it)"/>
@@ -36,6 +37,7 @@
     <arg name="overrides" value="$(arg overrides)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="threads" value="$(arg threads)"/>
+    <arg name="omp_wait_policy" value="$(arg omp_wait_policy)"/>
     <arg name="color_field" value="$(arg color_field)"/>
     <arg name="load_frame" value="false"/>
     <arg name="output_dir" value="$(arg output_dir)"/>

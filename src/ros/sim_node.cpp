@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <functional>
 #include <mutex>
@@ -146,6 +147,14 @@ class SimNode {
           return true;
         }));
     status("no sample: call generate_sample or load_sample");
+    // OpenMP threads that spin at a barrier (libgomp's default) lose whole scheduler time slices when the
+    // node's cores are shared with other processes: lab.launch sets OMP_WAIT_POLICY=PASSIVE (docs/ros.md)
+    const char* policy = std::getenv("OMP_WAIT_POLICY");
+    const int threads = base_.simulation.threads;
+    if (!policy && threads != 1)
+      ROS_WARN("OMP_WAIT_POLICY is not set: OpenMP threads spin at barriers; if other processes use these cores, "
+               "a test can run tens of times slower (set OMP_WAIT_POLICY=PASSIVE, as lab.launch does, or ~threads 1)");
+    ROS_INFO("pcc_sim_node: %d OpenMP threads (0 = all cores), OMP_WAIT_POLICY %s", threads, policy ? policy : "unset");
     worker_ = std::thread([this] { work(); });
   }
   ~SimNode() {
