@@ -103,9 +103,12 @@ set_target_properties(pcc_lab_cli PROPERTIES OUTPUT_NAME pcc_lab
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------- ROS nodes (thin wrappers)
+# wildcard binds become loopback binds unless the lab is told to listen elsewhere (src/ros/loopback_bind.cpp);
+# pcc_sim_node links it ahead of libc, other processes get it by LD_PRELOAD (scripts/loopback)
+add_library(pcc_loopback SHARED src/ros/loopback_bind.cpp)
 add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(pcc_sim_node pcc_core ${catkin_LIBRARIES})
+target_link_libraries(pcc_sim_node -Wl,--no-as-needed pcc_loopback -Wl,--as-needed pcc_core ${catkin_LIBRARIES})
 add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
 file(GLOB PCC_PY_NODES ${PROJECT_SOURCE_DIR}/nodes/*.py)
 if(PCC_PY_NODES)
@@ -113,7 +116,8 @@ if(PCC_PY_NODES)
 endif()
 
 install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS pcc_core pcc_lab_cli
+install(PROGRAMS scripts/loopback DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS pcc_core pcc_loopback pcc_lab_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -159,6 +163,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/recorder_injection.py)
   set_tests_properties(ros_recorder_injection PROPERTIES LABELS ros TIMEOUT 600)
+  # the lab listens on loopback unless told otherwise (libpcc_loopback.so, scripts/loopback; ss -ltnp)
+  add_test(NAME ros_loopback_lab COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/loopback_lab.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(ros_loopback_lab PROPERTIES LABELS ros TIMEOUT 300)
   # the lab in a private network namespace (scripts/isolated.sh): unreachable from other machines
   add_test(NAME ros_isolated_lab COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/isolated_lab.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(ros_isolated_lab PROPERTIES LABELS ros TIMEOUT 300)

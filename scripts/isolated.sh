@@ -2,11 +2,10 @@
 # isolated.sh CMD [ARGS...]: run CMD in a private network namespace that has only the loopback interface,
 # so no node of the lab can be reached from another machine, whatever address it binds.
 #
-# Why: ROS 1 has no authentication. With ROS_HOSTNAME=localhost (set by the launch files, the scripts and
-# the tests) the master and the Python nodes bind 127.0.0.1, but roscpp's XML-RPC server (pcc_sim_node,
-# rosout) always binds 0.0.0.0: `ss -ltnp` shows it, and roscpp has no setting for it. A network namespace
-# (or a firewall rule that drops non-loopback traffic to the node ports) is the supported way to keep the
-# lab local. Needs root (or unprivileged user namespaces: `unshare --user --map-root-user`) and iproute2.
+# Why: ROS 1 has no authentication. The lab listens on loopback already (ROS_HOSTNAME=localhost for the
+# master and rospy, libpcc_loopback.so for roscpp: scripts/loopback, docs/ros.md "Who can reach the lab");
+# a network namespace also keeps a lab told to listen everywhere, or a third-party node, local.
+# Needs root (or unprivileged user namespaces: `unshare --user --map-root-user`) and iproute2.
 #
 #   scripts/isolated.sh roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60
 #   scripts/isolated.sh bash scripts/run_main.sh

@@ -132,7 +132,9 @@ def is_done(outdir, name, logger):
 
 
 def launch_command(a, solution, days, seed, name, port, logger, nmr, flaws=""):
-    cmd = ["roslaunch", "-p", str(port), "pcc_lab", "triaxial_test.launch",
+    # every process of the case listens on loopback only (scripts/loopback preloads libpcc_loopback.so)
+    loopback = os.path.join(os.path.dirname(os.path.abspath(__file__)), "loopback")
+    cmd = ([loopback] if os.path.exists(loopback) else []) + ["roslaunch", "-p", str(port), "pcc_lab", "triaxial_test.launch",
            "solution:=%s" % solution, "days:=%s" % fmt_days(days), "seed:=%d" % seed, "test_name:=%s" % name,
            "output_dir:=%s" % a.output_dir, "logger:=%s" % str(logger).lower(), "nmr:=%s" % str(nmr).lower(),
            "threads:=%d" % a.threads, "confinement:=%r" % a.confinement]
