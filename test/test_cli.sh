@@ -149,6 +149,10 @@ bad_input exp_layout       two_flaw_beta1e1      biaxial "${SMALL[@]}" "${QUIET[
 # plausible nonsense refused before the run, naming the key and the limit
 bad_input skin_tiny      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=1e-9
 bad_input rate_absurd    "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e12
+bad_input rate_dynamic   "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e4
+bad_input rate_200       "above 101.733 /s"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=200
+bad_input sample_tall    sample.height            biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.height=1e3
+bad_input record_every   test.record_strain_interval biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.record_strain_interval=1
 bad_input strain_tiny    test.max_axial_strain    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.max_axial_strain=1e-9
 bad_input confine_absurd test.confining_stress    biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.confining_stress=1e12
 bad_input iso_absurd     genesis.isotropic_stress biaxial "${SMALL[@]}" "${QUIET[@]}" --set genesis.isotropic_stress=1e12
@@ -200,6 +204,11 @@ bad_input soft_contacts  "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET
 bad_input heavy_grains   "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.density=1e30
 bad_input skin_huge      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=100
 bad_input bond_gap_zero  genesis.bond_gap         biaxial "${SMALL[@]}" "${QUIET[@]}" --set genesis.bond_gap=0
+# legal but not quite quasi-static (50 /s on the small sample: the peak is 9 % high): runs, warned in the JSON
+run rate_50 biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=50 --set test.max_axial_strain=0.004
+check "rate 50 /s: exit 0" rc_is rate_50 0
+check "rate 50 /s: JSON warnings say not quasi-static" \
+    jq "$tmp/rate_50.out" "any('not quasi-static' in w for w in d['warnings'])"
 # far more threads than cores: capped with a warning, the run goes on
 run threads_1000 biaxial "${SMALL[@]}" "${QUIET[@]}" --threads 1000 --set test.max_axial_strain=0.001
 check "--threads 1000: exit 0 with a warning that it is capped" \
@@ -208,6 +217,7 @@ check "--threads 1000: exit 0 with a warning that it is capped" \
 # ================================================================ 5. biaxial run
 run a biaxial "${SMALL[@]}" "${QUIET[@]}" --seed 3 --out "$tmp/a.h5"
 check "biaxial --seed 3 --out a.h5: exit 0" rc_is a 0
+check "biaxial at the small sample's 5 /s: no warning" jq "$tmp/a.out" "d['warnings'] == []"
 KEYS='["particles","bonds","steps","seed","peak_axial_stress_mpa","peak_deviatoric_stress_mpa","youngs_modulus_gpa","poisson_ratio","crack_initiation_stress_mpa","tensile_cracks","shear_cracks","wall_seconds"]'
 check "biaxial: last stdout line is JSON with all summary keys" jq "$tmp/a.out" "all(k in d for k in $KEYS)"
 check "biaxial: seed == 3" jq "$tmp/a.out" "d['seed'] == 3"

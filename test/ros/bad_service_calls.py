@@ -155,6 +155,8 @@ class BadServiceCalls(unittest.TestCase):
                  r"already running")
         self.bad("start_loading negative strain rate", "start_loading", StartLoading,
                  StartLoadingRequest(strain_rate=-1.0), r"strain_rate")
+        self.bad("start_loading at a rate that is not quasi-static", "start_loading", StartLoading,
+                 StartLoadingRequest(strain_rate=1e4), r"not quasi-static")
         self.bad("start_loading stop_peak_fraction 1.5", "start_loading", StartLoading,
                  StartLoadingRequest(stop_peak_fraction=1.5), r"stop_peak_fraction")
         self.bad("start_loading max_axial_strain 0.7", "start_loading", StartLoading,

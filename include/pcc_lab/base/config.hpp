@@ -149,6 +149,19 @@ std::size_t estimated_particles(const Config& cfg);
 /// 2.1 bonds each, docs/benchmark.md, plus the genesis' neighbour lists).
 double estimated_memory(const Config& cfg);
 
+/// How quasi-static a platen strain rate is: the axial strain the platens apply while an elastic wave
+/// crosses the sample once, rate * H / c, with c = sqrt(material.contact_modulus / sample.density) [-].
+/// The calibrated tests run at 3e-5 (0.27 mm: 1.25 /s, H 0.1 m) to 4e-5 (the small test sample at 5 /s);
+/// on the small sample (16 x 32 mm) the peak rises 1.6 % at 1.6e-4 (20 /s), 9 % at 3.9e-4 (50 /s) and 33 % at
+/// 1.6e-3 (200 /s) over the 5 /s value (docs/model.md, "Quasi-static loading").
+double strain_per_wave_transit(const Config& cfg, double strain_rate);
+/// Above this the summary's `warnings` say the loading is not quasi-static.
+constexpr double kQuasiStaticWarn = 1e-4;
+/// Above this a rate is refused (Config::validate, Lab::start_loading).
+constexpr double kQuasiStaticMax = 1e-3;
+/// The refusal / warning text for `strain_rate` (names the key, the measure, the bound and the largest rate).
+std::string quasi_static_message(const Config& cfg, double strain_rate, double bound, const std::string& key);
+
 struct ConfigKeyInfo {
   std::string key, type, unit, doc, default_value;
 };

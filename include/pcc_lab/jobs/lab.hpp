@@ -153,6 +153,7 @@ class Lab {
   nlohmann::ordered_json summary_;
   double reference_porosity_ = std::numeric_limits<double>::quiet_NaN();
   double estimated_cycles_ = 0;
+  std::vector<std::string> test_warnings_;  // the test's own (loading rate), beside the record's
   std::atomic<LabPhase> phase_{LabPhase::empty};
   std::atomic<bool> cancel_{false};
   std::chrono::steady_clock::time_point t0_;

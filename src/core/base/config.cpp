@@ -253,6 +253,22 @@ std::string Config::to_commented_yaml() const {
   return os.str();
 }
 
+double strain_per_wave_transit(const Config& cfg, double strain_rate) {
+  const double c = std::sqrt(cfg.material.contact_modulus / cfg.sample.density);  // [m/s]
+  const double s = strain_rate * cfg.sample.height / c;
+  return std::isfinite(s) ? s : std::numeric_limits<double>::infinity();
+}
+
+std::string quasi_static_message(const Config& cfg, double strain_rate, double bound, const std::string& key) {
+  const double c = std::sqrt(cfg.material.contact_modulus / cfg.sample.density);
+  std::ostringstream os;
+  os << "'" << key << "' = " << strain_rate << " /s applies " << strain_per_wave_transit(cfg, strain_rate)
+     << " axial strain while an elastic wave crosses the sample once (rate * sample.height / c, wave speed c = "
+     << c << " m/s = sqrt(material.contact_modulus/sample.density)): not quasi-static above " << bound
+     << ", i.e. above " << bound * c / cfg.sample.height << " /s for this sample";
+  return os.str();
+}
+
 std::size_t estimated_particles(const Config& cfg) {
   const double a = cfg.sample.rmin, b = cfg.sample.rmin * cfg.sample.radius_ratio;
   const double mean_area = 3.14159265358979323846 * (a * a + a * b + b * b) / 3.0;  // pi*E[R^2], R uniform
@@ -352,20 +368,8 @@ void Config::validate() const {
                      "): the strain limit must hold at least 10 recorded rows");
   if (test.max_axial_strain < 1e-4)
     throw InputError("config key 'test.max_axial_strain' must be >= 1e-4 (the peak of rock lies near 1e-3)");
-  {
-    // quasi-static loading: the platens (rate*H/2 each) must move far slower than an elastic wave crosses
-    // the sample; the bound is 1 % of the wave speed sqrt(E/rho) (E: the contact modulus)
-    const double c = std::sqrt(material.contact_modulus / sample.density);
-    const double v = 0.5 * test.axial_strain_rate * sample.height;
-    if (std::isfinite(c) && v > 0.01 * c) {
-      std::ostringstream os;
-      os << "config key 'test.axial_strain_rate' = " << test.axial_strain_rate << " /s moves each platen at " << v
-         << " m/s, " << 100 * v / c << " % of the sample's wave speed " << c
-         << " m/s (sqrt(material.contact_modulus/sample.density)): not quasi-static; at most "
-         << 0.02 * c / sample.height << " /s (1 % of the wave speed)";
-      throw InputError(os.str());
-    }
-  }
+  if (strain_per_wave_transit(*this, test.axial_strain_rate) > kQuasiStaticMax)
+    throw InputError(quasi_static_message(*this, test.axial_strain_rate, kQuasiStaticMax, "test.axial_strain_rate"));
   if (!(test.modulus_fraction > 0 && test.modulus_fraction < 1))
     throw InputError("config key 'test.modulus_fraction' must be in (0, 1)");
   if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))

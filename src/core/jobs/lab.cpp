@@ -384,8 +384,17 @@ void Lab::start_loading(double strain_rate, double stop_peak_fraction, double ma
   if (!(strain_rate >= 0) || !(stop_peak_fraction >= 0) || stop_peak_fraction >= 1 || !(max_axial_strain >= 0) ||
       max_axial_strain >= 0.5)
     throw InputError("start_loading: strain_rate >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  const double rate = strain_rate > 0 ? strain_rate : cfg_.test.axial_strain_rate;
+  // quasi-static loading (base/config.hpp): refused far from it, a warning in the summary near it
+  if (strain_per_wave_transit(cfg_, rate) > kQuasiStaticMax)
+    throw InputError("start_loading: " + quasi_static_message(cfg_, rate, kQuasiStaticMax,
+                                                              strain_rate > 0 ? "strain_rate" : "test.axial_strain_rate"));
+  test_warnings_.clear();
+  if (strain_per_wave_transit(cfg_, rate) > kQuasiStaticWarn)
+    test_warnings_.push_back("loading: " + quasi_static_message(cfg_, rate, kQuasiStaticWarn,
+                                                                strain_rate > 0 ? "strain_rate" : "test.axial_strain_rate") +
+                             ": the peak is raised by inertia (halve the rate to check)");
   if (strain_rate > 0 || max_axial_strain > 0) {  // a loading other than the config's: its cost again
-    const double rate = strain_rate > 0 ? strain_rate : cfg_.test.axial_strain_rate;
     const double emax = max_axial_strain > 0 ? max_axial_strain : cfg_.test.max_axial_strain;
     const double est = emax / (rate * sim_->dt);
     const double limit = cfg_.simulation.max_cycles;
@@ -437,6 +446,7 @@ void Lab::finish() {
   for (const char* k : {"solution", "days", "bond_damage", "corrosion_cracks", "warnings", "probe_porosity_before",
                         "probe_porosity_after", "probe_damage_eq1"})
     j[k] = rec.at(k);
+  for (const auto& w : test_warnings_) j["warnings"].push_back(w);
   {  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain) and its Eq. 1 damage
     const auto& pc = cfg_.probe;
     const double a = nmr_porosity(record_.probe_porosity_before, pc.nmr_offset, pc.nmr_gain);
