@@ -49,6 +49,7 @@ add_library(pcc_core
   src/core/base/schema.cpp
   src/core/base/paths.cpp
   src/core/base/version.cpp
+  src/core/base/progress.cpp
   src/core/engine/model.cpp
   src/core/engine/neighbor.cpp
   src/core/engine/simulation.cpp

@@ -10,7 +10,9 @@ string DONE=done
 string ERROR=error
 std_msgs/Header header
 string phase            # one of the constants above
-float64 progress        # 0..1 within the phase
+float64 progress        # 0..1 within the phase (loading: Lab::loading_fraction, monotone, honest to the stop)
+float64 elapsed         # [s] since the phase began (loading and post_peak are one phase)
+float64 eta             # [s] left in the phase at its pace so far; -1 while unknown (first second or 1 %)
 string message          # human-readable detail (errors name their cause)
 int64 step              # DEM cycle
 uint64 test_id          # increments with every test started (set_confinement)

@@ -385,8 +385,11 @@ class LoadFrame:
                     return stop_sent is not None
                 if now - last_log > 5.0 and ph in RUNNING:
                     last_log = now
-                    rospy.loginfo("load_frame: %s, axial strain %.5f, axial %.2f MPa, lateral %.2f MPa",
-                                  ph, st.axial_strain, st.axial_stress / 1e6, st.lateral_stress / 1e6)
+                    eta = getattr(st, "eta", -1.0)
+                    rospy.loginfo("load_frame: %s %.1f %%, elapsed %.0f s%s, axial strain %.5f, axial %.2f MPa, "
+                                  "lateral %.2f MPa", ph, 100.0 * st.progress, getattr(st, "elapsed", 0.0),
+                                  (", ETA %.0f s" % eta) if eta >= 0 else "", st.axial_strain,
+                                  st.axial_stress / 1e6, st.lateral_stress / 1e6)
             elif st is not None and my_id is None and now - t_test > 10.0:
                 raise TestFailed("pcc_sim_node did not start a new test (lab_status test_id still %d, phase %s)"
                                  % (st.test_id, st.phase))

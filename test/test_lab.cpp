@@ -225,3 +225,28 @@ TEST(Lab, PreconditionsAreAFunctionOfThePhase) {
                         LabAction::confine})
       EXPECT_THROW(Lab::require(a, p), InputError);
 }
+
+// The loading's progress (lab_status.progress, the CLI's percentage) is monotone, starts at 0, reaches 1
+// at the end and never jumps: before, strain over test.max_axial_strain went from ~30 % straight to done.
+TEST(Lab, LoadingFractionIsMonotoneAndNeverJumpsToDone) {
+  Config cfg = pcc_test::small_config(1);
+  Lab lab(cfg);
+  lab.generate(cfg);
+  lab.confine(cfg.test.confining_stress);
+  lab.start_loading();
+  EXPECT_EQ(lab.loading_fraction(), 0.0);
+  std::vector<double> f;
+  std::int64_t k = 0;
+  while (lab.advance())
+    if (++k % 200 == 0 && lab.phase() == LabPhase::loading) f.push_back(lab.loading_fraction());
+  ASSERT_GT(f.size(), 20u);
+  double jump = 0;
+  for (std::size_t i = 1; i < f.size(); ++i) {
+    EXPECT_GE(f[i], f[i - 1]) << "at sample " << i;
+    jump = std::max(jump, f[i] - f[i - 1]);
+  }
+  EXPECT_LT(jump, 0.15) << "largest step between two readings 200 cycles apart";
+  EXPECT_GT(f.back(), 0.9) << "the last reading before done (the old strain/max_axial_strain gave ~0.3)";
+  EXPECT_EQ(lab.loading_fraction(), 1.0);
+  std::printf("loading fraction: %zu readings, largest step %.3f, last before done %.3f\n", f.size(), jump, f.back());
+}

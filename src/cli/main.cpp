@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "pcc_lab/base/progress.hpp"
 #include "pcc_lab/jobs/app.hpp"
 #include "pcc_lab/jobs/lab.hpp"
 #include "pcc_lab/jobs/bench.hpp"
@@ -251,29 +252,18 @@ pcc::AppProgress make_progress(const pcc::Config& c) {
   auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   const double every = c.output.progress_seconds;
   const bool on = c.output.progress;
-  struct Clock {
-    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), phase_start = start;
-    std::string phase;
-  };
-  auto clk = std::make_shared<Clock>();
+  auto clk = std::make_shared<pcc::ProgressClock>();
   return [last, every, on, clk](const pcc::AppStatus& s) {
     if (!on) return;
+    clk->update(s.phase, s.fraction);
     auto now = std::chrono::steady_clock::now();
-    if (s.phase != clk->phase) {
-      clk->phase = s.phase;
-      clk->phase_start = now;
-    }
     if (!s.force && std::chrono::duration<double>(now - *last).count() < every) return;
     *last = now;
-    // elapsed since the start, and an ETA of the phase from its fraction done (the loading's: to its strain
-    // limit, an upper bound: the test usually stops after the peak, before it)
-    const double elapsed = std::chrono::duration<double>(now - clk->start).count();
-    const double in_phase = std::chrono::duration<double>(now - clk->phase_start).count();
+    // elapsed since the start, and the phase's ETA from its pace (the loading's fraction: Lab::loading_fraction)
     char eta[48] = "";
-    if (s.fraction > 0.01 && s.fraction < 1.0 && in_phase > 1.0)
-      std::snprintf(eta, sizeof eta, ", ETA %.0f s", in_phase * (1.0 - s.fraction) / s.fraction);
+    if (clk->eta() >= 0) std::snprintf(eta, sizeof eta, ", ETA %.0f s", clk->eta());
     std::fprintf(stderr, "[pcc_lab] %-10s %5.1f%%  step %lld  elapsed %.0f s%s  %s\n", s.phase.c_str(), 100.0 * s.fraction,
-                 static_cast<long long>(s.step), elapsed, eta, s.detail.c_str());
+                 static_cast<long long>(s.step), clk->elapsed(), eta, s.detail.c_str());
     std::fflush(stderr);
   };
 }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "lab_msgs.hpp"
+#include "pcc_lab/base/progress.hpp"
 #include "pcc_lab/Corrode.h"
 #include "pcc_lab/CreateFlaws.h"
 #include "pcc_lab/GenerateSample.h"
@@ -224,6 +225,7 @@ class SimNode {
       if (!msg.empty()) message_ = msg;
       if (progress >= 0) progress_ = progress;
       st.phase = pcc_ros::status_phase(lab_.phase(), post_peak_);
+      clock_.update(pcc::phase_name(lab_.phase()), progress_);  // the Lab's phase: post_peak is still loading
       const auto t = Clock::now();
       if (!now && st.phase == published_phase_ && std::chrono::duration<double>(t - published_at_).count() < status_period_)
         return msg;
@@ -231,6 +233,8 @@ class SimNode {
       published_at_ = t;
       st.message = message_;
       st.progress = progress_;
+      st.elapsed = clock_.phase_elapsed();
+      st.eta = clock_.eta();
       st.step = last_.step;
       st.test_id = test_id_;
       st.axial_strain = last_.axial_strain;
@@ -309,7 +313,7 @@ class SimNode {
       const double peak = lab_.test().peak_axial_stress();
       post_peak_ = peak > 0 && cur.axial_stress < 0.95 * peak;
       status("axial " + std::to_string(cur.axial_stress / 1e6) + " MPa",
-             std::min(1.0, cur.axial_strain / lab_.test().test_config().max_axial_strain), false);
+             lab_.loading_fraction(), false);
     } else if (lab_.phase() == LabPhase::confined) {
       status("confined: call start_loading", -1, false);
     }
@@ -335,6 +339,7 @@ class SimNode {
   std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_;
   std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;
+  pcc::ProgressClock clock_;  // elapsed and ETA of the lab's phase (lab_status)
   std::mutex mx_;
   pcc_ros::TaskQueue tasks_;
   pcc::StressStrainSample last_;

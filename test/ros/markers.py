@@ -135,6 +135,14 @@ class Markers(unittest.TestCase):
         self.check_particles(late, gen.particles, "frame for a late subscriber")
         self.check_cracks(late, events, "frame for a late subscriber")
         self.assertEqual(status.last.phase, LabStatus.DONE)
+        # lab_status during the loading: progress monotone and honest to the end, elapsed counting, eta set
+        loading = [r for r in status.loading if r[0] == tid]
+        self.assertGreater(len(loading), 3, "few loading lab_status messages")
+        prog = [r[1] for r in loading]
+        self.assertEqual(prog, sorted(prog), "lab_status.progress went backwards during the loading")
+        self.assertGreater(prog[-1], 0.6, "the last loading progress before done (strain/max_axial_strain gave ~0.3)")
+        self.assertEqual([r[2] for r in loading], sorted(r[2] for r in loading), "lab_status.elapsed went backwards")
+        self.assertTrue(all(r[3] == -1.0 or r[3] >= 0 for r in loading), "lab_status.eta neither -1 nor >= 0")
         rospy.loginfo("markers: %d particles, %d cracks (%d tensile, %d shear), %d frames, test %d, %.1f s",
                       gen.particles, len(events), n_t, n_s, n_frames, tid, time.monotonic() - t0)
 

@@ -157,6 +157,7 @@ class StatusWatch(object):
         self.last = None
         self.history = []   # (phase, test_id, message) at each change
         self.count = 0      # messages received
+        self.loading = []   # (test_id, progress, elapsed, eta) of every loading / post_peak message
         self.sub = rospy.Subscriber("lab_status", LabStatus, self.cb, queue_size=100)
 
     def cb(self, m):
@@ -165,6 +166,8 @@ class StatusWatch(object):
                 self.history.append((m.phase, m.test_id, m.message))
             self.last = m
             self.count += 1
+            if m.phase in (LabStatus.LOADING, LabStatus.POST_PEAK):
+                self.loading.append((m.test_id, m.progress, m.elapsed, m.eta))
             self.cv.notify_all()
 
     def wait(self, pred, timeout, what):

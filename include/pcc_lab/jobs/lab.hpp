@@ -128,6 +128,15 @@ class Lab {
   /// Cycles the test is expected to take at most (confine() estimates it: loading to the strain limit at
   /// the sample's time step, plus an unconfined test's release ramp); 0 before.
   double estimated_cycles() const { return estimated_cycles_; }
+  /// How far the test is through its loading, 0..1, never decreasing (call it from the thread that
+  /// advances the test). Before the peak: the axial strain over the strain at which the calibrated
+  /// limestone peaks (kExpectedPeakStrain), weighted 0.8 and held below 0.8; after the peak: the rest, in
+  /// proportion to the stress drop towards the stop rule (test.stop_at_fraction_of_peak); at least the
+  /// strain over test.max_axial_strain; 1 when done. So it never jumps from 20 % to done.
+  double loading_fraction();
+  /// [-] axial strain at the peak assumed by loading_fraction(): the calibrated limestone peaks at
+  /// 0.0035-0.0045 (10 MPa, air and corroded; uniaxial flawed samples ~0.0035).
+  static constexpr double kExpectedPeakStrain = 0.004;
 
   /// Progress of genesis, corrosion and the test (throttled by the caller).
   AppProgress progress;
@@ -153,6 +162,7 @@ class Lab {
   nlohmann::ordered_json summary_;
   double reference_porosity_ = std::numeric_limits<double>::quiet_NaN();
   double estimated_cycles_ = 0;
+  double loading_fraction_ = 0, fraction_at_peak_ = -1;  // loading_fraction()'s state
   std::vector<std::string> test_warnings_;  // the test's own (loading rate), beside the record's
   std::atomic<LabPhase> phase_{LabPhase::empty};
   std::atomic<bool> cancel_{false};

@@ -118,7 +118,6 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     lab.confine(job.config.test.confining_stress);
     lab.start_loading();
   }
-  const double emax = lab.test().test_config().max_axial_strain;
   const bool checkpoints = job.checkpoint_every > 0 && !job.checkpoint_file.empty();
   std::int64_t k = 0;
   while (lab.advance()) {
@@ -129,7 +128,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     if (checkpoints && sim.step_count % job.checkpoint_every == 0) {
       lab.checkpoint(job.checkpoint_file);
       if (progress)
-        progress({conf ? "confining" : "loading", conf ? 0.0 : std::min(1.0, lab.test().current().axial_strain / emax),
+        progress({conf ? "confining" : "loading", conf ? 0.0 : lab.loading_fraction(),
                   sim.step_count, "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false});
     }
     if (++k % 200 != 0 || !progress) continue;
@@ -143,7 +142,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
       os.precision(3);
       os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
          << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
-      progress({"loading", std::min(1.0, cur.axial_strain / emax), sim.step_count, os.str(), false});
+      progress({"loading", lab.loading_fraction(), sim.step_count, os.str(), false});
     }
   }
   auto j = lab.summary();

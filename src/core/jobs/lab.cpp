@@ -1,6 +1,7 @@
 // pcc_lab core: pcc::Lab (lab.hpp), the lab procedure written once for the CLI and the ROS node.
 #include "pcc_lab/jobs/lab.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -330,6 +331,8 @@ void Lab::reset() {
 // ------------------------------------------------------------------ the test
 void Lab::make_test(const TestConfig& tc) {
   test_ = std::make_unique<BiaxialTest>(*sim_, tc);
+  loading_fraction_ = 0;
+  fraction_at_peak_ = -1;
   test_->set_hold(true);  // held at the confinement until start_loading()
   test_->on_sample = [this](const StressStrainSample& s) {
     if (on_sample) on_sample(s);
@@ -425,6 +428,26 @@ bool Lab::advance() {
   }
   finish();
   return false;
+}
+
+double Lab::loading_fraction() {
+  if (!test_) return loading_fraction_;
+  if (test_->phase() == BiaxialTest::Phase::done) return loading_fraction_ = 1.0;
+  if (test_->phase() == BiaxialTest::Phase::confining) return loading_fraction_ = 0.0;
+  const auto cur = test_->current();
+  const auto& tc = test_->test_config();
+  const double peak = test_->peak_axial_stress();
+  const double pre = 0.8 * std::min(0.99, cur.axial_strain / kExpectedPeakStrain);
+  double f = pre;
+  // past the peak once the stress has fallen 3 % below it: the drop towards the stop stress takes the rest
+  if (peak > 0 && cur.axial_stress < 0.97 * peak) {
+    if (fraction_at_peak_ < 0) fraction_at_peak_ = std::max(loading_fraction_, pre);
+    const double drop = (peak - cur.axial_stress) / (peak * (1.0 - tc.stop_at_fraction_of_peak));
+    f = fraction_at_peak_ + (1.0 - fraction_at_peak_) * std::clamp(drop, 0.0, 1.0);
+  }
+  f = std::max(f, cur.axial_strain / tc.max_axial_strain);
+  loading_fraction_ = std::clamp(std::max(loading_fraction_, f), 0.0, 0.999);
+  return loading_fraction_;
 }
 
 void Lab::stop(const std::string& why) {
