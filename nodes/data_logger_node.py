@@ -40,7 +40,7 @@ from std_msgs.msg import String
 from pcc_lab.logfile import LAYOUT, SAMPLE_GROUPS, LogFile, LogWriteError, fixed, fnum  # noqa: F401
 from pcc_lab.logfile import crack_problem, info_problem, ss_problem
 from pcc_lab.paths import check_file_name
-from pcc_lab.msg import CrackCounts, CrackEvent, LabStatus, Porosity, StressStrain
+from pcc_lab.msg import CrackCounts, CrackEventArray, LabStatus, Porosity, StressStrain
 
 from pcc_lab.phases import OVER, RUNNING  # noqa: E402,F401
 
@@ -92,7 +92,7 @@ class DataLogger(object):
             queue_size=None, buff_size=1 << 22, tcp_nodelay=True)
         self.subs = [
             sub("stress_strain", StressStrain, "ss"),
-            sub("cracks", CrackEvent, "crack"),
+            sub("cracks", CrackEventArray, "cracks"),
             sub("crack_counts", CrackCounts, "counts"),
             sub("lab_status", LabStatus, "status"),
             sub("test_info", String, "info"),
@@ -335,6 +335,11 @@ class DataLogger(object):
         if tid is None or tid in self.logged_ids:
             tid = (max(self.logged_ids) + 1) if self.logged_ids else tid
         return tid
+
+    def on_cracks(self, a, rt):
+        """One pcc_lab/CrackEventArray: its events in order (one array per worker step of the sim)."""
+        for m in a.events:
+            self.on_crack(m, rt)
 
     def on_crack(self, m, rt):
         why = crack_problem(m)

@@ -8,6 +8,7 @@
 #include "pcc_lab/CrackCounts.h"
 #include "pcc_lab/GenerateSample.h"
 #include "pcc_lab/CrackEvent.h"
+#include "pcc_lab/CrackEventArray.h"
 #include "pcc_lab/LabStatus.h"
 #include "pcc_lab/Porosity.h"
 #include "pcc_lab/StressStrain.h"

@@ -45,7 +45,7 @@ class SimNode {
     pnh_.param("status_period", status_period_, 0.2);
     read_dirs_ = pcc_ros::lab_folders(pnh_, files_dir_);  // files_dir_ first: save_sample writes only there
     pub_ss_ = nh_.advertise<pcc_lab::StressStrain>("stress_strain", 1000);
-    pub_crack_ = nh_.advertise<pcc_lab::CrackEvent>("cracks", 10000);
+    pub_crack_ = nh_.advertise<pcc_lab::CrackEventArray>("cracks", 1000);
     pub_counts_ = nh_.advertise<pcc_lab::CrackCounts>("crack_counts", 10);
     pub_status_ = nh_.advertise<pcc_lab::LabStatus>("lab_status", 10, true);
     pub_info_ = nh_.advertise<std_msgs::String>("test_info", 1, true);
@@ -252,8 +252,14 @@ class SimNode {
   void publish_new_cracks() {
     if (!lab_.has_sample()) return;
     const auto& sim = lab_.sim();
-    for (; published_cracks_ < sim.cracks.size(); ++published_cracks_) {
-      pub_crack_.publish(pcc_ros::to_msg(sim.cracks[published_cracks_], crack_seq_++, frame_));
+    if (published_cracks_ < sim.cracks.size()) {  // one array per worker step (docs/ros.md, CrackEventArray.msg)
+      pcc_lab::CrackEventArray a;
+      a.header.stamp = ros::Time::now();
+      a.header.frame_id = frame_;
+      a.events.reserve(sim.cracks.size() - published_cracks_);
+      for (; published_cracks_ < sim.cracks.size(); ++published_cracks_)
+        a.events.push_back(pcc_ros::to_msg(sim.cracks[published_cracks_], crack_seq_++, frame_));
+      pub_crack_.publish(a);
     }
     if (sim.cracks.size() == counted_cracks_ && counts_sent_) return;  // only when something changed
     counted_cracks_ = sim.cracks.size();

@@ -22,7 +22,7 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
-from pcc_lab.msg import CrackEvent, StressStrain  # noqa: E402
+from pcc_lab.msg import CrackEvent, CrackEventArray, StressStrain  # noqa: E402
 from pcc_lab.srv import Corrode, CorrodeRequest, GenerateSample, GenerateSampleRequest, GetSummary  # noqa: E402
 
 LOGGER_TOPICS = ["stress_strain", "cracks", "crack_counts", "lab_status", "test_info", "summary", "porosity",
@@ -79,11 +79,17 @@ class LoggerHdf5(unittest.TestCase):
                 lst.append(m)
         return cb
 
+    def keep_events(self, lst):
+        def cb(a):
+            with self.lock:
+                lst.extend(a.events)
+        return cb
+
     def test_hdf5_has_every_sample(self):
         t0 = time.monotonic()
         status = H.StatusWatch()
         subs = [rospy.Subscriber("stress_strain", StressStrain, self.keep(self.ss), queue_size=100000),
-                rospy.Subscriber("cracks", CrackEvent, self.keep(self.cracks), queue_size=100000),
+                rospy.Subscriber("cracks", CrackEventArray, self.keep_events(self.cracks), queue_size=100000),
                 rospy.Subscriber("test_info", String, self.keep(self.info), queue_size=10)]
         self.logger = H.rosrun("data_logger_node.py", "data_logger",
                                {"output_dir": self.dir, "test_name": "logged", "flush_period": 0.3},
@@ -108,12 +114,18 @@ class LoggerHdf5(unittest.TestCase):
         junk_ss.publish(bad)
         junk_sum.publish(String(data="not JSON at all"))
         junk_sum.publish(String(data='{"test_id": "x"}'))
+        junk_cr = rospy.Publisher("cracks", CrackEventArray, queue_size=10)
+        H.wait_connected(junk_cr, n=2)  # the logger and this test's own subscriber
+        arr = CrackEventArray()
+        arr.events = [CrackEvent(mode=7), CrackEvent()]      # an unknown mode, no stamp
+        junk_cr.publish(arr)
         time.sleep(1.2)
         self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".h5")], [],
                          "garbage messages made a file; logger output:\n" + self.logger.output()[-2000:])
         self.assertTrue(self.logger.alive(), self.logger.output())
         with self.lock:
             del self.ss[:]  # our own junk came back to this subscriber too: it is not the lab's
+            del self.cracks[:]
 
         gen = H.call("generate_sample", GenerateSample, GenerateSampleRequest(seed=H.SEED))
         self.assertTrue(gen.success, gen.message)

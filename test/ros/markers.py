@@ -19,7 +19,7 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
-from pcc_lab.msg import CrackEvent, LabStatus  # noqa: E402
+from pcc_lab.msg import CrackEvent, CrackEventArray, LabStatus  # noqa: E402
 from pcc_lab.srv import GenerateSample, GenerateSampleRequest  # noqa: E402
 
 
@@ -41,9 +41,9 @@ class Markers(unittest.TestCase):
             self.frames.append((time.monotonic(), m))
             self.cv.notify_all()
 
-    def on_crack(self, m):
+    def on_cracks(self, a):
         with self.cv:
-            self.cracks.append(m)
+            self.cracks.extend(a.events)
 
     def wait_frame(self, after, timeout):
         """The first MarkerArray that arrived after monotonic time `after`."""
@@ -95,7 +95,7 @@ class Markers(unittest.TestCase):
     def test_markers(self):
         t0 = time.monotonic()
         status = H.StatusWatch()
-        crack_sub = rospy.Subscriber("cracks", CrackEvent, self.on_crack, queue_size=100000)
+        crack_sub = rospy.Subscriber("cracks", CrackEventArray, self.on_cracks, queue_size=100000)
         sub = rospy.Subscriber("markers", MarkerArray, self.on_markers, queue_size=50, buff_size=1 << 24)
         rospy.wait_for_service("generate_sample", timeout=30.0)
         H.wait_connected(crack_sub)

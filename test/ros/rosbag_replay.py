@@ -1,12 +1,14 @@
 #!/usr/bin/python3
 """rostest rosbag_replay: a small test through the load frame is logged live by data_logger_node and
-recorded with rosbag; the bag is then played (on a second, empty master, at 3x speed) into a fresh data logger. The
-replayed file must hold exactly the bag's stress_strain and crack messages, and equal the live file
-(/stress_strain/*, /cracks/*, root attributes) whenever the bag holds everything the live logger got.
+recorded with rosbag while two busy-loop processes load both cores; the bag is then played (on a second, empty
+master, at 3x speed) into a fresh data logger.
 
-rosbag record's subscriber queue is fixed (100): under CPU load it can drop a burst of stress_strain
-messages. The test compares the replayed file with the bag's content (rosbag API), so it checks the
-logger, not rosbag's queue; the live comparison is made only when the bag is complete."""
+- The bag holds every crack event: the lab publishes one pcc_lab/CrackEventArray per worker step, so the
+  post-peak burst of breaks is a few messages (one message per event overflowed rosbag record's fixed
+  100-message subscriber queue and lost 137 of 505). seq_no runs 0..n-1 and n is the summary's count.
+- The replayed file holds exactly the bag's stress_strain and crack messages; its /cracks equal the live
+  file's; /stress_strain and the root attributes equal the live file's whenever the bag holds every
+  stress_strain message (rosbag can still drop those under load: they are one message per recorded row)."""
 import json
 import os
 import shutil
@@ -124,14 +126,22 @@ class RosbagReplay(unittest.TestCase):
         H.wait_subscribed("/data_logger", LOGGER_TOPICS)
         wait_recorder()
         time.sleep(1.6)  # past the logger's ~startup_wait
+        # both cores busy while the test runs and is recorded (the condition that lost crack events)
+        busy = [self.start(H.Proc([sys.executable, "-c", "while True: pass"], os.path.join(d, "busy%d.log" % i)))
+                for i in range(8)]
         lf = H.rosrun("load_frame_node.py", "load_frame",
                       {"output_dir": live_dir, "test_name": "bagged", "seed": H.SEED, "plot": False,
+                       # pH3 60 d: each corrosion increment breaks dozens of bonds in one cycle, the burst
+                       # that overflowed rosbag's queue when each crack event was a message of its own
+                       "solution": "pH3", "days": 60.0,
                        "shutdown_on_done": True, "wait_for_logger": True, "logger_timeout": 20.0,
                        "wait_for_nmr": False, "max_test_seconds": 100},
                       os.path.join(d, "load_frame.log"))
         rc = lf.wait(120.0)
         out = lf.output()
         lf.stop()
+        for b in busy:
+            b.stop()
         self.assertEqual(rc, 0, "load_frame exit %s:\n%s" % (rc, out[-4000:]))
         live_h5 = os.path.join(live_dir, "bagged.h5")
         self.assertEqual(wait_closed(live_h5, 20.0), "summary", live.output()[-3000:])
@@ -151,7 +161,7 @@ class RosbagReplay(unittest.TestCase):
                 if topic == "/stress_strain":
                     bag_ss.append(msg)
                 elif topic == "/cracks":
-                    bag_cracks.append(msg)
+                    bag_cracks.extend(msg.events)  # pcc_lab/CrackEventArray
         self.assertGreater(len(bag_ss), 10, "the bag has %d stress_strain messages" % len(bag_ss))
         for t in ("/stress_strain", "/cracks", "/lab_status", "/test_info", "/summary", "/load_frame/protocol"):
             self.assertIn(t, topics, "topic %s missing from the bag" % t)
@@ -193,6 +203,17 @@ class RosbagReplay(unittest.TestCase):
             np.testing.assert_array_equal(rep_f["cracks"][k], np.array([getattr(m, k) for m in bag_cracks],
                                                                         dtype=rep_f["cracks"][k].dtype),
                                           err_msg="replayed /cracks/%s vs bag" % k)
+
+        # every crack event is in the bag (seq 0..n-1, the summary's count) and the crack tables are equal
+        n_cr = len(live_f["cracks"]["step"])
+        want = (summary["tensile_cracks"] + summary["shear_cracks"] + summary.get("cracks_before_loading", 0)
+                + summary.get("corrosion_cracks", 0))
+        self.assertEqual([int(m.seq_no) for m in bag_cracks], list(range(len(bag_cracks))),
+                         "crack seq_no in the bag not continuous")
+        self.assertEqual(len(bag_cracks), n_cr, "the bag holds %d crack events, the live file %d" % (len(bag_cracks), n_cr))
+        self.assertEqual(n_cr, want, "live /cracks rows vs the summary's crack count")
+        for k in live_f["cracks"]:
+            np.testing.assert_array_equal(rep_f["cracks"][k], live_f["cracks"][k], err_msg="/cracks/%s" % k)
 
         # root attributes: identical to the live file's
         self.assertEqual(rep_f["attrs"], live_f["attrs"], "root attributes differ (replay vs live)")
