@@ -117,7 +117,7 @@ if(PCC_PY_NODES)
 endif()
 
 install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS scripts/loopback DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/loopback scripts/run_test DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS pcc_core pcc_loopback pcc_lab_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -164,6 +164,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/recorder_injection.py)
   set_tests_properties(ros_recorder_injection PROPERTIES LABELS ros TIMEOUT 600)
+  # scripts/run_test: the test's exit status through roslaunch, bad arguments refused before genesis
+  add_test(NAME ros_run_test_exit COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_test_exit.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(ros_run_test_exit PROPERTIES LABELS ros TIMEOUT 300)
   # the lab listens on loopback unless told otherwise (libpcc_loopback.so, scripts/loopback; ss -ltnp)
   add_test(NAME ros_loopback_lab COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/loopback_lab.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(ros_loopback_lab PROPERTIES LABELS ros TIMEOUT 300)

@@ -1,7 +1,8 @@
 <?xml version="1.0"?>
 <!-- One confined (biaxial, "triaxial" in the lab's words) compression test in the virtual lab, start to end:
      genesis -> optional flaws -> optional corrosion -> confinement -> axial loading to failure -> summary.
-     The launch ends by itself when the test is done (load_frame is required="true").
+     The launch ends by itself when the test is done (load_frame is required="true"). roslaunch itself always
+     exits 0; `rosrun pcc_lab run_test ARGS` runs this file and exits with the test's status (docs/ros.md).
        roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60
        roslaunch pcc_lab triaxial_test.launch overrides:="sample.width=0.02 sample.height=0.04 sample.rmin=0.0004" threads:=1
      Results in $(arg output_dir): <test_name>.json (load frame: get_summary + protocol), <test_name>.h5
@@ -28,6 +29,7 @@
   <arg name="nmr" default="true" doc="start the NMR porosity probe node"/>
   <arg name="plot" default="true" doc="plot &lt;test_name&gt;.h5 to &lt;test_name&gt;.png when the test is done"/>
   <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of confinement + loading (0 = none)"/>
+  <arg name="load_frame_required" default="true" doc="end the launch when the load frame ends (scripts/run_test sets false and ends it itself, with the load frame's exit status)"/>
   <arg name="color_field" default="displacement" doc="marker colour: displacement, stress or damage"/>
 
   <env name="ROS_HOSTNAME" value="localhost"/>
@@ -46,7 +48,7 @@
     <arg name="nmr" value="$(arg nmr)"/>
   </include>
 
-  <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="true">
+  <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="$(arg load_frame_required)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="solution" type="str" value="$(arg solution)"/>
     <param name="days" type="double" value="$(arg days)"/>

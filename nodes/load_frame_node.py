@@ -46,7 +46,7 @@ import yaml
 from std_msgs.msg import String
 
 from pcc_lab.compat import Trigger  # noqa: E402
-from pcc_lab.paths import check_file_name, package_dir  # noqa: E402
+from pcc_lab.paths import check_file_name, find_cli, package_dir  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, GenerateSample,
                          GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, StartLoading,
@@ -84,7 +84,11 @@ from pcc_lab.phases import OVER, RUNNING  # noqa: E402,F401
 
 
 class ProtocolError(Exception):
-    pass
+    """The protocol cannot run: a bad protocol file, key or argument (exit status 2, before any genesis)."""
+
+    def __init__(self, message, code=2):
+        super().__init__(message)
+        self.code = code
 
 
 class TestFailed(Exception):
@@ -261,8 +265,36 @@ class LoadFrame:
             raise TestFailed("no %s message from pcc_sim_node" % rospy.resolve_name("lab_status"))
 
     # ---------------------------------------------------------------- the protocol
+    def check_inputs(self, p):
+        """The treatment's inputs (solution, days, flaw layout) checked by the core, as `pcc_lab check` does,
+        before any service call: a bad one fails in milliseconds with the core's message, not after genesis."""
+        try:
+            cli = find_cli()
+        except RuntimeError as e:
+            rospy.logwarn("load_frame: %s: inputs not checked before genesis", e)
+            return
+        cmd = [cli, "check", "--days", repr(float(p["days"]))]
+        sol = p["solution"].strip()
+        if sol:
+            cmd += ["--solution", sol]
+        if sol == "custom":
+            for k in ("b1", "b2", "c"):
+                cmd += ["--set", "corrosion.custom_%s=%r" % (k, float(p["corrosion_" + k]))]
+        if p["flaws_layout"]:
+            cmd += ["--flaws", p["flaws_layout"]]
+        try:
+            r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60,
+                               universal_newlines=True)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            rospy.logwarn("load_frame: could not run %s (%s): inputs not checked before genesis", cli, e)
+            return
+        if r.returncode != 0:
+            msg = (r.stderr.strip().splitlines() or ["exit %d" % r.returncode])[-1]
+            raise ProtocolError(msg.replace("pcc_lab: error: ", "bad argument: "), code=2)
+
     def run(self, p):
         t0 = time.monotonic()
+        self.check_inputs(p)
         self.wait_services(["generate_sample", "create_flaws", "corrode", "set_confinement", "start_loading",
                             "stop_loading", "get_summary", "load_sample"])
         delay = float(rospy.get_param("~start_delay", 0.0))
@@ -522,7 +554,7 @@ def main():
         summary = lf.run(protocol)
         message = "done"
     except ProtocolError as e:
-        code, message = 1, str(e)
+        code, message = e.code, str(e)
     except TestFailed as e:
         code, message, summary = e.code, str(e), e.summary
     except rospy.ROSInterruptException:

@@ -3,7 +3,8 @@
 # uncorroded limestone (air) and on the same sample (same seed) after 60 days in the pH 3 solution.
 # Each test leaves <name>.h5 (data logger), <name>.json (summary), <name>.png (plot), and the pH 3 test a
 # rosbag; at the end a comparison plot and table. Results go to $PCC_RESULTS (default <repo>/results).
-# Every process of the lab listens on loopback only (scripts/loopback, docs/ros.md).
+# Every process of the lab listens on loopback only (scripts/loopback, docs/ros.md); scripts/run_test runs
+# triaxial_test.launch through roslaunch and exits with the test's status, so a failed test stops this script.
 # Extra roslaunch args can follow, e.g.  bash scripts/run_main.sh resolution:=0.0004
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -17,9 +18,9 @@ export ROS_HOSTNAME=localhost
 unset ROS_MASTER_URI
 seed=${PCC_SEED:-1}
 echo "[main] air reference (the calibrated limestone, 10 MPa confinement), seed $seed -> $out" >&2
-"$repo/scripts/loopback" roslaunch pcc_lab triaxial_test.launch solution:=air days:=0 seed:="$seed" output_dir:="$out" test_name:=air_seed"$seed" "$@"
+"$repo/scripts/loopback" "$repo/scripts/run_test" solution:=air days:=0 seed:="$seed" output_dir:="$out" test_name:=air_seed"$seed" "$@"
 echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
-"$repo/scripts/loopback" roslaunch pcc_lab triaxial_test.launch solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
+"$repo/scripts/loopback" "$repo/scripts/run_test" solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
 /usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_seed$seed.h5" "$out/pH3_60d_seed$seed.h5" -o "$out/pH3_vs_air.png" \
   --label "air" --label "pH3, 60 d"
 /usr/bin/python3 - "$out/air_seed$seed.json" "$out/pH3_60d_seed$seed.json" <<'PY' | tee "$out/pH3_vs_air.txt"

@@ -146,6 +146,12 @@ bad_input duplicate_key    "given twice"         biaxial "${SMALL[@]}" "${QUIET[
 bad_input empty_solution   --solution            biaxial "${SMALL[@]}" "${QUIET[@]}" --solution ""
 bad_input hex_layout       two_flaw_beta0x2d     biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta0x2d
 bad_input exp_layout       two_flaw_beta1e1      biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta1e1
+# pcc_lab check: the inputs of a test, nothing run (the load frame's check before genesis)
+bad_input check_solution "unknown solution"     check --solution acid --days 3
+bad_input check_days     corrosion.days         check --solution pH3 --days -5
+bad_input check_layout   two_flaw_beta4x        check --flaws two_flaw_beta4x
+run check_ok check --solution pH3 --days 60 --flaws two_flaw_beta45
+check "check with good inputs: exit 0, JSON ok" jq "$tmp/check_ok.out" "d['ok'] is True and d['flaws'] == 'two_flaw_beta45'"
 # plausible nonsense refused before the run, naming the key and the limit
 bad_input skin_tiny      simulation.skin          biaxial "${SMALL[@]}" "${QUIET[@]}" --set simulation.skin=1e-9
 bad_input rate_absurd    "not quasi-static"       biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.axial_strain_rate=1e12

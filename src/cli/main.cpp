@@ -27,6 +27,7 @@
 #include "pcc_lab/jobs/campaign.hpp"
 #include "pcc_lab/pcc/corrosion.hpp"
 #include "pcc_lab/lab/crack_analysis.hpp"
+#include "pcc_lab/lab/flaws.hpp"
 #include "pcc_lab/pcc/nmr.hpp"
 #include "pcc_lab/io/hdf5_io.hpp"
 #include "pcc_lab/pcc/probe.hpp"
@@ -76,6 +77,8 @@ const char* kUsage =
     "      particle-step, peak_rss_mb)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
+    "  pcc_lab check [--config FILE] [--set ...] [--solution NAME --days D] [--flaws LAYOUT]\n"
+    "      check a test's inputs without running it (the load frame does, before genesis): exit 0 and JSON, or 2\n"
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
     "Before a run its cost is estimated: a sample above simulation.max_memory or a test above\n"
     "simulation.max_cycles is refused with both numbers; --force lifts both limits.\n"
@@ -281,6 +284,20 @@ int run(int argc, char** argv) {
   if (a.cmd == "keys") {
     for (const auto& k : pcc::config_keys())
       std::printf("%-42s %-8s %-14s %s\n", k.key.c_str(), k.unit.c_str(), k.default_value.c_str(), k.doc.c_str());
+    return 0;
+  }
+  if (a.cmd == "check") {  // the biaxial job's input checks, nothing run
+    const pcc::Config c = load_config(a);
+    nlohmann::ordered_json j;
+    j["ok"] = true;
+    j["solution"] = c.corrosion.solution;
+    j["days"] = c.corrosion.days;
+    if (!a.flaws.empty()) {
+      pcc::parse_flaw_layout(a.flaws);
+      j["flaws"] = a.flaws;
+    }
+    j["estimated_particles"] = pcc::estimated_particles(c);
+    std::cout << j.dump() << std::endl;
     return 0;
   }
   if (a.cmd == "config") {
@@ -561,7 +578,7 @@ int run(int argc, char** argv) {
     std::cout << j.dump() << std::endl;
     return 0;
   }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, cracks, nmr, probe, damage, bench, config, keys)");
+  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, cracks, nmr, probe, damage, bench, config, keys, check)");
 }
 
 }  // namespace

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# scripts/run_test: the exit status says how the test went, bad arguments are refused before genesis, and a
+# normal finish prints no "REQUIRED process ... has died" (roslaunch itself always exits 0).
+#   test/ros/run_test_exit.sh BUILD_DIR      (CTest: ros_run_test_exit)
+set -u
+build=${1:?usage: run_test_exit.sh BUILD_DIR}
+src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+set +u; source "$build/devel/setup.bash"; set -u
+export ROS_HOSTNAME=localhost
+unset ROS_MASTER_URI ROS_IP
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+fail=0
+small='overrides:=sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5'
+common=(threads:=1 nmr:=false plot:=false logger:=false output_dir:="$out")
+rt() { local name=$1; shift; "$src/scripts/run_test" -p 11541 "$@" "$small" "${common[@]}" test_name:="$name" \
+         >"$out/$name.log" 2>&1; echo $? >"$out/$name.rc"; }
+res() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get(sys.argv[2]))" "$out/$1.json" "$2" 2>/dev/null; }
+check() { if eval "$2"; then echo "PASS $1"; else echo "FAIL $1"; tail -15 "$out/$3.log"; fail=1; fi; }
+
+rt ok solution:=pH3 days:=20
+check "a test that runs to its summary: exit 0" '[ "$(cat $out/ok.rc)" = 0 ] && [ "$(res ok result)" = done ]' ok
+check "a normal finish: no REQUIRED-process-died line" '! grep -q "REQUIRED process" "$out/ok.log"' ok
+
+for bad in "solution:=acid days:=3|unknown solution" "solution:=pH3 days:=-5|days must be >= 0" \
+           "flaws:=two_flaw_beta4x|bridge angle"; do
+  args=${bad%%|*}; word=${bad#*|}; name=bad_$(echo "$args" | tr -c 'a-zA-Z0-9' _)
+  # shellcheck disable=SC2086
+  rt "$name" $args
+  check "bad argument ($args): exit 2" '[ "$(cat $out/$name.rc)" = 2 ]' "$name"
+  check "bad argument ($args): the JSON names it ('$word')" 'res "$name" message | grep -qF -- "$word"' "$name"
+  check "bad argument ($args): refused before genesis" '! grep -q "sample ready" "$out/$name.log"' "$name"
+done
+
+rt slow solution:=air max_test_seconds:=0.2
+check "a test past max_test_seconds: exit 3 (timeout)" '[ "$(cat $out/slow.rc)" = 3 ] && [ "$(res slow result)" = timeout ]' slow
+exit $fail
