@@ -29,7 +29,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # the shared Python of nodes, scripts and tests (src/pcc_lab, setup.py); before generate_messages
 catkin_python_setup()
 
-add_message_files(FILES StressStrain.msg CrackEvent.msg CrackEventArray.msg CrackCounts.msg LabStatus.msg Porosity.msg)
+add_message_files(FILES StressStrain.msg CrackEvent.msg CrackEventArray.msg CrackCounts.msg LabStatus.msg Porosity.msg TestSummary.msg)
 add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfinement.srv StartLoading.srv
   GetSummary.srv SampleFile.srv MeasurePorosity.srv)
 generate_messages(DEPENDENCIES std_msgs)

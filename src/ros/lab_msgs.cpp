@@ -1,6 +1,7 @@
 // pcc_sim_node: the lab's state as ROS messages (lab_msgs.hpp).
 #include "lab_msgs.hpp"
 
+#include <limits>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -74,6 +75,51 @@ pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq
   return m;
 }
 
+pcc_lab::TestSummary summary_msg(const nlohmann::ordered_json& j, const std::string& frame) {
+  pcc_lab::TestSummary m;
+  m.header.stamp = ros::Time::now();
+  m.header.frame_id = frame;
+  // a number of the JSON (null, e.g. no crack yet: NaN), MPa/GPa keys converted to SI
+  auto num = [&](const char* k, double scale = 1.0) {
+    const auto it = j.find(k);
+    return it != j.end() && it->is_number() ? it->get<double>() * scale : std::numeric_limits<double>::quiet_NaN();
+  };
+  auto count = [&](const char* k) {
+    const auto it = j.find(k);
+    return it != j.end() && it->is_number() ? it->get<std::int64_t>() : 0;
+  };
+  auto str = [&](const char* k) {
+    const auto it = j.find(k);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  m.test_id = static_cast<std::uint64_t>(count("test_id"));
+  m.seed = count("seed");
+  m.particles = static_cast<std::uint32_t>(count("particles"));
+  m.bonds = static_cast<std::uint32_t>(count("bonds"));
+  m.intact_bonds = static_cast<std::uint32_t>(count("intact_bonds"));
+  m.solution = str("solution");
+  m.days = num("days");
+  m.bond_damage = num("bond_damage");
+  m.flaws = static_cast<std::uint32_t>(count("flaws"));
+  m.confining_stress = num("confining_stress_mpa", 1e6);
+  m.peak_axial_stress = num("peak_axial_stress_mpa", 1e6);
+  m.peak_deviatoric_stress = num("peak_deviatoric_stress_mpa", 1e6);
+  m.axial_strain_at_peak = num("axial_strain_at_peak");
+  m.youngs_modulus = num("youngs_modulus_gpa", 1e9);
+  m.poisson_ratio = num("poisson_ratio");
+  m.crack_initiation_stress = num("crack_initiation_stress_mpa", 1e6);
+  m.residual_stress = num("residual_stress_mpa", 1e6);
+  m.n1 = num("n1");
+  m.tensile_cracks = static_cast<std::uint32_t>(count("tensile_cracks"));
+  m.shear_cracks = static_cast<std::uint32_t>(count("shear_cracks"));
+  m.corrosion_cracks = static_cast<std::uint32_t>(count("corrosion_cracks"));
+  m.cracks_before_loading = static_cast<std::uint32_t>(count("cracks_before_loading"));
+  m.stop_reason = str("stop_reason");
+  m.steps = static_cast<std::uint64_t>(count("steps"));
+  m.wall_seconds = num("wall_seconds");
+  return m;
+}
+
 pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame) {
   pcc_lab::CrackEvent m;
   m.header.stamp = ros::Time::now();
@@ -138,7 +184,7 @@ pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample
   if (rq.width > 0) c.sample.width = rq.width;
   if (rq.height > 0) c.sample.height = rq.height;
   if (rq.rmin > 0) c.sample.rmin = rq.rmin;
-  if (rq.seed >= 0) c.seed = rq.seed;
+  if (rq.seed > 0) c.seed = rq.seed;  // SEED_UNSET (0, an empty request) and < 0 keep the node's seed
   return c;
 }
 

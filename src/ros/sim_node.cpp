@@ -50,6 +50,7 @@ class SimNode {
     pub_status_ = nh_.advertise<pcc_lab::LabStatus>("lab_status", 10, true);
     pub_info_ = nh_.advertise<std_msgs::String>("test_info", 1, true);
     pub_summary_ = nh_.advertise<std_msgs::String>("summary", 1, true);
+    pub_typed_summary_ = nh_.advertise<pcc_lab::TestSummary>("test_summary", 1, true);
     // markers are not latched (large); a new subscriber (rviz opened late) gets a fresh frame
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>(
         "markers", 2, [this](const ros::SingleSubscriberPublisher&) { markers_wanted_ = true; });
@@ -331,6 +332,7 @@ class SimNode {
     std_msgs::String m;
     m.data = j.dump();
     pub_summary_.publish(m);
+    pub_typed_summary_.publish(pcc_ros::summary_msg(j, frame_));
     post_peak_ = false;
     publish_markers(true);
     status("test done: " + j.value("stop_reason", std::string()), 1.0);
@@ -339,7 +341,7 @@ class SimNode {
   ros::NodeHandle nh_, pnh_;
   pcc::Config base_;
   pcc::Lab lab_;
-  ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_markers_;
+  ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_;
   std::vector<ros::ServiceServer> srv_;
   std::vector<double> x_ref_, y_ref_;
   std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_;

@@ -103,7 +103,14 @@ class BadServiceCalls(unittest.TestCase):
         self.assertEqual(self.phase(), LabStatus.IDLE, "phase after the refused calls without a sample")
 
         # ---- with a sample
+        # an empty request (seed = SEED_UNSET = 0) is the node's ~seed (1), not seed 0
+        empty = self.good("generate_sample", GenerateSample, GenerateSampleRequest())
+        other = self.good("generate_sample", GenerateSample, GenerateSampleRequest(seed=H.SEED + 1))
         gen = self.good("generate_sample", GenerateSample, GenerateSampleRequest(seed=H.SEED))
+        self.assertEqual(GenerateSampleRequest.SEED_UNSET, 0)
+        self.assertEqual((empty.particles, empty.porosity), (gen.particles, gen.porosity),
+                         "generate_sample {} did not use the node's seed %d" % H.SEED)
+        self.assertNotEqual(other.porosity, gen.porosity)
         self.assertEqual(self.phase(), LabStatus.SAMPLE_READY)
         self.bad("corrode unknown solution pH4", "corrode", Corrode, CorrodeRequest(solution="pH4", days=20.0),
                  r"pH4")

@@ -20,7 +20,7 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
-from pcc_lab.msg import StressStrain  # noqa: E402
+from pcc_lab.msg import StressStrain, TestSummary  # noqa: E402
 
 # summary keys that depend only on config and seed (not wall time, threads or the host)
 SAME_KEYS = ["particles", "bonds", "steps", "seed", "peak_axial_stress_mpa", "peak_deviatoric_stress_mpa",
@@ -66,6 +66,8 @@ class LabCliEquality(unittest.TestCase):
                                  universal_newlines=True)
 
         sub = rospy.Subscriber("stress_strain", StressStrain, self.on_ss, queue_size=100000)
+        self.typed = []
+        typed_sub = rospy.Subscriber("test_summary", TestSummary, self.typed.append, queue_size=10)
         rospy.wait_for_service("generate_sample", timeout=30.0)
         H.wait_connected(sub)
         lf = H.rosrun("load_frame_node.py", "load_frame",
@@ -115,6 +117,26 @@ class LabCliEquality(unittest.TestCase):
         self.assertTrue(close(max(m.deviatoric_stress for m in ss) / 1e6, lab["peak_deviatoric_stress_mpa"]))
         self.assertEqual(ss[-1].tensile_cracks, lab["tensile_cracks"])
         self.assertEqual(ss[-1].shear_cracks, lab["shear_cracks"])
+        # the typed summary (test_summary, SI units) says what the JSON says
+        deadline = time.monotonic() + 5.0
+        while not self.typed and time.monotonic() < deadline:
+            time.sleep(0.1)
+        typed_sub.unregister()
+        self.assertTrue(self.typed, "no pcc_lab/TestSummary on test_summary")
+        t = self.typed[-1]
+        for field, key, scale in [("peak_axial_stress", "peak_axial_stress_mpa", 1e6),
+                                  ("peak_deviatoric_stress", "peak_deviatoric_stress_mpa", 1e6),
+                                  ("youngs_modulus", "youngs_modulus_gpa", 1e9), ("poisson_ratio", "poisson_ratio", 1),
+                                  ("crack_initiation_stress", "crack_initiation_stress_mpa", 1e6),
+                                  ("confining_stress", "confining_stress_mpa", 1e6), ("n1", "n1", 1),
+                                  ("axial_strain_at_peak", "axial_strain_at_peak", 1), ("bond_damage", "bond_damage", 1)]:
+            self.assertTrue(close(getattr(t, field), lab[key] * scale, rel=1e-12),
+                            "test_summary.%s %r != JSON %s %r x %g" % (field, getattr(t, field), key, lab[key], scale))
+        for field in ("seed", "particles", "bonds", "intact_bonds", "tensile_cracks", "shear_cracks", "steps",
+                      "stop_reason", "solution"):
+            self.assertEqual(getattr(t, field), lab[field], "test_summary.%s" % field)
+        self.assertEqual(t.flaws, 2)
+        self.assertEqual(t.test_id, lab["test_id"])
         rospy.loginfo("lab_cli_equality: peak %.6f MPa (lab = CLI = max of %d samples) in %.1f s",
                       peak, len(ss), time.monotonic() - t0)
 
