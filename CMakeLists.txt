@@ -18,6 +18,8 @@ add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
 # sqrt without errno: lets the force loops vectorise (results stay IEEE; no -ffast-math)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
+# __FILE__ (log locations, assertions) relative to the source tree: no source path in the binaries
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=>)
 
 find_package(catkin REQUIRED COMPONENTS roscpp std_msgs std_srvs geometry_msgs visualization_msgs message_generation)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -92,9 +94,14 @@ add_dependencies(pcc_core pcc_git_commit)
 target_include_directories(pcc_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_source_files_properties(src/core/base/version.cpp PROPERTIES COMPILE_DEFINITIONS "PCC_LAB_VERSION=\"${PCC_LAB_VERSION}\"")
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
-target_compile_definitions(pcc_core PRIVATE PCC_LAB_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml"
-  PCC_LAB_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/config/schema.yaml"
-  PCC_LAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# no source path is compiled in: the core finds config/ and data/ at run time beside libpcc_core.so
+# (pcc::share_dir, base/paths.hpp): <prefix>/share/pcc_lab of the install space, or of the devel space,
+# where these links point at the source tree
+target_link_libraries(pcc_core PRIVATE ${CMAKE_DL_LIBS})
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/share/pcc_lab)
+foreach(d config data)  # not launch/ or scripts/: roslaunch and rosrun would find those twice
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${CATKIN_DEVEL_PREFIX}/share/pcc_lab/${d} SYMBOLIC)
+endforeach()
 set_target_properties(pcc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---------------------------------------------------------------- CLI
@@ -117,13 +124,15 @@ if(PCC_PY_NODES)
 endif()
 
 install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS scripts/loopback scripts/run_test DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS pcc_core pcc_loopback pcc_lab_cli
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-install(DIRECTORY config launch data DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# everything a launch or a node needs at run time; scripts/ (plot_result.py, run_test, loopback, ...) keep
+# their permissions, and rosrun finds them in the share folder
+install(DIRECTORY config launch data rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY scripts DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} USE_SOURCE_PERMISSIONS)
 
 # ---------------------------------------------------------------- tests (CTest; README's test command)
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
@@ -164,6 +173,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/recorder_injection.py)
   set_tests_properties(ros_recorder_injection PROPERTIES LABELS ros TIMEOUT 600)
+  # the package installed (DESTDIR into a temporary folder) runs a test from the install space alone
+  add_test(NAME install_space COMMAND bash ${PROJECT_SOURCE_DIR}/test/install_space.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install_space PROPERTIES LABELS ros TIMEOUT 300)
   # scripts/run_test: the test's exit status through roslaunch, bad arguments refused before genesis
   add_test(NAME ros_run_test_exit COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_test_exit.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(ros_run_test_exit PROPERTIES LABELS ros TIMEOUT 300)

@@ -14,4 +14,13 @@ void check_file_name(const std::string& name, const std::string& what);
 /// (the first is the base of relative paths). Returns the resolved path.
 std::string path_inside(const std::vector<std::string>& dirs, const std::string& path, const std::string& what);
 
+/// The package's shared files (config/, data/, launch/, rviz/, scripts/), found at run time, never a path
+/// compiled in: $PCC_LAB_SHARE if set; else <prefix>/share/pcc_lab beside the loaded libpcc_core.so
+/// (<prefix>/lib), which is the install space, or the devel space where the build links config/ and data/;
+/// else each ROS_PACKAGE_PATH entry that holds pcc_lab's package.xml (a source checkout). A candidate counts
+/// when it holds config/schema.yaml. '' if none does.
+std::string share_dir();
+/// share_dir() + "/" + relative ('' if share_dir() is '').
+std::string share_file(const std::string& relative);
+
 }  // namespace pcc

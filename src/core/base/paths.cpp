@@ -1,7 +1,12 @@
 // pcc_lab base: paths from untrusted callers (paths.hpp).
 #include "pcc_lab/base/paths.hpp"
 
+#include <dlfcn.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "pcc_lab/base/config.hpp"
 
@@ -34,6 +39,49 @@ std::string path_inside(const std::vector<std::string>& dirs, const std::string&
     if (!r.empty() && *r.begin() != ".." && !r.is_absolute()) return p.string();
   }
   throw InputError(what + " '" + path + "' lies outside the lab's folders (" + allowed + ")");
+}
+
+namespace {
+bool holds_schema(const std::filesystem::path& d) {
+  std::error_code ec;
+  return !d.empty() && std::filesystem::is_regular_file(d / "config" / "schema.yaml", ec);
+}
+bool is_pcc_lab_package(const std::filesystem::path& d) {
+  std::ifstream f(d / "package.xml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str().find("<name>pcc_lab</name>") != std::string::npos;
+}
+std::string find_share_dir() {
+  namespace fs = std::filesystem;
+  if (const char* e = std::getenv("PCC_LAB_SHARE"); e && *e) return e;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&find_share_dir), &info) && info.dli_fname) {
+    std::error_code ec;
+    const fs::path lib = fs::weakly_canonical(fs::path(info.dli_fname), ec);
+    const fs::path cand = lib.parent_path().parent_path() / "share" / "pcc_lab";
+    if (holds_schema(cand)) return cand.string();
+  }
+  if (const char* rpp = std::getenv("ROS_PACKAGE_PATH")) {
+    std::istringstream is(rpp);
+    for (std::string e; std::getline(is, e, ':');) {
+      if (e.empty()) continue;
+      for (const fs::path& d : {fs::path(e), fs::path(e) / "pcc_lab"})
+        if (is_pcc_lab_package(d) && holds_schema(d)) return d.string();
+    }
+  }
+  return "";
+}
+}  // namespace
+
+std::string share_dir() {
+  static const std::string d = find_share_dir();
+  return d;
+}
+
+std::string share_file(const std::string& relative) {
+  const std::string d = share_dir();
+  return d.empty() ? std::string() : d + "/" + relative;
 }
 
 }  // namespace pcc

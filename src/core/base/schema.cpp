@@ -7,10 +7,8 @@
 #include <mutex>
 
 #include "pcc_lab/base/config.hpp"
+#include "pcc_lab/base/paths.hpp"
 
-#ifndef PCC_LAB_SCHEMA_FILE
-#define PCC_LAB_SCHEMA_FILE "config/schema.yaml"
-#endif
 
 namespace pcc {
 
@@ -78,7 +76,8 @@ const DataSchema& data_schema() {
   static DataSchema s;
   std::call_once(once, [] {
     const char* env = std::getenv("PCC_LAB_SCHEMA");
-    s = load_schema(env && *env ? env : PCC_LAB_SCHEMA_FILE);
+    const std::string found = share_file("config/schema.yaml");
+    s = load_schema(env && *env ? std::string(env) : found.empty() ? std::string("config/schema.yaml") : found);
   });
   return s;
 }

@@ -12,15 +12,12 @@
 #include "pcc_lab/io/hdf5_io.hpp"
 #include "pcc_lab/jobs/lab.hpp"
 #include "pcc_lab/pcc/probe.hpp"
+#include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/base/version.hpp"
-
-#ifndef PCC_LAB_DEFAULT_CONFIG
-#define PCC_LAB_DEFAULT_CONFIG ""
-#endif
 
 namespace pcc {
 
-std::string default_config_path() { return PCC_LAB_DEFAULT_CONFIG; }
+std::string default_config_path() { return share_file("config/default.yaml"); }
 
 Config default_config() {
   const std::string p = default_config_path();

@@ -1,6 +1,8 @@
 // pcc_lab core: NMR porosity damage (paper Section 2: Eq. 1, Table 2, Eq. 2).
 #include "pcc_lab/pcc/nmr.hpp"
 
+#include "pcc_lab/base/paths.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -120,11 +122,8 @@ std::vector<NmrRecord> load_table2(const std::string& csv_path) {
 }
 
 std::string table2_default_path() {
-#ifdef PCC_LAB_DATA_DIR
-  return std::string(PCC_LAB_DATA_DIR) + "/table2_nmr_porosity.csv";
-#else
-  return "data/table2_nmr_porosity.csv";
-#endif
+  const std::string p = share_file("data/table2_nmr_porosity.csv");
+  return p.empty() ? std::string("data/table2_nmr_porosity.csv") : p;
 }
 
 std::vector<std::string> table2_solutions(const std::vector<NmrRecord>& rows) {

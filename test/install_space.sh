@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The package installed (DESTDIR install of this build into a temporary folder) works on its own: no source
+# path is compiled in, every file a launch needs is there (config, data, launch, rviz, scripts, nodes), and
+# `roslaunch pcc_lab triaxial_test.launch` on a small sample writes the HDF5, JSON and PNG; rosrun finds
+# run_test, and its exit status is the test's.
+#   test/install_space.sh BUILD_DIR      (CTest: install_space)
+set -u
+build=${1:?usage: install_space.sh BUILD_DIR}
+src=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+ok() { echo "PASS $1"; }
+bad() { echo "FAIL $1"; fail=1; }
+
+if ! DESTDIR="$tmp/root" cmake --install "$build" >"$tmp/install.log" 2>&1; then
+  bad "cmake --install"; tail -20 "$tmp/install.log"; exit 1
+fi
+prefix=$(grep -m1 '^CMAKE_INSTALL_PREFIX:' "$build/CMakeCache.txt" | cut -d= -f2)
+inst="$tmp/root$prefix"
+[ -f "$inst/setup.bash" ] && ok "installed into $inst" || { bad "no $inst/setup.bash"; exit 1; }
+
+for f in share/pcc_lab/config/default.yaml share/pcc_lab/config/schema.yaml share/pcc_lab/data/table2_nmr_porosity.csv \
+         share/pcc_lab/launch/triaxial_test.launch share/pcc_lab/launch/lab.launch share/pcc_lab/rviz/pcc_lab.rviz \
+         share/pcc_lab/scripts/plot_result.py share/pcc_lab/scripts/run_test share/pcc_lab/scripts/loopback \
+         lib/pcc_lab/pcc_lab lib/pcc_lab/pcc_sim_node lib/pcc_lab/load_frame_node.py lib/pcc_lab/data_logger_node.py \
+         lib/libpcc_core.so lib/libpcc_loopback.so; do
+  [ -e "$inst/$f" ] || bad "missing from the install: $f"
+done
+[ $fail = 0 ] && ok "every file a launch needs is installed"
+if grep -a -q -F "$src" "$inst/lib/libpcc_core.so" "$inst/lib/pcc_lab/pcc_lab" "$inst/lib/pcc_lab/pcc_sim_node"; then
+  bad "a source path ($src) is compiled into the installed binaries"
+else ok "no source path in the installed binaries"; fi
+
+# a clean environment: only the install space (and the system's ROS), not the devel space or the source tree
+run() { env -i HOME="$HOME" PATH=/usr/bin:/bin LANG=C.UTF-8 ROS_HOSTNAME=localhost bash -c \
+          'set +u; source "$1/setup.bash"; shift; cd "$0" && exec "$@"' "$tmp" "$inst" "$@"; }
+share=$(run rospack find pcc_lab)
+[ "$share" = "$inst/share/pcc_lab" ] && ok "rospack find pcc_lab: the install" || bad "rospack find pcc_lab: '$share'"
+out=$(run "$inst/lib/pcc_lab/pcc_lab" config 2>&1 | head -3)
+grep -q "seed: 1" <<<"$out" && ok "the installed CLI reads its config/default.yaml" || bad "pcc_lab config: $out"
+
+small='overrides:=sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5'
+run roslaunch -p 11551 pcc_lab triaxial_test.launch "$small" threads:=1 nmr:=false output_dir:="$tmp/out" \
+    test_name:=inst >"$tmp/launch.log" 2>&1
+for e in h5 json png; do
+  [ -s "$tmp/out/inst.$e" ] && ok "roslaunch from the install space wrote inst.$e" || bad "no inst.$e"
+done
+grep -q '"result": "done"' "$tmp/out/inst.json" 2>/dev/null && ok "the test ran to its summary" || {
+  bad "the installed test did not finish"; tail -30 "$tmp/launch.log"; }
+run rosrun pcc_lab run_test -p 11552 solution:=acid days:=3 "$small" threads:=1 nmr:=false logger:=false \
+    output_dir:="$tmp/out2" >"$tmp/run_test.log" 2>&1
+rc=$?
+[ $rc = 2 ] && ok "rosrun pcc_lab run_test from the install: a bad solution exits 2" || {
+  bad "rosrun pcc_lab run_test: exit $rc (want 2)"; tail -20 "$tmp/run_test.log"; }
+exit $fail
