@@ -160,7 +160,8 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # ---- ROS integration tests (rostest), each through test/ros/run_rostest.sh (sources devel/setup.bash)
   # ROSTESTS-BEGIN
   # test/ros/<name>.test + <name>.py (rostest), small sample (~750 disks), one thread each; label "ros"
-  foreach(t lab_cli_equality logger_hdf5 bad_service_calls logger_sigkill rosbag_replay markers nmr_probe responsive_lab)
+  foreach(t lab_cli_equality logger_hdf5 bad_service_calls logger_sigkill rosbag_replay markers nmr_probe responsive_lab
+            two_labs)
     add_test(NAME rostest_${t} COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_rostest.sh ${t} ${CMAKE_BINARY_DIR})
     set_tests_properties(rostest_${t} PROPERTIES LABELS ros TIMEOUT 300)
   endforeach()

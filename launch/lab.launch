@@ -5,7 +5,10 @@
      Everything stays on loopback (ROS_HOSTNAME=localhost); roslaunch starts its own master if none runs
      (pick its port with roslaunch -p PORT, or ROS_MASTER_URI). See docs/ros.md. -->
 <launch>
-  <env name="ROS_HOSTNAME" value="localhost"/>
+  <!-- loopback unless told otherwise: the caller's ROS_HOSTNAME if set (e.g. this machine's name, for rviz on
+       another machine; docs/ros.md), else localhost -->
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <arg name="ns" default="" doc="namespace of the whole lab ('' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
 
   <!-- simulation node -->
   <arg name="config" default="" doc="pcc_sim_node ~config: YAML config file ('' = the package's config/default.yaml)"/>
@@ -34,6 +37,7 @@
   <arg name="flush_period" default="1.0" doc="[s] data logger ~flush_period"/>
   <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
 
+  <group ns="$(eval ns if ns else '/')">
   <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" required="true">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
@@ -66,4 +70,5 @@
   </node>
 
   <node if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen"/>
+  </group>
 </launch>

@@ -29,12 +29,14 @@
   <arg name="nmr" default="true" doc="start the NMR porosity probe node"/>
   <arg name="plot" default="true" doc="plot &lt;test_name&gt;.h5 to &lt;test_name&gt;.png when the test is done"/>
   <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of confinement + loading (0 = none)"/>
+  <arg name="ns" default="" doc="namespace of the whole lab ('' = root); see lab.launch"/>
   <arg name="load_frame_required" default="true" doc="end the launch when the load frame ends (scripts/run_test sets false and ends it itself, with the load frame's exit status)"/>
   <arg name="color_field" default="displacement" doc="marker colour: displacement, stress or damage"/>
 
-  <env name="ROS_HOSTNAME" value="localhost"/>
+  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
 
   <include file="$(find pcc_lab)/launch/lab.launch">
+    <arg name="ns" value="$(arg ns)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="overrides" value="$(arg overrides)"/>
     <arg name="seed" value="$(arg seed)"/>
@@ -48,6 +50,7 @@
     <arg name="nmr" value="$(arg nmr)"/>
   </include>
 
+  <group ns="$(eval ns if ns else '/')">
   <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="$(arg load_frame_required)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="solution" type="str" value="$(arg solution)"/>
@@ -77,4 +80,5 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
+  </group>
 </launch>

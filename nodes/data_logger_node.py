@@ -14,6 +14,8 @@ Private parameters:
   ~flush_period  [s] buffered rows are appended and the file flushed this often (default 0.5; <= 1)
   ~close_grace   [s] after the summary (or a done/error phase) the file stays open this long for
                  messages still in flight on other topics, then it is closed (default 2.0)
+  ~final_state   at the summary, copy the sample's final state (/particles, /bonds, /walls, /flaws) in
+                 through pcc_sim_node's save_sample (default true; needs output_dir = the node's ~files_dir)
   ~startup_wait  [s] the first batch is processed this long after subscribing, so that latched
                  messages of an already finished test are recognised and not logged (default 1.0)
 
@@ -58,6 +60,8 @@ class DataLogger(object):
             check_file_name(self.test_name, "data_logger ~test_name")  # never a path out of output_dir
         self.flush_period = min(1.0, max(0.01, float(rospy.get_param("~flush_period", 0.5))))
         self.close_grace = max(0.0, float(rospy.get_param("~close_grace", 2.0)))
+        # the sample's final state (/particles, /bonds, ...) from pcc_sim_node's save_sample at the summary
+        self.final_state = bool(rospy.get_param("~final_state", True))
         self.startup_wait = max(0.0, float(rospy.get_param("~startup_wait", 1.0)))
         os.makedirs(self.output_dir, exist_ok=True)
 
@@ -388,6 +392,31 @@ class DataLogger(object):
         self.last_status = key
         self.add("status", (hstamp(m.header),) + key)
 
+    def save_state(self, j):
+        """The sample's final state into the file (one result format with the CLI): pcc_sim_node's
+        save_sample writes it to a hidden file in output_dir (which must be the node's ~files_dir, as
+        lab.launch sets), copied in at once, before the lab can move on to another sample."""
+        if not self.final_state or self.log is None:
+            return
+        tmp = os.path.join(self.output_dir, ".%s.final_state.h5" % os.path.splitext(os.path.basename(self.path))[0])
+        why = ""
+        try:
+            from pcc_lab.srv import SampleFile
+            rospy.wait_for_service("save_sample", timeout=2.0)
+            rs = rospy.ServiceProxy("save_sample", SampleFile)(tmp)
+            why = "" if rs.success else "save_sample: " + rs.message
+            if not why:
+                why = self.log.add_state(tmp, j)
+        except (rospy.ROSException, rospy.ServiceException, OSError, ValueError, KeyError) as e:
+            why = str(e)
+        finally:
+            try:
+                os.remove(tmp)
+            except OSError:
+                pass
+        if why:
+            rospy.logwarn("data_logger: no final sample state in %s: %s", self.path, why)
+
     def on_summary(self, msg, rt):
         j = self.parse(msg)
         why = info_problem(j)
@@ -397,6 +426,7 @@ class DataLogger(object):
         tid = int(tid) if tid is not None else None
         if self.log is not None and (tid is None or self.log.test_id is None or tid == self.log.test_id):
             self.log.write_summary(j, msg.data)
+            self.save_state(j)
             self.start_closing("summary")
         elif tid is not None:
             self.finished_ids.add(tid)

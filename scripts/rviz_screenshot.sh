@@ -3,7 +3,9 @@
 # sample, without a screen (Xvfb + software OpenGL). Everything it starts is private to it (its own
 # roscore on a free port, its own X display) and is stopped again on exit, success or not.
 #
-#   scripts/rviz_screenshot.sh OUT.png [extra pcc_sim_node args, e.g. _color_field:=damage]
+#   scripts/rviz_screenshot.sh [--port N] OUT.png [extra pcc_sim_node args, e.g. _color_field:=damage]
+#
+# --port N: the port of its roscore (default: a free one, picked at start).
 #
 # Extra args go to `rosrun pcc_lab pcc_sim_node` after the defaults below, so they override them
 # (later `_name:=value` wins). Environment knobs (defaults in brackets):
@@ -27,7 +29,15 @@ prog=$(basename "$0")
 die() { echo "[$prog] ERROR: $*" >&2; exit 1; }
 log() { echo "[$prog] $(date +%H:%M:%S) $*" >&2; }
 
-[ $# -ge 1 ] || { sed -n '2,/^set -uo/{/^#/p}' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,/^set -uo/{/^#/p}' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+port=""
+if [ "${1:-}" = --port ]; then
+  [ $# -ge 2 ] || usage
+  port=$2
+  [[ "$port" =~ ^[0-9]+$ ]] && [ "$port" -ge 1024 ] && [ "$port" -le 65535 ] || die "--port must be 1024..65535 (got '$port')"
+  shift 2
+fi
+[ $# -ge 1 ] || usage
 out=$1
 shift
 case "$out" in *.png) ;; *) die "OUT must end in .png (got '$out')" ;; esac
@@ -36,7 +46,9 @@ out_dir=$(dirname "$out")
 
 default_node_args=(_overrides:="sample.width=0.05 sample.height=0.1 sample.rmin=0.0005" _threads:=2)
 if [ -n "${PCC_SHOT_NODE_ARGS:-}" ]; then
-  eval "default_node_args=(${PCC_SHOT_NODE_ARGS})"
+  # shell-like words (quotes allowed), split by shlex: never evaluated by a shell
+  mapfile -t default_node_args < <(python3 -c 'import shlex, sys; print("\n".join(shlex.split(sys.argv[1])))' \
+                                    "$PCC_SHOT_NODE_ARGS") || die "PCC_SHOT_NODE_ARGS: cannot split '$PCC_SHOT_NODE_ARGS'"
 fi
 seed=${PCC_SHOT_SEED:-1}
 pressure=${PCC_SHOT_PRESSURE:-10000000.0}
@@ -119,7 +131,7 @@ export ROS_HOME=$tmp/ros_home ROS_LOG_DIR=$tmp/ros_log
 mkdir -p "$ROS_HOME" "$ROS_LOG_DIR"
 export ROS_HOSTNAME=localhost
 unset ROS_IP
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])') || die "no free port"
+[ -n "$port" ] || port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])') || die "no free port"
 export ROS_MASTER_URI=http://localhost:$port
 
 t0=$SECONDS

@@ -48,6 +48,13 @@ for e in h5 json png; do
 done
 grep -q '"result": "done"' "$tmp/out/inst.json" 2>/dev/null && ok "the test ran to its summary" || {
   bad "the installed test did not finish"; tail -30 "$tmp/launch.log"; }
+# one result format: the logger's file holds the final sample state, so the CLI re-analyses it
+cr=$(run "$inst/lib/pcc_lab/pcc_lab" cracks --result "$tmp/out/inst.h5" 2>&1 | tail -1)
+if /usr/bin/python3 -c "import json,sys; d=json.loads(sys.argv[1]); assert d['peak_axial_stress_mpa'] > 0" "$cr" 2>/dev/null; then
+  ok "pcc_lab cracks --result reads the data logger's file"
+else bad "pcc_lab cracks --result on the logger's file: $cr"; fi
+/usr/bin/python3 -c "import h5py,sys; f=h5py.File(sys.argv[1],'r'); assert 'particles' in f and 'bonds' in f" \
+    "$tmp/out/inst.h5" && ok "the logger's file has /particles and /bonds" || bad "no /particles or /bonds in the logger's file"
 run rosrun pcc_lab run_test -p 11552 solution:=acid days:=3 "$small" threads:=1 nmr:=false logger:=false \
     output_dir:="$tmp/out2" >"$tmp/run_test.log" 2>&1
 rc=$?

@@ -1,4 +1,5 @@
 // Tests of the NMR porosity damage (paper Section 2: Eq. 1, Table 2, Eq. 2).
+#include <filesystem>
 #include <gtest/gtest.h>
 
 #include "helpers.hpp"
@@ -94,8 +95,9 @@ TEST(NmrTable2, ShippedCsvHasTheExactNumbers) {
 
 TEST(NmrTable2, DefaultPath) {
   const std::string p = table2_default_path();
-  // the library is built with PCC_LAB_DATA_DIR = <repo>/data: the shipped file, wherever the test runs
-  EXPECT_EQ(p, std::string(PCC_SOURCE_DIR) + "/data/table2_nmr_porosity.csv");
+  // found at run time beside libpcc_core.so (pcc::share_dir; the devel space links data/ to the source tree):
+  // the shipped file, wherever the test runs
+  EXPECT_TRUE(std::filesystem::equivalent(p, std::string(PCC_SOURCE_DIR) + "/data/table2_nmr_porosity.csv")) << p;
   EXPECT_EQ(load_table2(p).size(), 12u);
 }
 

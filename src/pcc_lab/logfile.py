@@ -125,7 +125,9 @@ class Table(object):
         self.cols = cols
         self.ds = []
         for cname, dt, units, desc in cols:
-            d = g.create_dataset(cname, shape=(0,), maxshape=(None,), dtype=dt, chunks=(chunk,))
+            # gzip level 4 with the byte shuffle, as the C++ writer compresses its larger datasets
+            d = g.create_dataset(cname, shape=(0,), maxshape=(None,), dtype=dt, chunks=(chunk,),
+                                 compression="gzip", compression_opts=4, shuffle=True)
             d.attrs["units"] = units
             d.attrs["description"] = desc
             self.ds.append(d)
@@ -282,6 +284,29 @@ class LogFile(object):
         a["label"] = sol + ("" if sol == "air" else ", %g d" % days)
         a["test_info_json"] = json.dumps(info)
         self.has_info = True
+
+    def add_state(self, sample_path, summary):
+        """The sample's final state (/particles, /bonds, /walls, /flaws, ... of a pcc_lab sample file that the
+        sim node saved at the end of the test), copied in, so the file has the groups of a CLI result
+        (`pcc_lab cracks --result`, `pcc_lab probe` and plot_result read it). Returns '' or why not."""
+        import h5py
+        with h5py.File(sample_path, "r") as s:
+            if "particles" not in s or "bonds" not in s:
+                return "the saved sample has no /particles or /bonds"
+            n = int(s["particles"]["radius"].shape[0])
+            if summary.get("particles") is not None and n != int(summary["particles"]):
+                return "the saved sample has %d particles, the test %s (another sample?)" % (n, summary["particles"])
+            intact = summary.get("intact_bonds")
+            if intact is not None and "intact" in s["bonds"]:
+                got = int((s["bonds"]["intact"][...] != 0).sum())
+                if got != int(intact):
+                    return "the saved sample has %d intact bonds, the test ended with %s (another sample?)" % (
+                        got, intact)
+            for name in s:
+                if name not in self.f:
+                    s.copy(s[name], self.f, name=name)
+        self.f["particles"].attrs["source"] = "pcc_sim_node save_sample at the end of the test (final state)"
+        return ""
 
     def write_summary(self, j, text):
         """/summary attributes, as the CLI's result file (numbers, strings, JSON of lists), plus summary_json."""
