@@ -28,11 +28,16 @@
   <depend>hdf5</depend>
   <depend>yaml-cpp</depend>
   <depend>nlohmann-json-dev</depend>
-  <depend>libomp-dev</depend>
+  <!-- CLI11 (header-only, Debian libcli11-dev): the pcc_lab command line -->
+  <build_depend>libcli11-dev</build_depend>
 
   <exec_depend>python3-h5py</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <!-- rviz:=true and scripts/rviz_screenshot.sh (the lab runs without it) -->
+  <exec_depend>rviz</exec_depend>
 
   <test_depend>gtest</test_depend>
 </package>

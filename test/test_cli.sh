@@ -146,6 +146,14 @@ bad_input duplicate_key    "given twice"         biaxial "${SMALL[@]}" "${QUIET[
 bad_input empty_solution   --solution            biaxial "${SMALL[@]}" "${QUIET[@]}" --solution ""
 bad_input hex_layout       two_flaw_beta0x2d     biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta0x2d
 bad_input exp_layout       two_flaw_beta1e1      biaxial "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta1e1
+# per-command options (CLI11): help per command, an option a command does not take is an error, --opt=value
+run help_biaxial biaxial --help
+check "biaxial --help: exit 0, lists its options" bash -c "[ \"\$(cat '$tmp/help_biaxial.rc')\" = 0 ] && grep -q -- '--flaws' '$tmp/help_biaxial.out' && grep -q -- '--checkpoint-every' '$tmp/help_biaxial.out'"
+check "damage --help does not list biaxial's --flaws" bash -c "'$BIN' damage --help | grep -q -- '--solution' && ! '$BIN' damage --help | grep -q -- '--flaws'"
+bad_input option_elsewhere --workers          damage --workers 7 --tip-distance 3
+bad_input positional_extra "not expected"     biaxial "${SMALL[@]}" "${QUIET[@]}" extra_word
+run seed_eq config "${SMALL[@]}" --seed=3 --set=sample.width=0.03
+check "--seed=3 and --set=key=value are accepted" bash -c "[ \"\$(cat '$tmp/seed_eq.rc')\" = 0 ] && grep -q '^seed: 3' '$tmp/seed_eq.out' && grep -q 'width: 0.03 ' '$tmp/seed_eq.out'"
 # pcc_lab check: the inputs of a test, nothing run (the load frame's check before genesis)
 bad_input check_solution "unknown solution"     check --solution acid --days 3
 bad_input check_days     corrosion.days         check --solution pH3 --days -5

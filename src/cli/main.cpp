@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -79,6 +80,7 @@ const char* kUsage =
     "  pcc_lab keys                                           every config key: unit, default, meaning\n"
     "  pcc_lab check [--config FILE] [--set ...] [--solution NAME --days D] [--flaws LAYOUT]\n"
     "      check a test's inputs without running it (the load frame does, before genesis): exit 0 and JSON, or 2\n"
+    "pcc_lab COMMAND --help lists the options of one command (an option a command does not take is an error).\n"
     "Without --config the shipped config/default.yaml (the calibrated limestone) is used.\n"
     "Before a run its cost is estimated: a sample above simulation.max_memory or a test above\n"
     "simulation.max_cycles is refused with both numbers; --force lifts both limits.\n"
@@ -140,70 +142,186 @@ int to_int_in(const std::string& flag, const std::string& v, long long lo, long 
   return static_cast<int>(x);
 }
 
+/// The options each command takes (CLI11: per-command help, an option a command does not take is an error
+/// naming it, `--opt value` and `--opt=value`). Values are kept as text and converted below with the
+/// range checks and messages of the project (no silent wrap, the field named).
+struct OptionSpec {
+  const char* name;
+  const char* help;
+  bool flag;
+};
+
+const std::vector<std::pair<std::string, std::vector<std::string>>>& command_options() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> m = {
+      {"biaxial", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--sample", "--out", "--solution",
+                   "--days", "--flaws", "--checkpoint", "--checkpoint-every", "--resume"}},
+      {"genesis", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--out"}},
+      {"corrode", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--sample", "--solution", "--days", "--out"}},
+      {"calibrate", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--seeds", "--max-iter",
+                     "--tolerance", "--workers", "--out", "--base-measured"}},
+      {"inverse", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--targets", "--forward-check", "--seeds"}},
+      {"campaign", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--matrix", "--out", "--seeds",
+                    "--workers", "--confinement", "--summary-only"}},
+      {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}},
+      {"nmr", {"--targets"}},
+      {"probe", {"--config", "--set", "--sample", "--targets"}},
+      {"damage", {"--config", "--set", "--solution", "--days"}},
+      {"bench", {"--case", "--threads", "--steps", "--tile", "--backend"}},
+      {"config", {"--config", "--set", "--seed", "--threads", "--solution", "--days"}},
+      {"keys", {}},
+      {"check", {"--config", "--set", "--seed", "--solution", "--days", "--flaws"}},
+  };
+  return m;
+}
+
+const std::map<std::string, OptionSpec>& option_specs() {
+  static const std::map<std::string, OptionSpec> m = {
+      {"--config", {"--config", "YAML config file (default: the shipped config/default.yaml)", false}},
+      {"--set", {"--set", "config override key=value (repeatable), e.g. --set sample.rmin=0.0004", false}},
+      {"--seed", {"--seed", "random seed of the sample (overrides the config's seed)", false}},
+      {"--threads", {"--threads", "OpenMP threads, 0 = all cores (results do not depend on it)", false}},
+      {"--quiet", {"--quiet", "no progress lines on stderr", true}},
+      {"--force", {"--force", "lift simulation.max_cycles and simulation.max_memory", true}},
+      {"--sample", {"--sample", "a saved sample (pcc_lab genesis/corrode --out) instead of a genesis", false}},
+      {"--out", {"--out", "output file (campaign: output folder)", false}},
+      {"--solution", {"--solution", "corrosive solution: air, pH3, pH5, pH7, distilled_water, custom", false}},
+      {"--days", {"--days", "immersion time [d]", false}},
+      {"--flaws", {"--flaws", "flaw layout, e.g. two_flaw_beta45, three_flaw_beta75", false}},
+      {"--checkpoint", {"--checkpoint", "checkpoint file (full state), rewritten every --checkpoint-every cycles", false}},
+      {"--checkpoint-every", {"--checkpoint-every", "cycles between two checkpoints", false}},
+      {"--resume", {"--resume", "continue the run of a checkpoint file, bit for bit", false}},
+      {"--seeds", {"--seeds", "number of seeds (samples) per case", false}},
+      {"--max-iter", {"--max-iter", "calibration iterations at most", false}},
+      {"--tolerance", {"--tolerance", "calibration tolerance, relative on peak and E, absolute on nu (0, 0.5)", false}},
+      {"--workers", {"--workers", "runs at a time (one thread each)", false}},
+      {"--base-measured", {"--base-measured", "PEAK_MPA,E_GPA,NU: the base config's 5-seed means, already measured", false}},
+      {"--targets", {"--targets", "targets file (inverse: CSV solution,days,peak_mpa; nmr: Table 2 CSV; probe: reference sample)", false}},
+      {"--forward-check", {"--forward-check", "inverse: targets made by the forward model itself (round trip)", true}},
+      {"--matrix", {"--matrix", "campaign matrix: table7 (flawed samples) or table1", false}},
+      {"--confinement", {"--confinement", "confining stress [Pa] (default: the matrix's, 0 for table7)", false}},
+      {"--summary-only", {"--summary-only", "campaign: the tables from the run JSONs present, nothing run", true}},
+      {"--result", {"--result", "a stored biaxial result (pcc_lab biaxial --out, or a data logger file)", false}},
+      {"--tip-distance", {"--tip-distance", "[m] crack-to-tip distance of a tip crack (0: 3 mean diameters)", false}},
+      {"--link-distance", {"--link-distance", "[m] crack linking distance (0: 1.5 mean diameters)", false}},
+      {"--bridge-halfwidth", {"--bridge-halfwidth", "[m] half-width of the rock-bridge band (0: half its length)", false}},
+      {"--touch-distance", {"--touch-distance", "[m] distance at which a crack touches a flaw (0: 1 mean diameter)", false}},
+      {"--early-cracks", {"--early-cracks", "number of first cracks analysed (mode, tips)", false}},
+      {"--case", {"--case", "peer case folder (packing.txt, bonds.txt, walls.in)", false}},
+      {"--steps", {"--steps", "cycles to time", false}},
+      {"--tile", {"--tile", "K: time K x K copies of the case", false}},
+      {"--backend", {"--backend", "engine backend: auto, scalar, avx2, avx512", false}},
+  };
+  return m;
+}
+
+/// CLI::ParseError other than a help request: the usage error (exit 2) with CLI11's text.
+struct UsageError : pcc::InputError {
+  using pcc::InputError::InputError;
+};
+
 Args parse(int argc, char** argv) {
   Args a;
-  if (argc < 2) throw pcc::InputError("missing command (biaxial, genesis, bench, config, keys)");
-  a.cmd = argv[1];
-  for (int k = 2; k < argc; ++k) {
-    std::string f = argv[k];
-    auto value = [&]() -> std::string {
-      if (k + 1 >= argc) throw pcc::InputError(f + " needs a value");
-      return argv[++k];
-    };
-    if (f == "--config") a.config = value();
-    else if (f == "--set") a.sets.push_back(value());
-    else if (f == "--seed") { a.seed = to_int(f, value()); a.has_seed = true; }
-    else if (f == "--out") a.out = value();
-    else if (f == "--sample") a.sample = value();
-    else if (f == "--case") a.case_dir = value();
-    else if (f == "--threads") a.threads = to_int_in(f, value(), 0, 1024);
-    else if (f == "--steps") a.steps = to_int(f, value());
-    else if (f == "--tile") a.tile = to_int_in(f, value(), 1, 64);
-    else if (f == "--backend") a.backend = value();
-    else if (f == "--checkpoint") a.checkpoint = value();
-    else if (f == "--checkpoint-every") a.checkpoint_every = to_int(f, value());
-    else if (f == "--resume") a.resume = value();
-    else if (f == "--quiet") a.quiet = true;
-    else if (f == "--force") a.force = true;
-    else if (f == "--summary-only") a.summary_only = true;
-    else if (f == "--solution") {
-      a.solution = value();
-      if (a.solution.empty()) throw pcc::InputError("--solution needs a name (air, pH3, pH5, pH7, distilled_water, custom)");
-    }
-    else if (f == "--seeds") { a.seeds = to_int_in(f, value(), 1, 100000); a.has_seeds = true; }
-    else if (f == "--max-iter") a.max_iter = to_int_in(f, value(), 1, 1000);
-    else if (f == "--tolerance") {
-      const std::string v = value();
-      try {
-        std::size_t pos = 0;
-        a.tolerance = std::stod(v, &pos);
-        if (pos != v.size() || !(a.tolerance > 0 && a.tolerance < 0.5)) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
-        throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + v + "'");
+  std::string names;
+  bool known = false;
+  for (const auto& c : command_options()) {
+    names += (names.empty() ? "" : ", ") + c.first;
+    known = known || (argc >= 2 && c.first == argv[1]);
+  }
+  if (argc < 2) throw pcc::InputError("missing command (" + names + ")");
+  if (!known) throw pcc::InputError("unknown command '" + std::string(argv[1]) + "' (" + names + "; pcc_lab --help)");
+  CLI::App app{"pcc_lab: parallel-bonded chemical corrosion (PCC) virtual rock lab", "pcc_lab"};
+  app.require_subcommand(1);
+  app.allow_windows_style_options(false);
+  std::map<std::string, std::map<std::string, std::vector<std::string>>> raw;  // command -> option -> values
+  std::map<std::string, std::map<std::string, bool>> flags;
+  for (const auto& [cmd, opts] : command_options()) {
+    CLI::App* sc = app.add_subcommand(cmd, "pcc_lab " + cmd + " (pcc_lab --help: every command)");
+    for (const auto& o : opts) {
+      const OptionSpec& spec = option_specs().at(o);
+      if (spec.flag) {
+        sc->add_flag(o, flags[cmd][o], spec.help);
+      } else {
+        auto* opt = sc->add_option(o, raw[cmd][o], spec.help)->expected(1)->allow_extra_args(false);
+        if (o == "--set") opt->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+        else opt->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
       }
     }
-    else if (f == "--base-measured") a.base_measured = value();
-    else if (f == "--targets") a.targets = value();
-    else if (f == "--forward-check") a.forward_check = true;
-    else if (f == "--flaws") {
-      a.flaws = value();
-      if (a.flaws.empty()) throw pcc::InputError("--flaws needs a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
-    }
-    else if (f == "--matrix") a.matrix = value();
-    else if (f == "--confinement") { a.confinement = to_double(f, value()); a.has_confinement = true; }
-    else if (f == "--workers") { a.workers = to_int_in(f, value(), 1, 1024); a.has_workers = true; }
-    else if (f == "--days") {
-      a.days = value();
-      if (a.days.empty()) throw pcc::InputError("--days needs a number of days");
-    }
-    else if (f == "--result") a.result = value();
-    else if (f == "--tip-distance") a.crack.tip_distance = to_double(f, value());
-    else if (f == "--link-distance") a.crack.link_distance = to_double(f, value());
-    else if (f == "--bridge-halfwidth") a.crack.bridge_halfwidth = to_double(f, value());
-    else if (f == "--touch-distance") a.crack.touch_distance = to_double(f, value());
-    else if (f == "--early-cracks") a.crack.early_cracks = to_int_in(f, value(), 1, 100000);
-    else throw pcc::InputError("unknown option '" + f + "' (see pcc_lab --help)");
   }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    for (auto* sc : app.get_subcommands()) std::cout << sc->help();
+    if (app.get_subcommands().empty()) std::cout << app.help();
+    throw CLI::Success();
+  } catch (const CLI::Success&) {
+    throw;
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(std::string(e.what()) + " (pcc_lab " + (argc > 1 ? std::string(argv[1]) + " " : "") + "--help)");
+  }
+  a.cmd = app.get_subcommands().front()->get_name();
+  const auto& v = raw[a.cmd];
+  const auto& fl = flags[a.cmd];
+  auto given = [&](const char* f) {
+    auto it = v.find(f);
+    return it != v.end() && !it->second.empty();
+  };
+  auto value = [&](const char* f) { return v.at(f).back(); };
+  auto flag = [&](const char* f) {
+    auto it = fl.find(f);
+    return it != fl.end() && it->second;
+  };
+  if (given("--config")) a.config = value("--config");
+  if (given("--set")) a.sets = v.at("--set");
+  if (given("--seed")) { a.seed = to_int("--seed", value("--seed")); a.has_seed = true; }
+  if (given("--out")) a.out = value("--out");
+  if (given("--sample")) a.sample = value("--sample");
+  if (given("--case")) a.case_dir = value("--case");
+  if (given("--threads")) a.threads = to_int_in("--threads", value("--threads"), 0, 1024);
+  if (given("--steps")) a.steps = to_int("--steps", value("--steps"));
+  if (given("--tile")) a.tile = to_int_in("--tile", value("--tile"), 1, 64);
+  if (given("--backend")) a.backend = value("--backend");
+  if (given("--checkpoint")) a.checkpoint = value("--checkpoint");
+  if (given("--checkpoint-every")) a.checkpoint_every = to_int("--checkpoint-every", value("--checkpoint-every"));
+  if (given("--resume")) a.resume = value("--resume");
+  a.quiet = flag("--quiet");
+  a.force = flag("--force");
+  a.summary_only = flag("--summary-only");
+  a.forward_check = flag("--forward-check");
+  if (given("--solution")) {
+    a.solution = value("--solution");
+    if (a.solution.empty()) throw pcc::InputError("--solution needs a name (air, pH3, pH5, pH7, distilled_water, custom)");
+  }
+  if (given("--seeds")) { a.seeds = to_int_in("--seeds", value("--seeds"), 1, 100000); a.has_seeds = true; }
+  if (given("--max-iter")) a.max_iter = to_int_in("--max-iter", value("--max-iter"), 1, 1000);
+  if (given("--tolerance")) {
+    const std::string t = value("--tolerance");
+    try {
+      std::size_t pos = 0;
+      a.tolerance = std::stod(t, &pos);
+      if (pos != t.size() || !(a.tolerance > 0 && a.tolerance < 0.5)) throw std::invalid_argument(t);
+    } catch (const std::exception&) {
+      throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + t + "'");
+    }
+  }
+  if (given("--base-measured")) a.base_measured = value("--base-measured");
+  if (given("--targets")) a.targets = value("--targets");
+  if (given("--flaws")) {
+    a.flaws = value("--flaws");
+    if (a.flaws.empty()) throw pcc::InputError("--flaws needs a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
+  }
+  if (given("--matrix")) a.matrix = value("--matrix");
+  if (given("--confinement")) { a.confinement = to_double("--confinement", value("--confinement")); a.has_confinement = true; }
+  if (given("--workers")) { a.workers = to_int_in("--workers", value("--workers"), 1, 1024); a.has_workers = true; }
+  if (given("--days")) {
+    a.days = value("--days");
+    if (a.days.empty()) throw pcc::InputError("--days needs a number of days");
+  }
+  if (given("--result")) a.result = value("--result");
+  if (given("--tip-distance")) a.crack.tip_distance = to_double("--tip-distance", value("--tip-distance"));
+  if (given("--link-distance")) a.crack.link_distance = to_double("--link-distance", value("--link-distance"));
+  if (given("--bridge-halfwidth")) a.crack.bridge_halfwidth = to_double("--bridge-halfwidth", value("--bridge-halfwidth"));
+  if (given("--touch-distance")) a.crack.touch_distance = to_double("--touch-distance", value("--touch-distance"));
+  if (given("--early-cracks")) a.crack.early_cracks = to_int_in("--early-cracks", value("--early-cracks"), 1, 100000);
   // the output is checked before any work: a run that cannot write its result does not start
   if (!a.out.empty()) {
     namespace fs = std::filesystem;
@@ -280,7 +398,12 @@ int run(int argc, char** argv) {
     std::printf("pcc_lab %s (git %s)\n", pcc::version(), pcc::git_commit());
     return 0;
   }
-  Args a = parse(argc, argv);
+  Args a;
+  try {
+    a = parse(argc, argv);
+  } catch (const CLI::Success&) {
+    return 0;  // a command's --help
+  }
   if (a.cmd == "keys") {
     for (const auto& k : pcc::config_keys())
       std::printf("%-42s %-8s %-14s %s\n", k.key.c_str(), k.unit.c_str(), k.default_value.c_str(), k.doc.c_str());
