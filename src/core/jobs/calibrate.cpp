@@ -1,4 +1,6 @@
 // pcc_lab core: calibration and inverse analysis.
+#include <Eigen/Dense>
+
 #include "pcc_lab/jobs/calibrate.hpp"
 
 #include <algorithm>
@@ -72,21 +74,6 @@ MacroProps measure_macro(const Config& cfg, int seeds, int workers) {
   return m;
 }
 
-namespace {
-bool solve3(const double A[3][3], const double r[3], double x[3]) {
-  const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-                     A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
-  if (std::fabs(det) < 1e-12) return false;
-  for (int c = 0; c < 3; ++c) {
-    double M[3][3];
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) M[i][j] = j == c ? r[i] : A[i][j];
-    x[c] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-            M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
-  }
-  return true;
-}
-}  // namespace
 
 CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, int seeds, int max_iter,
                             const std::function<void(const CalibrationIteration&)>& on_iteration, int workers,
@@ -98,11 +85,14 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
   // peak ~ strength), measured on this engine; Broyden updates it from each iteration's response.
   CalibrationResult res;
   Config c = base;
-  double J[3][3] = {{0.0, 0.0, 1.0}, {1.0, -0.38, 0.0}, {0.0, 0.86, 0.0}};
-  double prev_p[3] = {0, 0, 0}, prev_y[3] = {0, 0, 0};
-  const double yt[3] = {std::log(tg.peak), std::log(tg.E), std::log(tg.nu)};
-  auto apply = [&](const double dp[3]) {
-    const double fm = std::exp(dp[0]), fk = std::exp(dp[1]), fs = std::exp(dp[2]);
+  Eigen::Matrix3d J;
+  J << 0.0, 0.0, 1.0,  //
+      1.0, -0.38, 0.0,  //
+      0.0, 0.86, 0.0;
+  Eigen::Vector3d prev_p = Eigen::Vector3d::Zero(), prev_y = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d yt(std::log(tg.peak), std::log(tg.E), std::log(tg.nu));
+  auto apply = [&](const Eigen::Vector3d& dp) {
+    const double fm = std::exp(dp(0)), fk = std::exp(dp(1)), fs = std::exp(dp(2));
     c.material.contact_modulus *= fm;
     c.material.bond_modulus *= fm;
     c.material.stiffness_ratio *= fk;
@@ -112,7 +102,7 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
     c.material.bond_shear_strength_mean *= fs;
     c.material.bond_shear_strength_std *= fs;
   };
-  double p[3] = {0, 0, 0};  // log change from the base parameters
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // log change from the base parameters
   for (int it = 1; it <= max_iter; ++it) {
     CalibrationIteration rec;
     rec.iteration = it;
@@ -134,30 +124,21 @@ CalibrationResult calibrate(const Config& base, const CalibrationTargets& tg, in
       res.converged = true;
       break;
     }
-    const double y[3] = {std::log(m.peak), std::log(m.E), std::log(std::max(m.nu, 1e-3))};
+    const Eigen::Vector3d y(std::log(m.peak), std::log(m.E), std::log(std::max(m.nu, 1e-3)));
     if (it > 1) {
       // Broyden's rank-one update: J += (dy - J dp) dp^T / (dp . dp)
-      double dp[3], dy[3], Jdp[3], nn = 0;
-      for (int i = 0; i < 3; ++i) {
-        dp[i] = p[i] - prev_p[i];
-        dy[i] = y[i] - prev_y[i];
-        nn += dp[i] * dp[i];
-      }
-      if (nn > 1e-12) {
-        for (int i = 0; i < 3; ++i) {
-          Jdp[i] = J[i][0] * dp[0] + J[i][1] * dp[1] + J[i][2] * dp[2];
-          for (int j = 0; j < 3; ++j) J[i][j] += (dy[i] - Jdp[i]) * dp[j] / nn;
-        }
-      }
+      const Eigen::Vector3d dp = p - prev_p, dy = y - prev_y;
+      const double nn = dp.squaredNorm();
+      if (nn > 1e-12) J += (dy - J * dp) * dp.transpose() / nn;
     }
-    double r[3] = {yt[0] - y[0], yt[1] - y[1], yt[2] - y[2]}, step[3];
-    if (!solve3(J, r, step)) break;
-    for (double& v : step) v = std::max(-1.0, std::min(1.0, v));  // at most a factor e per iteration
-    for (int i = 0; i < 3; ++i) {
-      prev_p[i] = p[i];
-      prev_y[i] = y[i];
-      p[i] += step[i];
-    }
+    // the quasi-Newton step J step = yt - y (LU with full pivoting; a singular J ends the search)
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(J);
+    if (!lu.isInvertible() || std::fabs(J.determinant()) < 1e-12) break;
+    Eigen::Vector3d step = lu.solve(yt - y);
+    step = step.cwiseMax(-1.0).cwiseMin(1.0);  // at most a factor e per iteration
+    prev_p = p;
+    prev_y = y;
+    p += step;
     apply(step);
   }
   return res;

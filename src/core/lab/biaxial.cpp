@@ -1,4 +1,6 @@
 // pcc_lab core: biaxial test protocol and curve analysis.
+#include <Eigen/Dense>
+
 #include "pcc_lab/lab/biaxial.hpp"
 
 #include <sstream>
@@ -241,20 +243,26 @@ void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, do
   const double q0 = rec.front().deviatoric_stress;
   const double peak = rec[ip].deviatoric_stress - q0;  // deviatoric increment from the start of loading
   const double lo = q0 + (fraction - window) * peak, hi = q0 + (fraction + window) * peak;
-  double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0;
-  int n = 0;
-  for (std::size_t k = 0; k <= ip; ++k) {
-    const auto& s = rec[k];
-    if (s.deviatoric_stress < lo || s.deviatoric_stress > hi) continue;
-    const double x = s.axial_strain, y = s.deviatoric_stress, z = s.lateral_strain;
-    sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; sxz += x * z;
-    ++n;
-  }
-  if (n >= 3) {
-    const double den = n * sxx - sx * sx;
-    if (den > 0) {
-      E = (n * sxy - sx * sy) / den;
-      nu = -(n * sxz - sx * sz) / den;
+  // least squares q = E*eps_a + q0 and eps_l = -nu*eps_a + l0 over the window: one design matrix [eps_a 1],
+  // two right-hand sides (Eigen's column-pivoting QR)
+  std::vector<std::size_t> idx;
+  for (std::size_t k = 0; k <= ip; ++k)
+    if (rec[k].deviatoric_stress >= lo && rec[k].deviatoric_stress <= hi) idx.push_back(k);
+  if (idx.size() >= 3) {
+    const auto n = static_cast<Eigen::Index>(idx.size());
+    Eigen::MatrixXd A(n, 2), rhs(n, 2);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& s = rec[idx[static_cast<std::size_t>(i)]];
+      A(i, 0) = s.axial_strain;
+      A(i, 1) = 1.0;
+      rhs(i, 0) = s.deviatoric_stress;
+      rhs(i, 1) = s.lateral_strain;
+    }
+    const auto qr = A.colPivHouseholderQr();
+    if (qr.rank() == 2) {
+      const Eigen::MatrixXd x = qr.solve(rhs);
+      E = x(0, 0);
+      nu = -x(0, 1);
       return;
     }
   }

@@ -3,6 +3,8 @@
 
 #include "pcc_lab/base/paths.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -133,11 +135,10 @@ std::vector<std::string> table2_solutions(const std::vector<NmrRecord>& rows) {
   return out;
 }
 
-// Ordinary least squares for the paper Eq. 2 form y = a1*t^2 + a2*t + c. For conditioning, t is
-// first mapped to u = (t - tm)/s in [-1, 1]; the 3x3 normal equations for y = b2*u^2 + b1*u + b0
-// are solved by Gaussian elimination with partial pivoting and (b2, b1, b0) mapped back to
-// (a1, a2, c). (Plain code rather than Eigen: Eigen's AVX-512 headers warn under GCC 12
-// -march=native.)
+// Ordinary least squares for the paper Eq. 2 form y = a1*t^2 + a2*t + c (also Eq. 9's D_p(t) in the
+// inverse analysis). For conditioning, t is first mapped to u = (t - tm)/s in [-1, 1]; the least-squares
+// problem for y = b2*u^2 + b1*u + b0 is solved by Eigen's column-pivoting Householder QR of the n x 3
+// design matrix (no normal equations), and (b2, b1, b0) mapped back to (a1, a2, c).
 QuadFit fit_quadratic(const std::vector<double>& t, const std::vector<double>& y) {
   if (t.size() != y.size())
     throw InputError("fit_quadratic: t has " + std::to_string(t.size()) + " values but y has " +
@@ -154,40 +155,24 @@ QuadFit fit_quadratic(const std::vector<double>& t, const std::vector<double>& y
 
   const double tm = 0.5 * (distinct.front() + distinct.back());
   const double sc = 0.5 * (distinct.back() - distinct.front());  // > 0: >= 3 distinct values
-  // Normal equations M b = r, unknowns b = (b2, b1, b0), basis (u^2, u, 1).
-  double M[3][4] = {};
+  // design matrix, basis (u^2, u, 1); unknowns b = (b2, b1, b0)
+  Eigen::MatrixXd A(t.size(), 3);
+  Eigen::VectorXd yv(t.size());
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double u = (t[i] - tm) / sc;
-    const double phi[3] = {u * u, u, 1.0};
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) M[r][c] += phi[r] * phi[c];
-      M[r][3] += phi[r] * y[i];
-    }
+    A(static_cast<Eigen::Index>(i), 0) = u * u;
+    A(static_cast<Eigen::Index>(i), 1) = u;
+    A(static_cast<Eigen::Index>(i), 2) = 1.0;
+    yv(static_cast<Eigen::Index>(i)) = y[i];
   }
-  for (int k = 0; k < 3; ++k) {
-    int piv = k;
-    for (int r = k + 1; r < 3; ++r)
-      if (std::fabs(M[r][k]) > std::fabs(M[piv][k])) piv = r;
-    if (piv != k)
-      for (int c = 0; c < 4; ++c) std::swap(M[k][c], M[piv][c]);
-    for (int r = k + 1; r < 3; ++r) {
-      const double f = M[r][k] / M[k][k];
-      for (int c = k; c < 4; ++c) M[r][c] -= f * M[k][c];
-    }
-  }
-  double b[3];
-  for (int k = 2; k >= 0; --k) {
-    double v = M[k][3];
-    for (int c = k + 1; c < 3; ++c) v -= M[k][c] * b[c];
-    b[k] = v / M[k][k];
-  }
+  const Eigen::Vector3d b = A.colPivHouseholderQr().solve(yv);
   // y = b2*((t - tm)/sc)^2 + b1*(t - tm)/sc + b0
-  const double b2 = b[0] / (sc * sc), b1 = b[1] / sc;
+  const double b2 = b(0) / (sc * sc), b1 = b(1) / sc;
 
   QuadFit f;
   f.a1 = b2;
   f.a2 = b1 - 2.0 * b2 * tm;
-  f.c = b[2] - b1 * tm + b2 * tm * tm;
+  f.c = b(2) - b1 * tm + b2 * tm * tm;
   f.t = t;
   f.y = y;
   f.n = static_cast<int>(t.size());
