@@ -79,7 +79,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
     "-mavx512f;-mavx512vl;-mavx512bw;-mavx512dq;-mbmi2")
   target_compile_definitions(pcc_core PRIVATE PCC_X86_BACKENDS=1)
 endif()
-target_include_directories(pcc_core PUBLIC include ${HDF5_INCLUDE_DIRS})
+target_include_directories(pcc_core PUBLIC include)
+target_include_directories(pcc_core PRIVATE ${HDF5_INCLUDE_DIRS})  # no public header includes hdf5.h
 # provenance: one version source (package.xml), and the git commit of every build (cmake/git_commit.cmake
 # runs at each build and rewrites git_commit.hpp only when the commit changes)
 file(READ ${PROJECT_SOURCE_DIR}/package.xml PCC_PACKAGE_XML)
@@ -91,6 +92,8 @@ add_custom_target(pcc_git_commit
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
   COMMENT "recording the git commit of the build")
 add_dependencies(pcc_core pcc_git_commit)
+# the folder is made by the pcc_git_commit target at build time (catkin_lint cannot see that)
+#catkin_lint: ignore_once missing_directory
 target_include_directories(pcc_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_source_files_properties(src/core/base/version.cpp PROPERTIES COMPILE_DEFINITIONS "PCC_LAB_VERSION=\"${PCC_LAB_VERSION}\"")
 target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
@@ -118,10 +121,8 @@ add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(pcc_sim_node -Wl,--no-as-needed pcc_loopback -Wl,--as-needed pcc_core ${catkin_LIBRARIES})
 add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
-file(GLOB PCC_PY_NODES ${PROJECT_SOURCE_DIR}/nodes/*.py)
-if(PCC_PY_NODES)
-  catkin_install_python(PROGRAMS ${PCC_PY_NODES} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
+catkin_install_python(PROGRAMS nodes/bag_recorder.py nodes/data_logger_node.py nodes/load_frame_node.py
+  nodes/nmr_probe_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS pcc_core pcc_loopback pcc_lab_cli
@@ -143,6 +144,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_include_directories(test_${t} PRIVATE ${HDF5_INCLUDE_DIRS})  # test_io reads files with the C API
     add_test(NAME unit_${t} COMMAND test_${t})
   endforeach()
   set_tests_properties(unit_biaxial PROPERTIES LABELS "regression")
