@@ -171,6 +171,11 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   add_test(NAME ros_campaign_table7 COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
            /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/campaign_table7.py ${PCC_CLI})
   set_tests_properties(ros_campaign_table7 PROPERTIES LABELS ros TIMEOUT 600)
+  # a pool of two labs (launch/lab_pool.launch) and the dispatcher (run_campaign.py --pool): a killed lab's case
+  # is requeued, a restarted dispatcher runs only the cases left, results equal pcc_lab biaxial bit for bit
+  add_test(NAME ros_lab_pool COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
+           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/ros/lab_pool.py ${PCC_CLI})
+  set_tests_properties(ros_lab_pool PROPERTIES LABELS ros TIMEOUT 600)
   # ROSTESTS-END
   # no launch argument reaches a shell: the recorder with a hostile output_dir (command injection)
   add_test(NAME ros_recorder_injection COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}

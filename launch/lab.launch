@@ -10,6 +10,9 @@
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <arg name="ns" default="" doc="namespace of the whole lab ('' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
 
+  <arg name="machine" default="" doc="roslaunch &lt;machine&gt; the lab's nodes run on ('' = this one; lab_pool.launch)"/>
+  <arg name="sim_respawn" default="false" doc="restart pcc_sim_node when it dies (a lab of a pool comes back) instead of ending the launch"/>
+
   <!-- simulation node -->
   <arg name="config" default="" doc="pcc_sim_node ~config: YAML config file ('' = the package's config/default.yaml)"/>
   <arg name="overrides" default="" doc="pcc_sim_node ~overrides: 'key=value key=value' config overrides, e.g. 'sample.rmin=0.0004 test.axial_strain_rate=2'"/>
@@ -38,7 +41,8 @@
   <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
 
   <group ns="$(eval ns if ns else '/')">
-  <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" required="true">
+  <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(arg machine)"
+        required="$(eval not sim_respawn)" respawn="$(arg sim_respawn)" respawn_delay="1">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
     <param name="overrides" type="str" value="$(arg overrides)"/>
@@ -51,7 +55,7 @@
     <param name="files_dir" type="str" value="$(arg output_dir)"/>
   </node>
 
-  <node if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen"
+  <node if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" machine="$(arg machine)"
         required="$(arg end_on_done)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="shutdown_on_done" value="$(arg end_on_done)"/>
@@ -63,12 +67,12 @@
     <param name="wait_for_nmr" value="$(arg nmr)"/>
   </node>
 
-  <node if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen">
+  <node if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(arg machine)">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
     <param name="flush_period" type="double" value="$(arg flush_period)"/>
   </node>
 
-  <node if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen"/>
+  <node if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(arg machine)"/>
   </group>
 </launch>

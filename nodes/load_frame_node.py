@@ -395,6 +395,10 @@ class LoadFrame:
             now = time.monotonic()
             if st is not None and st.test_id > prev_id:
                 my_id = st.test_id if my_id is None else my_id
+            if my_id is not None and st is not None and st.test_id < my_id:
+                # a new pcc_sim_node counts tests from 0 again: the one running this test died (and respawned)
+                raise TestFailed("pcc_sim_node restarted during the test (lab_status test_id %d, this test %d)"
+                                 % (st.test_id, my_id))
             if my_id is not None and st.test_id == my_id:
                 ph = st.phase
                 if ph in (LabStatus.LOADING, LabStatus.POST_PEAK):

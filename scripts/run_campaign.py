@@ -182,6 +182,120 @@ def run_case(cmd, port, log_path, timeout):
             raise
 
 
+# ------------------------------------------------------------------ a pool of labs (launch/lab_pool.launch)
+def pool_command(a, ns, solution, days, seed, name, flaws):
+    """One case on one lab of the pool: a load frame in the lab's namespace runs the protocol through that
+    lab's services and writes <output_dir>/<name>.json here (an argument list, no shell)."""
+    cmd = ["rosrun", "pcc_lab", "load_frame_node.py", "__ns:=/" + ns, "__name:=load_frame",
+           "_solution:=%s" % solution, "_days:=%r" % float(days), "_seed:=%d" % seed, "_test_name:=%s" % name,
+           "_output_dir:=%s" % a.output_dir, "_confining_pressure:=%r" % float(a.confinement),
+           "_shutdown_on_done:=true", "_plot:=false", "_wait_for_logger:=false", "_wait_for_nmr:=false",
+           "_max_test_seconds:=%r" % float(a.timeout)]
+    if flaws or a.flaws:
+        cmd.append("_flaws_layout:=%s" % (flaws or a.flaws))
+    if a.resolution:
+        cmd.append("_rmin:=%r" % float(a.resolution))
+    return cmd
+
+
+def lab_alive(ns):
+    """The lab answers: its sim node's generate_sample service is registered with the master."""
+    import rosgraph
+    try:
+        rosgraph.Master("/run_campaign").lookupService("/%s/generate_sample" % ns)
+        return True
+    except Exception:  # noqa: BLE001 (not registered, or no master)
+        return False
+
+
+def run_pool(a, todo, labs, attempts=3):
+    """Hand the cases to the idle labs of a running pool, one case per lab at a time (one thread per lab).
+    A case whose lab failed (exit 1: its sim node died, stopped answering, or the case ran out of time) is
+    requeued for another lab, at most `attempts` times; a bad argument (exit 2) is not. A lab that failed
+    is used again once it answers (its sim node respawns). Returns the names of the cases that failed."""
+    import queue
+    import threading
+    q = queue.Queue()
+    for item in todo:
+        q.put((item, 0))
+    lock = threading.Lock()
+    state = {"done": 0, "failed": [], "running": {}, "left": len(todo), "t0": time.monotonic()}
+
+    def progress(msg):
+        with lock:
+            done, left = state["done"], state["left"]
+            el = time.monotonic() - state["t0"]
+            eta = el / done * left if done else float("nan")
+            print("run_campaign: pool %s (%d done, %d left, elapsed %.0f s, ETA %s s; running: %s)" % (
+                msg, done, left, el, "%.0f" % eta if done else "?",
+                ", ".join("%s=%s" % kv for kv in sorted(state["running"].items())) or "-"), flush=True)
+
+    def worker(ns):
+        while True:
+            with lock:
+                if state["left"] == 0:
+                    return
+            try:
+                (s, d, seed, fl), tries = q.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            name = test_name(s, d, seed, fl or a.flaws)
+            deadline = time.monotonic() + 120.0
+            while not lab_alive(ns) and time.monotonic() < deadline:  # a lab coming back after a failure
+                time.sleep(1.0)
+            if not lab_alive(ns):
+                q.put(((s, d, seed, fl), tries))
+                progress("%s does not answer: %s back in the queue; this lab stops" % (ns, name))
+                return
+            cmd = pool_command(a, ns, s, d, seed, name, fl)
+            log_path = os.path.join(a.output_dir, "logs", name + ".log")
+            with lock:
+                state["running"][ns] = name
+            env = dict(os.environ)
+            with open(log_path, "w") as log:
+                log.write("$ %s\n" % " ".join(shell_quote(c) for c in cmd))
+                log.flush()
+                p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+                try:
+                    rc = p.wait(timeout=a.timeout + 120 if a.timeout > 0 else None)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGINT)
+                    rc = 124
+            j = read_json(os.path.join(a.output_dir, name + ".json"))
+            with lock:
+                state["running"].pop(ns, None)
+            if rc == 0 and j and j.get("result") == "done":
+                j["lab"] = ns
+                j["lab_attempt"] = tries + 1
+                with open(os.path.join(a.output_dir, name + ".json"), "w") as f:
+                    json.dump(j, f, indent=1)
+                with lock:
+                    state["done"] += 1
+                    state["left"] -= 1
+                progress("%s done on %s: peak %.1f MPa" % (name, ns, j.get("peak_axial_stress_mpa") or float("nan")))
+            elif rc != 2 and tries + 1 < attempts:
+                q.put(((s, d, seed, fl), tries + 1))
+                progress("%s FAILED on %s (exit %s: %s): requeued" % (name, ns, rc, (j or {}).get("message")))
+                time.sleep(2.0)  # the lab's sim node respawns
+            else:
+                with lock:
+                    state["failed"].append(name)
+                    state["left"] -= 1
+                progress("%s FAILED on %s (exit %s: %s): given up" % (name, ns, rc, (j or {}).get("message")))
+
+    threads = [threading.Thread(target=worker, args=(ns,), daemon=True) for ns in labs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    with lock:
+        lost = state["left"]
+    if lost:  # every lab stopped answering
+        print("run_campaign: pool: %d case(s) not run: no lab answers" % lost, file=sys.stderr)
+        state["failed"].append("%d case(s) not run" % lost)
+    return state["failed"]
+
+
 def shell_quote(s):
     return s if s and all(c.isalnum() or c in "-_./:=,+@%" for c in s) else "'" + s.replace("'", "'\\''") + "'"
 
@@ -366,6 +480,10 @@ def main():
                     help="extra triaxial_test.launch argument (repeatable)")
     ap.add_argument("--force", action="store_true", help="rerun cases whose result exists")
     ap.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    ap.add_argument("--pool", type=int, default=0, metavar="N",
+                    help="hand the cases to the N labs of a running launch/lab_pool.launch (namespaces "
+                         "<pool-prefix>0 .. N-1 on ROS_MASTER_URI) instead of one roslaunch per case")
+    ap.add_argument("--pool-prefix", default="lab_", help="namespace prefix of the pool's labs (default lab_)")
     a = ap.parse_args()
 
     a.output_dir = os.path.abspath(os.path.expanduser(a.output_dir))
@@ -410,6 +528,24 @@ def main():
         os.makedirs(os.path.join(a.output_dir, "logs"), exist_ok=True)
     failed = []
     t_all = time.monotonic()
+    if a.pool > 0:
+        labs = ["%s%d" % (a.pool_prefix, k) for k in range(a.pool)]
+        if not a.force:
+            todo = [c for c in todo if not is_done(a.output_dir, test_name(c[0], c[1], c[2], c[3] or a.flaws), False)]
+        print("run_campaign: pool of %d labs (%s): %d case(s) to run" % (len(labs), ", ".join(labs), len(todo)),
+              flush=True)
+        if a.dry_run:
+            for c in todo:
+                print(" ".join(shell_quote(x) for x in pool_command(a, labs[0], c[0], c[1], c[2],
+                                                                    test_name(c[0], c[1], c[2], c[3] or a.flaws), c[3])))
+            return 0
+        missing = [ns for ns in labs if not lab_alive(ns)]
+        if len(missing) == len(labs):
+            print("run_campaign: --pool: no lab answers on %s (start roslaunch pcc_lab lab_pool.launch workers:=%d)"
+                  % (os.environ.get("ROS_MASTER_URI", "?"), a.pool), file=sys.stderr)
+            return 2
+        failed = run_pool(a, todo, labs)
+        todo = []
     for k, (s, d, seed, fl) in enumerate(todo, 1):
         name = test_name(s, d, seed, fl or a.flaws)
         port = free_port()
