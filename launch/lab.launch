@@ -11,6 +11,7 @@
   <arg name="ns" default="" doc="namespace of the whole lab ('' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
 
   <arg name="machine" default="" doc="roslaunch &lt;machine&gt; the lab's nodes run on ('' = this one; lab_pool.launch)"/>
+  <arg name="host_share" default="1" doc="labs sharing this host (lab_pool.launch): with threads 0 each sim node takes cores / host_share threads"/>
   <arg name="sim_respawn" default="false" doc="restart pcc_sim_node when it dies (a lab of a pool comes back) instead of ending the launch"/>
 
   <!-- simulation node -->
@@ -48,6 +49,7 @@
     <param name="overrides" type="str" value="$(arg overrides)"/>
     <param name="seed" type="int" value="$(arg seed)"/>
     <param name="threads" type="int" value="$(arg threads)"/>
+    <param name="host_share" type="int" value="$(arg host_share)"/>
     <param name="frame_id" type="str" value="$(arg frame_id)"/>
     <param name="marker_period" type="double" value="$(arg marker_period)"/>
     <param name="color_field" type="str" value="$(arg color_field)"/>

@@ -12,7 +12,9 @@
   <arg name="workers" default="2" doc="labs in the pool (lab_0 .. lab_{workers-1})"/>
   <arg name="machines" default="" doc="launch file with the &lt;machine&gt; tags of the remote labs ('' = every lab local)"/>
   <arg name="remote" default="" doc="space-separated lab names that run on their &lt;machine&gt; (the others run here)"/>
-  <arg name="threads" default="1" doc="OpenMP threads per lab (cores of a host / labs on it; results do not depend on it)"/>
+  <arg name="threads" default="0" doc="OpenMP threads per lab (0 = the host's cores / its labs: labs_here for this host, labs_per_remote_host for the others; results do not depend on it)"/>
+  <arg name="labs_per_remote_host" default="1" doc="labs on each remote host (their share of its cores with threads 0)"/>
+  <arg name="labs_here" default="$(eval int(workers) - len(remote.split()))" doc="(computed) labs on this host"/>
   <arg name="config" default="" doc="pcc_sim_node config YAML of every lab ('' = config/default.yaml)"/>
   <arg name="overrides" default="" doc="config overrides of every lab, 'key=value key=value'"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results/pool" doc="each lab writes to &lt;output_dir&gt;/&lt;lab&gt; on its own host"/>
@@ -32,6 +34,7 @@
     <arg name="logger" value="$(arg logger)"/>
     <arg name="nmr" value="$(arg nmr)"/>
     <arg name="threads" value="$(arg threads)"/>
+    <arg name="host_share" value="$(eval int(labs_per_remote_host) if lab in remote.split() else max(1, int(labs_here)))"/>
     <arg name="omp_wait_policy" value="$(arg omp_wait_policy)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="overrides" value="$(arg overrides)"/>
@@ -44,6 +47,8 @@
     <arg name="machines" value="$(arg machines)"/>
     <arg name="remote" value="$(arg remote)"/>
     <arg name="threads" value="$(arg threads)"/>
+    <arg name="labs_per_remote_host" value="$(arg labs_per_remote_host)"/>
+    <arg name="labs_here" value="$(arg labs_here)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="overrides" value="$(arg overrides)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>

@@ -220,12 +220,26 @@ def run_pool(a, todo, labs, attempts=3):
         q.put((item, 0))
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": {}, "left": len(todo), "t0": time.monotonic()}
+    # the progress also as a ROS topic: /campaign_progress (std_msgs/String JSON, latched)
+    pub = None
+    try:
+        import rospy
+        from std_msgs.msg import String
+        rospy.init_node("campaign_dispatcher", anonymous=True, disable_signals=True)
+        pub = rospy.Publisher("/campaign_progress", String, queue_size=10, latch=True)
+    except Exception as e:  # noqa: BLE001 (no rospy: the lines on stdout only)
+        print("run_campaign: no /campaign_progress topic (%s)" % e, flush=True)
 
     def progress(msg):
         with lock:
             done, left = state["done"], state["left"]
             el = time.monotonic() - state["t0"]
             eta = el / done * left if done else float("nan")
+            if pub is not None:
+                pub.publish(String(data=json.dumps({
+                    "cases": len(todo), "done": done, "left": left, "failed": list(state["failed"]),
+                    "running": dict(state["running"]), "elapsed_s": round(el, 1),
+                    "eta_s": round(eta, 1) if done else None, "event": msg})))
             print("run_campaign: pool %s (%d done, %d left, elapsed %.0f s, ETA %s s; running: %s)" % (
                 msg, done, left, el, "%.0f" % eta if done else "?",
                 ", ".join("%s=%s" % kv for kv in sorted(state["running"].items())) or "-"), flush=True)

@@ -1,6 +1,9 @@
 // pcc_sim_node: the lab's state as ROS messages (lab_msgs.hpp).
 #include "lab_msgs.hpp"
 
+#include <algorithm>
+#include <thread>
+
 #include <limits>
 #include <algorithm>
 #include <cmath>
@@ -28,11 +31,14 @@ pcc::Config node_config(ros::NodeHandle& pnh) {
     for (std::string tok; is >> tok;) sets.push_back(tok);
   }
   for (const auto& s : sets) c.set(s);
-  int seed = -1, threads = -1;
+  int seed = -1, threads = -1, host_share = 1;
   pnh.param("seed", seed, -1);
   pnh.param("threads", threads, -1);
+  pnh.param("host_share", host_share, 1);  // labs sharing this host (lab_pool.launch): "all cores" is divided
   if (seed >= 0) c.seed = seed;
   if (threads >= 0) c.simulation.threads = threads;
+  if (c.simulation.threads == 0 && host_share > 1)
+    c.simulation.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / host_share);
   c.output.progress = false;
   c.validate();
   return c;

@@ -92,8 +92,11 @@ def main():
         import rospy
         from pcc_lab.msg import LabStatus
         rospy.init_node("pool_test", anonymous=True, disable_signals=True)
+        from std_msgs.msg import String
         phase = {"p": None}
         rospy.Subscriber("/lab_0/lab_status", LabStatus, lambda m: phase.__setitem__("p", m.phase), queue_size=10)
+        prog = []
+        rospy.Subscriber("/campaign_progress", String, lambda m: prog.append(json.loads(m.data)), queue_size=100)
         out = os.path.join(tmp, "out")
         log1 = open(os.path.join(tmp, "dispatch1.log"), "w")
         t0 = time.monotonic()
@@ -124,6 +127,11 @@ def main():
         check("both labs ran cases", set(j.get("lab") for j in got.values()) == {"lab_0", "lab_1"},
               [j.get("lab") for j in got.values()])
         check("table8.csv written", os.path.exists(os.path.join(out, "table8.csv")))
+        time.sleep(0.5)
+        check("/campaign_progress: cases done, running per lab, ETA; the last says 6 done, 0 left",
+              bool(prog) and prog[-1]["done"] == len(ref) and prog[-1]["left"] == 0
+              and any(p["running"] for p in prog) and any(p["eta_s"] is not None for p in prog),
+              prog[-1:] if prog else "no message")
 
         # 2. a dispatcher killed after some cases, then restarted: only the cases left run
         out2 = os.path.join(tmp, "out2")
@@ -144,8 +152,25 @@ def main():
         check("the restarted dispatcher runs only the cases left (%s)" % want, want in txt3, txt3[:600])
         check("the restarted dispatcher exits 0 with every case done once", rc3 == 0 and sorted(jsons(out2)) == sorted(ref),
               "rc %s, %s" % (rc3, sorted(jsons(out2))))
-        print("lab_pool: 6 cases in %.1f s with a lab killed; restart ran %d case(s) in %.1f s" % (
-            t1, len(ref) - n_before, t3), flush=True)
+        # 3. the same cases through a clean pool run and through the serial local campaign (one roslaunch per
+        # case): the same table, and the times side by side
+        out3 = os.path.join(tmp, "out3")
+        t4 = time.monotonic()
+        rc4 = dispatcher(out3, env, open(os.path.join(tmp, "dispatch4.log"), "w")).wait(timeout=400)
+        t_pool = time.monotonic() - t4
+        serial = os.path.join(tmp, "serial")
+        t5 = time.monotonic()
+        s = subprocess.run(["/usr/bin/python3", SCRIPT, "--matrix", "table7", "--only", "air", "--betas",
+                            ",".join(map(str, BETAS)), "--seeds", str(len(SEEDS)), "--threads", "1", "--no-logger",
+                            "--no-nmr", "--overrides", TINY, "--launch-arg", "plot:=false", "--timeout", "240",
+                            "--output-dir", serial], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           universal_newlines=True, env=dict(os.environ))
+        t_serial = time.monotonic() - t5
+        t8p = open(os.path.join(out3, "table8.csv")).read() if rc4 == 0 else "pool failed"
+        t8s = open(os.path.join(serial, "table8.csv")).read() if s.returncode == 0 else "serial failed: " + s.stdout[-800:]
+        check("the pool's table8.csv equals the serial local campaign's", t8p == t8s, "%s\n---\n%s" % (t8p, t8s))
+        print("lab_pool: 6 cases: pool of 2 labs %.1f s, serial (one roslaunch per case) %.1f s; with a lab killed "
+              "%.1f s; restart ran %d case(s) in %.1f s" % (t_pool, t_serial, t1, len(ref) - n_before, t3), flush=True)
     finally:
         os.killpg(pool.pid, signal.SIGINT)
         try:
