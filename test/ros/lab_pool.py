@@ -6,13 +6,12 @@
     case is lost or counted twice;
   - a dispatcher killed (SIGKILL) after some cases and restarted runs only the cases left.
   test/ros/run_with_ros.sh BUILD_DIR /usr/bin/python3 test/ros/lab_pool.py PCC_LAB_BINARY   (CTest: ros_lab_pool)
-Last line: "N passed, M failed"; exit 0 only if nothing failed."""
+Every check is a unittest subTest (test/pychecks.py); exit 0 only if every check passed."""
 import glob
 import json
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -20,24 +19,15 @@ import time
 import xmlrpc.client
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path[:0] = [HERE, os.path.dirname(HERE)]
+from pychecks import check, run_checks  # noqa: E402
+from rostest_helpers import free_port  # noqa: E402
+
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "run_campaign.py")
 TINY = "sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5"
 BETAS = (45, 75, 105)
 SEEDS = (1, 2)
-results = {"passed": 0, "failed": 0}
-
-
-def check(name, cond, detail=""):
-    results["passed" if cond else "failed"] += 1
-    print(("PASS " if cond else "FAIL ") + name + ("" if cond else "  [%s]" % detail), flush=True)
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 def node_pid(master, name):
@@ -56,8 +46,7 @@ def jsons(out):
     return {os.path.basename(p)[:-5]: json.load(open(p)) for p in glob.glob(os.path.join(out, "air_*.json"))}
 
 
-def main():
-    cli = os.path.abspath(sys.argv[1])
+def main(cli):
     tmp = tempfile.mkdtemp(prefix="ros_lab_pool_")
     port = free_port()
     master = "http://localhost:%d" % port
@@ -177,13 +166,10 @@ def main():
             pool.wait(timeout=30)
         except subprocess.TimeoutExpired:
             os.killpg(pool.pid, signal.SIGKILL)
-        if results["failed"] == 0 and not os.environ.get("PCC_ROSTEST_KEEP"):
+        if not os.environ.get("PCC_ROSTEST_KEEP"):
             shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            print("kept %s" % tmp)
-    print("%d passed, %d failed" % (results["passed"], results["failed"]))
-    return 0 if results["failed"] == 0 else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli_path = os.path.abspath(sys.argv[1])
+    sys.exit(run_checks(lambda: main(cli_path), "lab_pool"))
