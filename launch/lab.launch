@@ -7,10 +7,11 @@
 <launch>
   <!-- loopback unless told otherwise: the caller's ROS_HOSTNAME if set (e.g. this machine's name, for rviz on
        another machine; docs/ros.md), else localhost -->
-  <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
+  <arg name="machine" default="" doc="roslaunch &lt;machine&gt; the lab's nodes run on ('' = this one; lab_pool.launch)"/>
+  <!-- not for a lab on another machine: there the env-loader's ROS_IP / ROS_HOSTNAME must count -->
+  <env if="$(eval machine == '')" name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
   <arg name="ns" default="" doc="namespace of the whole lab ('' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
 
-  <arg name="machine" default="" doc="roslaunch &lt;machine&gt; the lab's nodes run on ('' = this one; lab_pool.launch)"/>
   <arg name="host_share" default="1" doc="labs sharing this host (lab_pool.launch): with threads 0 each sim node takes cores / host_share threads"/>
   <arg name="sim_respawn" default="false" doc="restart pcc_sim_node when it dies (a lab of a pool comes back) instead of ending the launch"/>
 

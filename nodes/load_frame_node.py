@@ -288,9 +288,12 @@ class LoadFrame:
         except (OSError, subprocess.TimeoutExpired) as e:
             rospy.logwarn("load_frame: could not run %s (%s): inputs not checked before genesis", cli, e)
             return
-        if r.returncode != 0:
-            msg = (r.stderr.strip().splitlines() or ["exit %d" % r.returncode])[-1]
+        if r.returncode == 2:
+            msg = (r.stderr.strip().splitlines() or ["exit 2"])[-1]
             raise ProtocolError(msg.replace("pcc_lab: error: ", "bad argument: "), code=2)
+        if r.returncode != 0:  # not a verdict on the inputs: the sim node checks them again
+            rospy.logwarn("load_frame: %s check exited %d (%s): inputs not checked before genesis", cli,
+                          r.returncode, r.stderr.strip()[-200:])
 
     def run(self, p):
         t0 = time.monotonic()

@@ -199,13 +199,26 @@ def pool_command(a, ns, solution, days, seed, name, flaws):
 
 
 def lab_alive(ns):
-    """The lab answers: its sim node's generate_sample service is registered with the master."""
+    """The lab answers: its sim node's generate_sample service is registered with the master and its
+    server accepts a connection (a node killed with SIGKILL leaves its registration behind)."""
     import rosgraph
     try:
-        rosgraph.Master("/run_campaign").lookupService("/%s/generate_sample" % ns)
+        uri = rosgraph.Master("/run_campaign").lookupService("/%s/generate_sample" % ns)
+        host, port = uri[len("rosrpc://"):].rstrip("/").rsplit(":", 1)
+        socket.create_connection((host, int(port)), timeout=2.0).close()
         return True
-    except Exception:  # noqa: BLE001 (not registered, or no master)
+    except Exception:  # noqa: BLE001 (not registered, no master, or nobody listening)
         return False
+
+
+def clear_load_frame_params(ns):
+    """The private parameters of the previous case's load frame (`_flaws_layout:=` and the like stay on the
+    parameter server after the node exits): removed, so a case never inherits another's."""
+    import rosgraph
+    try:
+        rosgraph.Master("/run_campaign").deleteParam("/%s/load_frame" % ns)
+    except Exception:  # noqa: BLE001 (none set)
+        pass
 
 
 def run_pool(a, todo, labs, attempts=3):
@@ -220,6 +233,7 @@ def run_pool(a, todo, labs, attempts=3):
         q.put((item, 0))
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": {}, "left": len(todo), "t0": time.monotonic()}
+    fails = {}  # failed cases in a row, per lab
     # the progress also as a ROS topic: /campaign_progress (std_msgs/String JSON, latched)
     pub = None
     try:
@@ -262,6 +276,7 @@ def run_pool(a, todo, labs, attempts=3):
                 progress("%s does not answer: %s back in the queue; this lab stops" % (ns, name))
                 return
             cmd = pool_command(a, ns, s, d, seed, name, fl)
+            clear_load_frame_params(ns)
             log_path = os.path.join(a.output_dir, "logs", name + ".log")
             with lock:
                 state["running"][ns] = name
@@ -272,13 +287,19 @@ def run_pool(a, todo, labs, attempts=3):
                 p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
                 try:
                     rc = p.wait(timeout=a.timeout + 120 if a.timeout > 0 else None)
-                except subprocess.TimeoutExpired:
+                except subprocess.TimeoutExpired:  # stopped for good before the case goes elsewhere
                     os.killpg(p.pid, signal.SIGINT)
+                    try:
+                        p.wait(timeout=30)
+                    except subprocess.TimeoutExpired:
+                        os.killpg(p.pid, signal.SIGKILL)
+                        p.wait()
                     rc = 124
             j = read_json(os.path.join(a.output_dir, name + ".json"))
             with lock:
                 state["running"].pop(ns, None)
             if rc == 0 and j and j.get("result") == "done":
+                fails[ns] = 0
                 j["lab"] = ns
                 j["lab_attempt"] = tries + 1
                 with open(os.path.join(a.output_dir, name + ".json"), "w") as f:
@@ -290,7 +311,12 @@ def run_pool(a, todo, labs, attempts=3):
             elif rc != 2 and tries + 1 < attempts:
                 q.put(((s, d, seed, fl), tries + 1))
                 progress("%s FAILED on %s (exit %s: %s): requeued" % (name, ns, rc, (j or {}).get("message")))
+                fails[ns] = fails.get(ns, 0) + 1
+                if fails[ns] >= 3:  # this lab, not the cases, is the trouble
+                    progress("%s failed 3 cases in a row: this lab stops" % ns)
+                    return
                 time.sleep(2.0)  # the lab's sim node respawns
+                continue
             else:
                 with lock:
                     state["failed"].append(name)

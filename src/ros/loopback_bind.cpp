@@ -12,9 +12,11 @@
 //    which scripts/run_main.sh and scripts/run_campaign.py use, so rosout and the master listen on
 //    loopback too.
 //
-// Listening everywhere ("told otherwise"): PCC_LAB_LISTEN=all, or ROS_IP / ROS_HOSTNAME naming an address
-// or host other than loopback (a lab on several machines, docs/ros.md). Without ROS_IP and ROS_HOSTNAME
-// the lab listens on loopback, as the launch files (ROS_HOSTNAME=localhost) advertise.
+// The advertised name decides, in ROS's order (ROS_HOSTNAME, ROS_IP, the host name): when it resolves to
+// loopback addresses only (localhost, as the launch files set; 127.0.1.1, Debian's host name), wildcard
+// binds go to that address; when it reaches other machines (a lab on several machines, docs/ros.md) or
+// PCC_LAB_LISTEN=all, nothing is rewritten. PCC_LAB_LISTEN=loopback forces 127.0.0.1.
+#include <netdb.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/syscall.h>
@@ -26,21 +28,48 @@
 
 namespace {
 
-bool is_loopback_name(const std::string& s) {
-  return s == "localhost" || s == "::1" || s.rfind("127.", 0) == 0 || s.rfind("localhost.", 0) == 0;
+bool is_loopback_v4(in_addr a) { return (ntohl(a.s_addr) >> 24) == 127; }
+
+/// What the lab's processes advertise, in ROS's own order (roscpp determineHost, rospy
+/// get_address_override): ROS_HOSTNAME, else ROS_IP, else this machine's host name.
+std::string advertised_host() {
+  for (const char* var : {"ROS_HOSTNAME", "ROS_IP"}) {
+    const char* v = std::getenv(var);
+    if (v && *v) return v;
+  }
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) == 0) return name;
+  return "";
 }
 
-// decided once per process, from the environment at the first bind
-bool loopback_only() {
+/// The loopback IPv4 address to bind instead of 0.0.0.0, or 0 (s_addr) for no rewrite: the address the
+/// advertised name resolves to when that is a loopback address (localhost -> 127.0.0.1; Debian's host name
+/// -> 127.0.1.1), so the processes stay reachable at the address they advertise and from nowhere else.
+/// PCC_LAB_LISTEN=all: no rewrite; PCC_LAB_LISTEN=loopback: 127.0.0.1 whatever is advertised.
+in_addr loopback_target() {
+  in_addr none{};
+  none.s_addr = 0;
   const char* listen = std::getenv("PCC_LAB_LISTEN");
-  if (listen && std::strcmp(listen, "all") == 0) return false;
-  if (listen && std::strcmp(listen, "loopback") == 0) return true;
-  // ROS's own order: ROS_IP wins over ROS_HOSTNAME
-  for (const char* var : {"ROS_IP", "ROS_HOSTNAME"}) {
-    const char* v = std::getenv(var);
-    if (v && *v) return is_loopback_name(v);
+  if (listen && std::strcmp(listen, "all") == 0) return none;
+  in_addr lo{};
+  lo.s_addr = htonl(INADDR_LOOPBACK);
+  if (listen && std::strcmp(listen, "loopback") == 0) return lo;
+  const std::string host = advertised_host();
+  if (host.empty()) return none;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* res = nullptr;
+  if (getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res) return none;
+  in_addr target = none;
+  bool all_loopback = true;
+  for (addrinfo* r = res; r; r = r->ai_next) {
+    const in_addr a = reinterpret_cast<const sockaddr_in*>(r->ai_addr)->sin_addr;
+    if (!is_loopback_v4(a)) all_loopback = false;
+    else if (target.s_addr == 0) target = a;
   }
-  return true;
+  freeaddrinfo(res);
+  return all_loopback ? target : none;  // a name that reaches other machines: they are meant to connect
 }
 
 int raw_bind(int fd, const sockaddr* addr, socklen_t len) {
@@ -49,10 +78,23 @@ int raw_bind(int fd, const sockaddr* addr, socklen_t len) {
 
 }  // namespace
 
-extern "C" int pcc_loopback_active() noexcept {
-  static const bool on = loopback_only();
-  return on ? 1 : 0;
+namespace {
+thread_local bool g_in_init = false;  // a bind made by getaddrinfo itself while the target is decided
+}  // namespace
+
+/// s_addr of the loopback address wildcard binds go to (0: no rewrite), decided once per process.
+extern "C" unsigned pcc_loopback_target() noexcept {
+  if (g_in_init) return 0;
+  static const unsigned t = [] {
+    g_in_init = true;
+    const unsigned v = loopback_target().s_addr;
+    g_in_init = false;
+    return v;
+  }();
+  return t;
 }
+
+extern "C" int pcc_loopback_active() noexcept { return pcc_loopback_target() != 0 ? 1 : 0; }
 
 extern "C" int bind(int fd, const sockaddr* addr, socklen_t len) noexcept {
   if (addr && pcc_loopback_active()) {
@@ -60,7 +102,7 @@ extern "C" int bind(int fd, const sockaddr* addr, socklen_t len) noexcept {
       sockaddr_in a;
       std::memcpy(&a, addr, sizeof a);
       if (a.sin_addr.s_addr == htonl(INADDR_ANY)) {
-        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        a.sin_addr.s_addr = pcc_loopback_target();
         return raw_bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
       }
     } else if (addr->sa_family == AF_INET6 && len >= static_cast<socklen_t>(sizeof(sockaddr_in6))) {

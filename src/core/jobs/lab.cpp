@@ -440,7 +440,7 @@ double Lab::loading_fraction() {
   const double pre = 0.8 * std::min(0.99, cur.axial_strain / kExpectedPeakStrain);
   double f = pre;
   // past the peak once the stress has fallen 3 % below it: the drop towards the stop stress takes the rest
-  if (peak > 0 && cur.axial_stress < 0.97 * peak) {
+  if (peak > tc.confining_stress && cur.axial_stress < 0.97 * peak) {
     if (fraction_at_peak_ < 0) fraction_at_peak_ = std::max(loading_fraction_, pre);
     const double drop = (peak - cur.axial_stress) / (peak * (1.0 - tc.stop_at_fraction_of_peak));
     f = fraction_at_peak_ + (1.0 - fraction_at_peak_) * std::clamp(drop, 0.0, 1.0);
