@@ -211,6 +211,20 @@ def lab_alive(ns):
         return False
 
 
+def lab_files(ns):
+    """Where the lab's data logger writes (its host and folder): the HDF5 files stay there."""
+    import rosgraph
+    m = rosgraph.Master("/run_campaign")
+    out = {}
+    try:
+        uri = m.lookupNode("/%s/data_logger" % ns)
+        out["h5_host"] = uri.split("//", 1)[1].rsplit(":", 1)[0]
+        out["h5_dir"] = m.getParam("/%s/data_logger/output_dir" % ns)
+    except Exception:  # noqa: BLE001 (the lab runs no logger)
+        pass
+    return out
+
+
 def clear_load_frame_params(ns):
     """The private parameters of the previous case's load frame (`_flaws_layout:=` and the like stay on the
     parameter server after the node exits): removed, so a case never inherits another's."""
@@ -302,6 +316,10 @@ def run_pool(a, todo, labs, attempts=3):
                 fails[ns] = 0
                 j["lab"] = ns
                 j["lab_attempt"] = tries + 1
+                where = lab_files(ns)  # the logger's file: <h5_dir>/test_<test_id>_<UTC>.h5 on h5_host
+                if where:
+                    j.update(where)
+                    j["h5_pattern"] = "test_%s_*.h5" % j.get("test_id")
                 with open(os.path.join(a.output_dir, name + ".json"), "w") as f:
                     json.dump(j, f, indent=1)
                 with lock:
