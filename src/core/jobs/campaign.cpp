@@ -354,6 +354,12 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
         std::ostringstream os;
         os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa, n1 "
            << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan("")) << " (" << (k + 1) << "/" << cases.size() << ")";
+        // elapsed, and the ETA at this campaign's pace (the runs ahead include any that will be skipped)
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double ahead = static_cast<double>(cases.size()) - static_cast<double>(k + 1);
+        os.setf(std::ios::fixed);
+        os.precision(0);
+        os << ", elapsed " << el << " s, ETA " << (ran > 0 ? el / static_cast<double>(ran) * ahead : 0.0) << " s";
         say(os.str());
       } catch (const std::exception& e) {
         fail(e.what());
