@@ -152,6 +152,17 @@ def launch_command(a, solution, days, seed, name, port, logger, nmr, flaws=""):
     return cmd
 
 
+def stop_group(p, grace=30):
+    """Stop a case's process group for good: SIGINT (roslaunch shuts its nodes down), then SIGKILL after
+    `grace` seconds; reaped either way."""
+    os.killpg(p.pid, signal.SIGINT)
+    try:
+        p.wait(timeout=grace)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.wait()
+
+
 def run_case(cmd, port, log_path, timeout):
     env = dict(os.environ)
     env["ROS_MASTER_URI"] = "http://localhost:%d" % port
@@ -166,19 +177,10 @@ def run_case(cmd, port, log_path, timeout):
         except subprocess.TimeoutExpired:
             log.write("\nrun_campaign: timeout after %.0f s: SIGINT\n" % timeout)
             log.flush()
-            os.killpg(p.pid, signal.SIGINT)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+            stop_group(p)
             return 124
         except KeyboardInterrupt:
-            os.killpg(p.pid, signal.SIGINT)
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
+            stop_group(p)
             raise
 
 
@@ -302,12 +304,7 @@ def run_pool(a, todo, labs, attempts=3):
                 try:
                     rc = p.wait(timeout=a.timeout + 120 if a.timeout > 0 else None)
                 except subprocess.TimeoutExpired:  # stopped for good before the case goes elsewhere
-                    os.killpg(p.pid, signal.SIGINT)
-                    try:
-                        p.wait(timeout=30)
-                    except subprocess.TimeoutExpired:
-                        os.killpg(p.pid, signal.SIGKILL)
-                        p.wait()
+                    stop_group(p)
                     rc = 124
             j = read_json(os.path.join(a.output_dir, name + ".json"))
             with lock:
