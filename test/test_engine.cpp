@@ -2,6 +2,8 @@
 // counts, neighbour list correctness, numerical blow-up detection, spatial sort invariance.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -364,6 +366,126 @@ TEST(Stability, CriticalTimeStepScalesWithSqrtMassOverStiffness) {
   two_disks(s2, 0.3e-3, 0.3e-3, 0.0);
   bond_them(s2, 1e30, 1e30, c2.material);
   EXPECT_NEAR(s2.critical_timestep() / dt1, 0.5, 1e-9);
+}
+
+TEST(Sort, HilbertOrderIsLocalInEveryDirection) {
+  // 64 x 64 cells, one particle each, given in row-major order: the Hilbert order visits them so that
+  // consecutive particles are always neighbouring cells (unit steps), and reading the positions in any
+  // input order gives the same order of ids
+  Particles p;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) p.add(x + 0.5, y + 0.5, 0.4, 1, 1, y * 64 + x);
+  const std::vector<int> perm = spatial_order(p, 1.0);
+  for (std::size_t k = 1; k < perm.size(); ++k) {
+    const double d = std::fabs(p.x[perm[k]] - p.x[perm[k - 1]]) + std::fabs(p.y[perm[k]] - p.y[perm[k - 1]]);
+    ASSERT_DOUBLE_EQ(d, 1.0) << "step " << k;
+  }
+  EXPECT_GT(spatial_disorder(p, 1.0), 0.2);  // row-major is far from the curve
+  Particles q;
+  for (int k = static_cast<int>(perm.size()) - 1; k >= 0; --k) {  // reversed curve order
+    const int o = perm[k];
+    q.add(p.x[o], p.y[o], p.r[o], 1, 1, p.id[o]);
+  }
+  const std::vector<int> perm2 = spatial_order(q, 1.0);
+  for (std::size_t k = 0; k < perm.size(); ++k) ASSERT_EQ(q.id[perm2[k]], p.id[perm[k]]);
+  Particles sorted;
+  for (int o : perm) sorted.add(p.x[o], p.y[o], p.r[o], 1, 1, p.id[o]);
+  EXPECT_EQ(spatial_disorder(sorted, 1.0), 0.0);
+}
+
+TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
+  // Two copies of a moving bonded raft (random velocities and spins: bond shear forces and moments, contact
+  // history); after 150 cycles copy b re-sorts at a list rebuild, copy a does not. The re-sort carries
+  // every force over exactly (by id; a bond's moment changes sign when its ends swap), and the motion
+  // afterwards equals a's up to the summation order.
+  Config c = quiet_config();
+  c.simulation.damping = 0.0;
+  Simulation a(engine_params(c)), b(engine_params(c));
+  bonded_raft(a, 14, 0.3e-3, 5);
+  bonded_raft(b, 14, 0.3e-3, 5);
+  a.update_timestep();
+  b.dt = a.dt;
+  a.run(150);
+  b.run(150);
+  ASSERT_GT(spatial_disorder(b.particles, 0.6e-3), Simulation::kSpatialDisorderLimit);
+  std::vector<int> seen;
+  b.on_reorder = [&](const std::vector<int>& perm) { seen = perm; };
+  b.keep_spatial_order = true;
+  a.update_lists();
+  b.update_lists();
+  ASSERT_EQ(b.spatial_sorts(), 1);
+  ASSERT_EQ(seen.size(), b.particles.size());
+  EXPECT_LT(spatial_disorder(b.particles, 0.6e-3), 1e-12);
+  // the state moved over bit for bit
+  const std::size_t n = a.particles.size();
+  std::vector<std::size_t> at(n);  // id -> index in b
+  for (std::size_t k = 0; k < n; ++k) at[b.particles.id[k]] = k;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t q = at[a.particles.id[k]];
+    ASSERT_EQ(a.particles.x[k], b.particles.x[q]);
+    ASSERT_EQ(a.particles.vx[k], b.particles.vx[q]);
+    ASSERT_EQ(a.particles.w[k], b.particles.w[q]);
+  }
+  ASSERT_EQ(a.bonds.size(), b.bonds.size());
+  auto same_bond = [&](std::size_t k, double tol) {
+    const auto ai = a.particles.id[a.bonds.i[k]], bi = b.particles.id[b.bonds.i[k]], bj = b.particles.id[b.bonds.j[k]];
+    const auto aj = a.particles.id[a.bonds.j[k]];
+    ASSERT_TRUE((ai == bi && aj == bj) || (ai == bj && aj == bi)) << "bond " << k;
+    ASSERT_LT(b.bonds.i[k], b.bonds.j[k]);
+    const double sgn = ai == bi ? 1.0 : -1.0;
+    const double scale = std::max({std::fabs(a.bonds.fn[k]), std::fabs(a.bonds.fs[k]), 1e-6});
+    EXPECT_NEAR(a.bonds.fn[k], b.bonds.fn[k], tol * scale);
+    EXPECT_NEAR(a.bonds.fs[k], b.bonds.fs[k], tol * scale);
+    EXPECT_NEAR(a.bonds.mom[k], sgn * b.bonds.mom[k], tol * std::max(std::fabs(a.bonds.mom[k]), 1e-9));
+    EXPECT_EQ(a.bonds.intact[k], b.bonds.intact[k]);
+  };
+  std::size_t swapped = 0, loaded = 0;
+  for (std::size_t k = 0; k < a.bonds.size(); ++k) {
+    same_bond(k, 0.0);
+    swapped += a.particles.id[a.bonds.i[k]] != b.particles.id[b.bonds.i[k]];
+    loaded += a.bonds.intact[k] && std::fabs(a.bonds.mom[k]) > 0 && std::fabs(a.bonds.fs[k]) > 0;
+  }
+  EXPECT_GT(swapped, 10u);  // the test exercises swapped ends
+  EXPECT_GT(loaded, a.bonds.size() / 2);
+  // contact history by id pair
+  auto pair_fs = [](const Simulation& s) {
+    std::map<std::pair<std::int64_t, std::int64_t>, double> m;
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+      auto u = s.particles.id[s.pairs.i[k]], v = s.particles.id[s.pairs.j[k]];
+      m[{std::min(u, v), std::max(u, v)}] = s.pairs.fs[k];
+    }
+    return m;
+  };
+  const auto fa = pair_fs(a), fb = pair_fs(b);
+  ASSERT_EQ(fa.size(), fb.size());
+  std::size_t with_history = 0;
+  for (const auto& kv : fa) {
+    ASSERT_EQ(fb.at(kv.first), kv.second);
+    with_history += kv.second != 0;
+  }
+  EXPECT_GT(with_history, 0u);
+  // then the same motion, and the same cracks (by bond index): weaken some bonds now, so that they break
+  // after the re-sort
+  double smax = 0;
+  for (std::size_t k = 0; k < a.bonds.size(); ++k) smax = std::max(smax, std::fabs(a.bonds.fn[k]) / a.bonds.area[k]);
+  for (std::size_t k = 0; k < a.bonds.size(); k += 5) {
+    a.bonds.sigma_c[k] = b.bonds.sigma_c[k] = 0.2 * smax;
+    a.bonds.tau_c[k] = b.bonds.tau_c[k] = 0.2 * smax;
+  }
+  a.bonds_changed();
+  b.bonds_changed();
+  a.run(300);
+  b.run(300);
+  for (std::size_t k = 0; k < n; ++k) at[b.particles.id[k]] = k;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t q = at[a.particles.id[k]];
+    EXPECT_NEAR(a.particles.x[k], b.particles.x[q], 1e-15);
+    EXPECT_NEAR(a.particles.y[k], b.particles.y[q], 1e-15);
+  }
+  for (std::size_t k = 0; k < a.bonds.size(); ++k) same_bond(k, 1e-8);
+  ASSERT_EQ(a.cracks.size(), b.cracks.size());
+  EXPECT_GT(a.cracks.size(), 5u);
+  for (std::size_t k = 0; k < a.cracks.size(); ++k) EXPECT_EQ(a.cracks[k].bond, b.cracks[k].bond);
 }
 
 TEST(Sort, SpatialSortKeepsThePhysics) {

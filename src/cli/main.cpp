@@ -74,6 +74,7 @@ const char* kUsage =
     "  pcc_lab probe --sample S.h5 [--targets REF.h5]  virtual NMR probe: porosity, Eq. 1 damage, pore/T2 histograms\n"
     "  pcc_lab damage --solution NAME [--days D]    D_p(t) of Eq. 9, 0..D days (default 90) (JSON)\n"
     "  pcc_lab bench --case DIR [--threads N] [--steps N] [--tile K] [--backend auto|scalar|avx2|avx512]\n"
+    "                [--order rows|hilbert]\n"
     "      time the shared peer case (packing.txt, bonds.txt, walls.in), or K x K copies of it (JSON: ns per\n"
     "      particle-step, peak_rss_mb)\n"
     "  pcc_lab config [--config FILE] [--set key=value]...   effective configuration as commented YAML\n"
@@ -92,6 +93,7 @@ struct Args {
   int workers = 2;
   int tile = 1;  // bench: K x K copies of the case
   std::string backend;  // bench: simulation.backend
+  std::string order = "rows";  // bench: the particle order (spatial curve)
   std::string checkpoint, resume;  // biaxial: checkpoint file, checkpoint to resume
   long long checkpoint_every = 0;
   bool has_workers = false;
@@ -166,7 +168,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& command_opt
       {"nmr", {"--targets"}},
       {"probe", {"--config", "--set", "--sample", "--targets"}},
       {"damage", {"--config", "--set", "--solution", "--days"}},
-      {"bench", {"--case", "--threads", "--steps", "--tile", "--backend"}},
+      {"bench", {"--case", "--threads", "--steps", "--tile", "--backend", "--order"}},
       {"config", {"--config", "--set", "--seed", "--threads", "--solution", "--days"}},
       {"keys", {}},
       {"check", {"--config", "--set", "--seed", "--solution", "--days", "--flaws"}},
@@ -210,6 +212,7 @@ const std::map<std::string, OptionSpec>& option_specs() {
       {"--steps", {"--steps", "cycles to time", false}},
       {"--tile", {"--tile", "K: time K x K copies of the case", false}},
       {"--backend", {"--backend", "engine backend: auto, scalar, avx2, avx512", false}},
+      {"--order", {"--order", "particle order: rows (default) or hilbert", false}},
   };
   return m;
 }
@@ -280,6 +283,11 @@ Args parse(int argc, char** argv) {
   if (given("--steps")) a.steps = to_int("--steps", value("--steps"));
   if (given("--tile")) a.tile = to_int_in("--tile", value("--tile"), 1, 64);
   if (given("--backend")) a.backend = value("--backend");
+  if (given("--order")) {
+    a.order = value("--order");
+    if (a.order != "rows" && a.order != "hilbert")
+      throw pcc::InputError("--order must be rows or hilbert, got '" + a.order + "'");
+  }
   if (given("--checkpoint")) a.checkpoint = value("--checkpoint");
   if (given("--checkpoint-every")) a.checkpoint_every = to_int("--checkpoint-every", value("--checkpoint-every"));
   if (given("--resume")) a.resume = value("--resume");
@@ -431,7 +439,7 @@ int run(int argc, char** argv) {
     if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
     if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
     auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile,
-                                 a.backend.empty() ? "auto" : a.backend);
+                                 a.backend.empty() ? "auto" : a.backend, a.order);
     ordered_json j;
     j["threads"] = r.threads;
     j["particles"] = r.particles;
@@ -448,6 +456,8 @@ int run(int argc, char** argv) {
     j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
     j["top_wall_force"] = r.top_wall_force;  // [N] at the last step (reduced units of the case)
     j["backend"] = r.backend;
+    j["order"] = a.order;
+    j["spatial_sorts"] = r.spatial_sorts;
     std::cout << j.dump() << std::endl;
     return 0;
   }

@@ -2,6 +2,7 @@
 #include "lab_msgs.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <thread>
 
 #include <limits>
@@ -246,7 +247,10 @@ visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const st
   std::vector<double> field(P.size(), 0.0);
   double fmax = 1e-30;
   for (std::size_t k = 0; k < P.size(); ++k) {
-    if (color_field == "displacement" && k < x_ref.size()) field[k] = std::hypot(P.x[k] - x_ref[k], P.y[k] - y_ref[k]);
+    if (color_field == "displacement") {  // x_ref, y_ref by stable id
+      const auto id = static_cast<std::size_t>(P.id[k]);
+      if (id < x_ref.size() && std::isfinite(x_ref[id])) field[k] = std::hypot(P.x[k] - x_ref[id], P.y[k] - y_ref[id]);
+    }
     fmax = std::max(fmax, field[k]);
   }
   if (color_field != "displacement") {

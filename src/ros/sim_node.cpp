@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -201,8 +202,16 @@ class SimNode {
     return true;  // the call itself succeeded: the answer says no
   }
   std::string new_sample(const std::string& msg) {
-    x_ref_ = lab_.sim().particles.x;
-    y_ref_ = lab_.sim().particles.y;
+    // reference positions by stable id (the engine may re-sort the particles during a test)
+    const auto& P = lab_.sim().particles;
+    std::int64_t idmax = -1;
+    for (auto id : P.id) idmax = std::max(idmax, id);
+    x_ref_.assign(static_cast<std::size_t>(idmax + 1), std::numeric_limits<double>::quiet_NaN());
+    y_ref_ = x_ref_;
+    for (std::size_t k = 0; k < P.size(); ++k) {
+      x_ref_[P.id[k]] = P.x[k];
+      y_ref_[P.id[k]] = P.y[k];
+    }
     published_cracks_ = lab_.sim().cracks.size();
     crack_seq_ = 0;  // crack events of a new sample count from 0 (corrosion cracks first)
     counts_sent_ = false;

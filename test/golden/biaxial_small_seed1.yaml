@@ -10,11 +10,14 @@
 # History: 2026-12-16 values (236.13 MPa, 52.00 GPa, 1501 bonds) came from the -march=native build, whose
 # compiler fused multiply-adds; the portable build without contraction rounds differently, and this small,
 # chaotic sample moves by 4 % in peak (one seed's draw, well inside the seed scatter).
+# 2026-12-17 (later): the test keeps its particles in spatial order (re-sorted at a list rebuild once 5 % of
+# them are out of order; here 4 times), which changes the summation order: peak 246.548 -> 246.589 MPa
+# (+0.017 %), E 51.433 -> 51.451 GPa; particles, bonds and the strain at peak unchanged.
 figures:
-  peak_axial_stress_mpa: {value: 246.54771257407128, rel_tol: 0.005}
-  youngs_modulus_gpa: {value: 51.43272539832148, rel_tol: 0.005}
-  poisson_ratio: {value: 0.23530809710486617, rel_tol: 0.01}
+  peak_axial_stress_mpa: {value: 246.5885140778671, rel_tol: 0.005}
+  youngs_modulus_gpa: {value: 51.451153565129076, rel_tol: 0.005}
+  poisson_ratio: {value: 0.23527041360208203, rel_tol: 0.01}
   particles: {value: 748, rel_tol: 0}
   bonds: {value: 1502, rel_tol: 0}
-  crack_initiation_stress_mpa: {value: 77.08502614623424, rel_tol: 0.01}
+  crack_initiation_stress_mpa: {value: 77.08502614625614, rel_tol: 0.01}
   axial_strain_at_peak: {value: 0.004900055856532982, rel_tol: 0.01}

@@ -54,8 +54,21 @@ class NeighborSearch {
   std::int64_t builds_ = 0;
 };
 
-/// Spatial order of particles (cells in rows, bottom to top) for cache locality: returns a permutation
-/// perm with perm[new] = old.
-std::vector<int> spatial_order(const Particles& p, double cell);
+/// The order particles are kept in (cache locality of the link loops), over cells of a grid on the
+/// particles' bounding box:
+/// - rows: cell rows bottom to top, alternate rows reversed (a boustrophedon curve). Neighbours are at
+///   most about two rows of particles apart, so the engine's packed window (one tile plus the rows its
+///   links reach) stays small: the default, measured fastest (docs/benchmark.md).
+/// - hilbert: the Hilbert curve; neighbours are near in every direction, but a few pairs across the
+///   curve's quadrant boundaries are far apart in index.
+enum class SpatialCurve { rows, hilbert };
+/// Position of each particle's cell (size `cell` [m]) along the curve.
+std::vector<std::uint64_t> spatial_keys(const Particles& p, double cell, SpatialCurve curve = SpatialCurve::rows);
+/// Spatial order of particles along the curve, ties (one cell) by stable id: returns a permutation perm
+/// with perm[new] = old. It depends on the positions and ids only, never on the order they came in.
+std::vector<int> spatial_order(const Particles& p, double cell, SpatialCurve curve = SpatialCurve::rows);
+/// Fraction of consecutive particles (in index order) whose keys descend: 0 right after a spatial sort,
+/// growing as particles move out of curve order.
+double spatial_disorder(const Particles& p, double cell, SpatialCurve curve = SpatialCurve::rows);
 
 }  // namespace pcc

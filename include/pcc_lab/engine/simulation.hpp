@@ -141,8 +141,22 @@ class Simulation {
   double critical_timestep();
   /// Use simulation.timestep if set (>0), else the critical step; applies density scaling if enabled.
   void update_timestep();
-  /// Reorder particles spatially (cache locality); bonds and pairs are remapped.
+  /// Reorder particles along spatial_curve (cache locality; neighbor.hpp spatial_order), ties by id;
+  /// bonds, pairs (with their contact history) and wall candidates are renumbered, and the bonds put in
+  /// (i, j) order. For setup: a bond's index is its name from then on.
   void sort_spatially();
+  /// The curve of sort_spatially and of the in-run re-sorts (neighbor.hpp; rows unless a benchmark asks).
+  SpatialCurve spatial_curve = SpatialCurve::rows;
+  /// Keep particles in curve order during a run: at each neighbour-list rebuild, when more than
+  /// kSpatialDisorderLimit of consecutive particles are out of curve order, they are re-sorted
+  /// (bonds keep their index; pairs, walls and crack log follow). Off by default: whoever holds
+  /// per-particle arrays across cycles sets on_reorder. Particles keep their stable id (particles.id).
+  bool keep_spatial_order = false;
+  static constexpr double kSpatialDisorderLimit = 0.05;
+  /// Called after the particles were re-ordered (perm[new] = old).
+  std::function<void(const std::vector<int>& perm)> on_reorder;
+  /// Spatial sorts so far (sort_spatially and the in-run re-sorts).
+  std::int64_t spatial_sorts() const { return spatial_sorts_; }
   /// Drop particles (keep[i] == 0); their bonds go with them.
   void remove_particles(const std::vector<char>& keep);
   /// Call after changing particles/bonds by hand: rebuilds the neighbour list and the adjacency.
@@ -233,6 +247,8 @@ class Simulation {
   void record_break(std::int32_t k, CrackMode mode, std::vector<CrackEvent>& events);
   void build_chunks();
 
+  void permute_particles(const std::vector<int>& perm);  // perm[new] = old; keeps all history
+  std::int64_t spatial_sorts_ = 0;
   void rebuild_lists();   // neighbour search, wall candidates, then derive_lists()
   void derive_lists();    // blocks, item partition, chunks of links, tiles, inverse masses
   void check_blowup();

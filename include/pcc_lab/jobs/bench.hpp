@@ -20,14 +20,16 @@ struct BenchResult {
   int tile = 1;
   double peak_rss_mb = 0;  ///< peak resident memory of the process [MB]
   std::string backend;     ///< engine backend that ran (scalar, avx2, avx512)
+  std::int64_t spatial_sorts = 0;  ///< sorts of the particle order (the setup one and any in the loop)
 };
 
 /// Case directory holds packing.txt (x y r), bonds.txt (i j r0) and walls.in (ybot, ytop0, H0).
 /// Reduced units of the case: density 1 (mass = pi r^2), kn = 1e5, friction 0.5, dt = 2e-4,
 /// top wall at strain rate 2.5e-3. tile K > 1 runs K x K copies of the case side by side (shifted by the
 /// packing's width and the wall gap; no bonds between copies; one pair of walls over the whole stack).
-/// backend: simulation.backend (auto, scalar, avx2, avx512).
+/// backend: simulation.backend (auto, scalar, avx2, avx512). order: the particle order, "rows" (the
+/// engine's default) or "hilbert" (neighbor.hpp SpatialCurve), kept through the loop as in a test.
 BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile = 1,
-                           const std::string& backend = "auto");
+                           const std::string& backend = "auto", const std::string& order = "rows");
 
 }  // namespace pcc

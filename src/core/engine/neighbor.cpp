@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace pcc {
 
@@ -67,19 +68,67 @@ inline int cell_of(const Grid& g, double x, double y, int& cx, int& cy) {
 }
 }  // namespace
 
-std::vector<int> spatial_order(const Particles& p, double cell) {
+namespace {
+// Index of cell (x, y) along the Hilbert curve that fills the 2^order x 2^order square (the classic
+// xy -> d conversion: per level, the quadrant's offset, then rotate/flip the frame into the sub-curve's).
+std::uint64_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
+  std::uint64_t d = 0;
+  for (std::uint32_t s = 1u << (order - 1); s > 0; s >>= 1) {
+    const std::uint32_t rx = (x & s) ? 1u : 0u, ry = (y & s) ? 1u : 0u;
+    d += static_cast<std::uint64_t>(s) * s * ((3u * rx) ^ ry);
+    if (ry == 0) {
+      if (rx == 1) {
+        x = s - 1 - (x & (s - 1)) + (x & ~(s - 1));
+        y = s - 1 - (y & (s - 1)) + (y & ~(s - 1));
+      }
+      std::swap(x, y);
+    }
+  }
+  return d;
+}
+}  // namespace
+
+std::vector<std::uint64_t> spatial_keys(const Particles& p, double cell, SpatialCurve curve) {
   Grid g = make_grid(p, cell);
   const std::size_t n = p.size();
-  std::vector<int> key(n), perm(n);
+  // the long side of the box runs along the curve's first two quadrants (y for a standing sample), so
+  // the cells of the box form one contiguous run of the curve
+  const bool transpose = g.nx > g.ny;
+  int order = 1;
+  while ((1 << order) < std::max(g.nx, g.ny)) ++order;
+  std::vector<std::uint64_t> key(n);
   for (std::size_t k = 0; k < n; ++k) {
     int cx, cy;
-    int c = cell_of(g, p.x[k], p.y[k], cx, cy);
-    // serpentine rows keep consecutive cells adjacent
-    key[k] = (cy % 2 == 0) ? c : cy * g.nx + (g.nx - 1 - cx);
+    cell_of(g, p.x[k], p.y[k], cx, cy);
+    const auto ux = static_cast<std::uint32_t>(transpose ? cy : cx), uy = static_cast<std::uint32_t>(transpose ? cx : cy);
+    if (curve == SpatialCurve::hilbert) key[k] = hilbert_index(ux, uy, order);
+    else key[k] = static_cast<std::uint64_t>(cy) * g.nx + ((cy % 2 == 0) ? cx : g.nx - 1 - cx);  // serpentine rows
   }
+  return key;
+}
+
+std::vector<int> spatial_order(const Particles& p, double cell, SpatialCurve curve) {
+  const std::vector<std::uint64_t> key = spatial_keys(p, cell, curve);
+  const std::size_t n = p.size();
+  std::vector<int> perm(n);
   std::iota(perm.begin(), perm.end(), 0);
-  std::stable_sort(perm.begin(), perm.end(), [&](int a, int b) { return key[a] < key[b]; });
+  // ties (one cell) by the stable id: the order is a function of the state, not of the order it came in
+  const bool ids = p.id.size() == n;
+  std::sort(perm.begin(), perm.end(), [&](int a, int b) {
+    if (key[a] != key[b]) return key[a] < key[b];
+    if (ids && p.id[a] != p.id[b]) return p.id[a] < p.id[b];
+    return a < b;
+  });
   return perm;
+}
+
+double spatial_disorder(const Particles& p, double cell, SpatialCurve curve) {
+  const std::size_t n = p.size();
+  if (n < 2) return 0.0;
+  const std::vector<std::uint64_t> key = spatial_keys(p, cell, curve);
+  std::size_t descents = 0;
+  for (std::size_t k = 1; k < n; ++k) descents += key[k] < key[k - 1] ? 1 : 0;
+  return static_cast<double>(descents) / static_cast<double>(n - 1);
 }
 
 void NeighborSearch::rebuild(const Particles& p, double skin, PairList& pairs) {

@@ -116,48 +116,96 @@ void Simulation::remove_particles(const std::vector<char>& keep) {
   invalidate();
 }
 
-void Simulation::sort_spatially() {
-  const std::size_t n = particles.size();
-  if (n == 0) return;
+namespace {
+double largest_radius(const Particles& p) {
   double rmax = 0;
-  for (double R : particles.r) rmax = std::max(rmax, R);
-  std::vector<int> perm = spatial_order(particles, 2 * rmax);
-  Particles q;
-  q.resize(n);
+  for (double R : p.r) rmax = std::max(rmax, R);
+  return rmax;
+}
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<int>& perm) {
+  if (v.size() != perm.size()) return;  // an array not in use (e.g. resultants before the first cycle)
+  std::vector<T> q(v.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) q[k] = v[perm[k]];
+  v.swap(q);
+}
+
+template <class T>
+void gather(std::vector<T>& v, const std::vector<std::size_t>& order) {
+  std::vector<T> q(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) q[k] = v[order[k]];
+  v.swap(q);
+}
+}  // namespace
+
+void Simulation::permute_particles(const std::vector<int>& perm) {
+  const std::size_t n = particles.size();
   std::vector<int> inv(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const int o = perm[k];
-    inv[o] = static_cast<int>(k);
-    q.x[k] = particles.x[o]; q.y[k] = particles.y[o]; q.vx[k] = particles.vx[o]; q.vy[k] = particles.vy[o];
-    q.w[k] = particles.w[o]; q.theta[k] = particles.theta[o]; q.r[k] = particles.r[o];
-    q.m[k] = particles.m[o]; q.I[k] = particles.I[o]; q.id[k] = particles.id[o];
-  }
-  particles = std::move(q);
-  // remap bonds, keep i < j (swapping ends flips the sign of the moment, not of Fn/Fs), sort by (i, j)
-  const std::size_t nbnd = bonds.size();
-  std::vector<std::size_t> order(nbnd);
-  for (std::size_t k = 0; k < nbnd; ++k) {
+  for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<int>(k);
+  Particles& P = particles;
+  permute(P.x, perm); permute(P.y, perm); permute(P.vx, perm); permute(P.vy, perm); permute(P.w, perm);
+  permute(P.theta, perm); permute(P.r, perm); permute(P.m, perm); permute(P.I, perm);
+  permute(P.fx, perm); permute(P.fy, perm); permute(P.mz, perm); permute(P.id, perm);
+  // bonds keep their index (crack events and files name bonds by it); their ends are renumbered with
+  // i < j kept. Swapping the ends flips the normal n and the tangent t = perp(n) together, so Fn and Fs
+  // (components along n and t) are unchanged, while the moment, carried as the one on end i, changes sign.
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
     int a = inv[bonds.i[k]], b = inv[bonds.j[k]];
     if (a > b) { std::swap(a, b); bonds.mom[k] = -bonds.mom[k]; }
     bonds.i[k] = a; bonds.j[k] = b;
   }
+  // listed pairs keep their contact history (Fs, Fn as for bonds), renumbered, i < j, sorted by (i, j)
+  // as the neighbour search's history merge reads them
+  const std::size_t np = pairs.size();
+  for (std::size_t k = 0; k < np; ++k) {
+    int a = inv[pairs.i[k]], b = inv[pairs.j[k]];
+    if (a > b) std::swap(a, b);
+    pairs.i[k] = a; pairs.j[k] = b;
+  }
+  std::vector<std::size_t> order(np);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return pairs.i[a] != pairs.i[b] ? pairs.i[a] < pairs.i[b] : pairs.j[a] < pairs.j[b];
+  });
+  gather(pairs.i, order); gather(pairs.j, order);
+  if (pairs.fs.size() == np) gather(pairs.fs, order);
+  if (pairs.fn.size() == np) gather(pairs.fn, order);
+  if (pairs.kn.size() == np) gather(pairs.kn, order);
+  if (pairs.ks.size() == np) gather(pairs.ks, order);
+  // wall candidates, ascending, with their shear history
+  for (auto& w : walls) {
+    std::vector<std::size_t> co(w.cand.size());
+    for (auto& c : w.cand) c = inv[c];
+    std::iota(co.begin(), co.end(), 0);
+    std::sort(co.begin(), co.end(), [&](std::size_t a, std::size_t b) { return w.cand[a] < w.cand[b]; });
+    gather(w.cand, co);
+    if (w.cand_fs.size() == co.size()) gather(w.cand_fs, co);
+  }
+  ++spatial_sorts_;
+  invalidate();
+  if (on_reorder) on_reorder(perm);
+}
+
+void Simulation::sort_spatially() {
+  const std::size_t n = particles.size();
+  if (n == 0) return;
+  permute_particles(spatial_order(particles, 2 * largest_radius(particles), spatial_curve));
+  // at setup the bonds are also put in (i, j) order (a bond's index is its name in files from here on)
+  const std::size_t nbnd = bonds.size();
+  std::vector<std::size_t> order(nbnd);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return bonds.i[a] != bonds.i[b] ? bonds.i[a] < bonds.i[b] : bonds.j[a] < bonds.j[b];
   });
-  Bonds nb = bonds;
-  for (std::size_t k = 0; k < nbnd; ++k) {
-    const std::size_t o = order[k];
-    nb.i[k] = bonds.i[o]; nb.j[k] = bonds.j[o]; nb.rbar0[k] = bonds.rbar0[o]; nb.damage[k] = bonds.damage[o];
-    nb.rbar[k] = bonds.rbar[o]; nb.area[k] = bonds.area[o]; nb.inertia[k] = bonds.inertia[o];
-    nb.kn[k] = bonds.kn[o]; nb.ks[k] = bonds.ks[o]; nb.fn[k] = bonds.fn[o]; nb.fs[k] = bonds.fs[o];
-    nb.mom[k] = bonds.mom[o]; nb.sigma_c[k] = bonds.sigma_c[o]; nb.tau_c[k] = bonds.tau_c[o];
-    nb.intact[k] = bonds.intact[o]; nb.mode[k] = bonds.mode[o];
-  }
-  bonds = std::move(nb);
-  pairs = PairList{};
-  for (auto& w : walls) { w.cand.clear(); w.cand_fs.clear(); }
-  invalidate();
+  gather(bonds.i, order); gather(bonds.j, order); gather(bonds.rbar0, order); gather(bonds.damage, order);
+  gather(bonds.rbar, order); gather(bonds.area, order); gather(bonds.inertia, order); gather(bonds.kn, order);
+  gather(bonds.ks, order); gather(bonds.fn, order); gather(bonds.fs, order); gather(bonds.mom, order);
+  gather(bonds.sigma_c, order); gather(bonds.tau_c, order); gather(bonds.intact, order); gather(bonds.mode, order);
+  std::vector<std::int64_t> renamed(nbnd);
+  for (std::size_t k = 0; k < nbnd; ++k) renamed[order[k]] = static_cast<std::int64_t>(k);
+  for (auto& c : cracks)
+    if (c.bond >= 0 && static_cast<std::size_t>(c.bond) < nbnd) c.bond = renamed[c.bond];
 }
 
 // ---------------------------------------------------------------- time step
@@ -269,6 +317,14 @@ void partition_items(const std::vector<std::int32_t>& ii, const std::vector<std:
 
 void Simulation::rebuild_lists() {
   const double skin = params.simulation.skin * params.rmin;
+  // keep the Hilbert order (cache locality) once particles have moved out of it; the test reads the
+  // state only, so every run through the same state (any thread count, resumed, or from a saved
+  // sample) re-sorts at the same cycle
+  if (keep_spatial_order && particles.size() > 1) {
+    const double cell = 2 * largest_radius(particles);
+    if (spatial_disorder(particles, cell, spatial_curve) > kSpatialDisorderLimit)
+      permute_particles(spatial_order(particles, cell, spatial_curve));
+  }
   search_.rebuild(particles, skin, pairs);
   const std::size_t np = pairs.size();
   pairs.kn.resize(np);

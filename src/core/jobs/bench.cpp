@@ -26,7 +26,8 @@ double wall_var(const std::string& text, const std::string& name) {
 }  // namespace
 
 BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile,
-                           const std::string& backend) {
+                           const std::string& backend, const std::string& order) {
+  if (order != "rows" && order != "hilbert") throw InputError("bench order must be rows or hilbert, got '" + order + "'");
   if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
   const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
   std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
@@ -138,7 +139,9 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   sim.walls[kTop].pos = ybot + tile * H;
   sim.walls[kLeft].active = false;
   sim.walls[kRight].active = false;
+  sim.spatial_curve = order == "hilbert" ? SpatialCurve::hilbert : SpatialCurve::rows;
   sim.sort_spatially();
+  sim.keep_spatial_order = true;  // as in a test
   sim.dt = dt;
   sim.walls[kTop].vel = -erate * H0 * tile;
   sim.set_threads(threads);
@@ -158,6 +161,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   res.final_axial_strain = (ybot + tile * H - sim.walls[kTop].pos) / (H0 * tile);
   res.tile = tile;
   res.backend = sim.backend();
+  res.spatial_sorts = sim.spatial_sorts();
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   res.peak_rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kB

@@ -12,6 +12,9 @@
 namespace pcc {
 
 BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
+  // the particles stay in Hilbert order through the test (re-sorted at a list rebuild once out of order;
+  // the test holds no per-particle arrays, outputs name particles by id and bonds by their fixed index)
+  sim_.keep_spatial_order = true;
   start_step_ = sim_.step_count;
   release_from_ = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
   sim_.context_cause = CrackCause::load;
