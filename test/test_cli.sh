@@ -483,7 +483,13 @@ check "bench --backend scalar: JSON backend scalar, the same top-wall force as a
     jq "$tmp/bench_gen_scalar.out" "d['backend'] == 'scalar' and d['top_wall_force'] == __import__('json').loads(open('$tmp/bench_gen.out').read().splitlines()[-1])['top_wall_force'] and d['top_wall_force'] != 0"
 check "bench (auto): JSON backend is one of scalar, avx2, avx512" \
     jq "$tmp/bench_gen.out" "d['backend'] in ('scalar', 'avx2', 'avx512')"
+run bench_gen_hilbert bench --case "$gen_dir" --threads 1 --steps 200 --order hilbert
+check "bench --order hilbert: JSON order hilbert, top-wall force within 1e-9 of rows (only the summation order differs); rows by default" \
+    jq "$tmp/bench_gen_hilbert.out" "d['order'] == 'hilbert' and abs(d['top_wall_force'] / __import__('json').loads(open('$tmp/bench_gen.out').read().splitlines()[-1])['top_wall_force'] - 1) < 1e-9 and __import__('json').loads(open('$tmp/bench_gen.out').read().splitlines()[-1])['order'] == 'rows'"
+check "bench: bytes_per_particle_by_structure names particles, bonds, pairs and the link records, their sum engine_total" \
+    jq "$tmp/bench_gen.out" "all(d['bytes_per_particle_by_structure'][k] > 0 for k in ('particles', 'bonds', 'pairs', 'link_chunks', 'link_cold')) and abs(sum(v for k, v in d['bytes_per_particle_by_structure'].items() if k != 'engine_total') - d['bytes_per_particle_by_structure']['engine_total']) < 1e-6"
 bad_input bench_tile0 --tile bench --case "$gen_dir" --tile 0
+bad_input bench_badorder --order bench --case "$gen_dir" --steps 10 --order morton
 bad_input bench_badbackend simulation.backend bench --case "$gen_dir" --steps 10 --backend sse9
 # spoiled case files: each is exit 2 naming the file and the line (no crash, no run)
 spoil() {  # spoil NAME FILE SED-EXPR NEEDLE

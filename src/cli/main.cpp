@@ -458,6 +458,16 @@ int run(int argc, char** argv) {
     j["backend"] = r.backend;
     j["order"] = a.order;
     j["spatial_sorts"] = r.spatial_sorts;
+    {  // where the bytes are: engine heap per structure, per particle [B]
+      ordered_json m;
+      double total = 0;
+      for (const auto& kv : r.memory) {
+        m[kv.first] = static_cast<double>(kv.second) / static_cast<double>(r.particles);
+        total += static_cast<double>(kv.second);
+      }
+      m["engine_total"] = total / static_cast<double>(r.particles);
+      j["bytes_per_particle_by_structure"] = m;
+    }
     std::cout << j.dump() << std::endl;
     return 0;
   }

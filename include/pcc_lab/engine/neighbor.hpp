@@ -46,6 +46,8 @@ class NeighborSearch {
     builds_ = builds;
   }
   bool valid(std::size_t n) const { return x0_.size() == n; }
+  /// Heap bytes held (reference state and cell lists).
+  std::size_t memory_bytes() const;
 
  private:
   double skin_ = 0;

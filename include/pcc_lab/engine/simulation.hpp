@@ -21,6 +21,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pcc_lab/base/config.hpp"
@@ -155,6 +156,10 @@ class Simulation {
   static constexpr double kSpatialDisorderLimit = 0.05;
   /// Called after the particles were re-ordered (perm[new] = old).
   std::function<void(const std::vector<int>& perm)> on_reorder;
+  /// Heap bytes held by the engine, per structure (name, bytes): the public state (particles, bonds,
+  /// pairs, walls, crack log) and the engine's own lists (neighbour search, packed records, link chunks,
+  /// item lists). Capacities, so what the allocator holds, not what is in use.
+  std::vector<std::pair<std::string, std::size_t>> memory_breakdown() const;
   /// Spatial sorts so far (sort_spatially and the in-run re-sorts).
   std::int64_t spatial_sorts() const { return spatial_sorts_; }
   /// Drop particles (keep[i] == 0); their bonds go with them.

@@ -5,6 +5,8 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pcc {
 
@@ -21,6 +23,7 @@ struct BenchResult {
   double peak_rss_mb = 0;  ///< peak resident memory of the process [MB]
   std::string backend;     ///< engine backend that ran (scalar, avx2, avx512)
   std::int64_t spatial_sorts = 0;  ///< sorts of the particle order (the setup one and any in the loop)
+  std::vector<std::pair<std::string, std::size_t>> memory;  ///< engine heap by structure, at the end [B]
 };
 
 /// Case directory holds packing.txt (x y r), bonds.txt (i j r0) and walls.in (ybot, ytop0, H0).

@@ -88,6 +88,11 @@ std::uint64_t hilbert_index(std::uint32_t x, std::uint32_t y, int order) {
 }
 }  // namespace
 
+std::size_t NeighborSearch::memory_bytes() const {
+  return (x0_.capacity() + y0_.capacity() + r0_.capacity()) * sizeof(double) +
+         (cell_start_.capacity() + cell_items_.capacity()) * sizeof(std::int32_t);
+}
+
 std::vector<std::uint64_t> spatial_keys(const Particles& p, double cell, SpatialCurve curve) {
   Grid g = make_grid(p, cell);
   const std::size_t n = p.size();

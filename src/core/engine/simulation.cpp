@@ -187,6 +187,43 @@ void Simulation::permute_particles(const std::vector<int>& perm) {
   if (on_reorder) on_reorder(perm);
 }
 
+namespace {
+template <class T>
+std::size_t heap(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
+template <class T>
+std::size_t heap(const std::vector<std::vector<T>>& v) {
+  std::size_t s = v.capacity() * sizeof(std::vector<T>);
+  for (const auto& e : v) s += heap(e);
+  return s;
+}
+}  // namespace
+
+std::vector<std::pair<std::string, std::size_t>> Simulation::memory_breakdown() const {
+  const Particles& P = particles;
+  const std::size_t part = heap(P.x) + heap(P.y) + heap(P.vx) + heap(P.vy) + heap(P.w) + heap(P.theta) + heap(P.r) +
+                           heap(P.m) + heap(P.I) + heap(P.fx) + heap(P.fy) + heap(P.mz) + heap(P.id) +
+                           heap(inv_m_) + heap(inv_I_);
+  const Bonds& B = bonds;
+  const std::size_t bnd = heap(B.i) + heap(B.j) + heap(B.rbar0) + heap(B.damage) + heap(B.rbar) + heap(B.area) +
+                          heap(B.inertia) + heap(B.kn) + heap(B.ks) + heap(B.fn) + heap(B.fs) + heap(B.mom) +
+                          heap(B.sigma_c) + heap(B.tau_c) + heap(B.intact) + heap(B.mode);
+  const std::size_t prs = heap(pairs.i) + heap(pairs.j) + heap(pairs.fs) + heap(pairs.fn) + heap(pairs.kn) + heap(pairs.ks);
+  std::size_t wl = 0;
+  for (const auto& w : walls) wl += heap(w.cand) + heap(w.cand_fs);
+  const std::size_t items = heap(pair_blocks_) + heap(bond_blocks_) + heap(pair_boundary_) + heap(bond_boundary_) +
+                            heap(block_start_) + heap(L_->tiles) + heap(L_->early) + heap(L_->broken);
+  return {{"particles", part},
+          {"bonds", bnd},
+          {"pairs", prs},
+          {"wall_candidates", wl},
+          {"cracks", heap(cracks) + heap(block_events_)},
+          {"neighbour_search", search_.memory_bytes()},
+          {"packed_state", heap(L_->hot) + heap(L_->acc) + heap(L_->slot)},
+          {"link_chunks", heap(L_->chunks)},
+          {"link_cold", heap(L_->cold)},
+          {"item_lists", items}};
+}
+
 void Simulation::sort_spatially() {
   const std::size_t n = particles.size();
   if (n == 0) return;

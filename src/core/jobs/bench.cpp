@@ -162,6 +162,7 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   res.tile = tile;
   res.backend = sim.backend();
   res.spatial_sorts = sim.spatial_sorts();
+  res.memory = sim.memory_breakdown();
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   res.peak_rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kB
