@@ -426,6 +426,12 @@ check "resume (on 2 threads) = uninterrupted run (1 thread): JSON and every HDF5
 check "checkpoint step is mid-test (after confinement, before the stop)" "$PY" -c "
 import h5py, sys; f = h5py.File('$tmp/ck.h5', 'r'); g = f['checkpoint'].attrs
 sys.exit(0 if int(g['test_phase']) == 1 and len(f['stress_strain/step']) > 10 else 1)"
+check "the run re-sorted its particles after the checkpoint (the resume crossed an in-run re-sort)" "$PY" -c "
+import h5py, json, sys; g = h5py.File('$tmp/ck.h5', 'r')['checkpoint'].attrs
+ref = json.loads([l for l in open('$tmp/ck_ref.out').read().splitlines() if l.strip()][-1])
+done = int(g['spatial_sorts']) - int(g['test_spatial_sorts0'])
+print('re-sorts: before the checkpoint', done, 'whole test', ref['spatial_sorts'])
+sys.exit(0 if ref['spatial_sorts'] > done >= 0 else 1)"
 bad_input resume_missing  no_such_checkpoint.h5  biaxial --resume "$tmp/no_such_checkpoint.h5"
 bad_input resume_notck    "not a pcc_lab checkpoint" biaxial --resume "$tmp/ck_ref.h5"
 bad_input prov_result     "biaxial_result"  biaxial --sample "$tmp/ck_ref.h5" "${SMALL[@]}" "${QUIET[@]}"

@@ -400,9 +400,17 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   // afterwards equals a's up to the summation order.
   Config c = quiet_config();
   c.simulation.damping = 0.0;
+  c.material.wall_friction = 0.5;
   Simulation a(engine_params(c)), b(engine_params(c));
   bonded_raft(a, 14, 0.3e-3, 5);
   bonded_raft(b, 14, 0.3e-3, 5);
+  for (Simulation* s : {&a, &b}) {  // frictional platens pressing the first and last rows: wall candidates with shear history
+    double ytop = 0;
+    for (double y : s->particles.y) ytop = std::max(ytop, y);
+    s->walls[kBottom].active = s->walls[kTop].active = true;
+    s->walls[kBottom].pos = 0.01 - 0.25e-3;
+    s->walls[kTop].pos = ytop + 0.25e-3;
+  }
   a.update_timestep();
   b.dt = a.dt;
   a.run(150);
@@ -464,6 +472,22 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
     with_history += kv.second != 0;
   }
   EXPECT_GT(with_history, 0u);
+  // wall candidates by id, with their shear history
+  auto wall_fs = [](const Simulation& s) {
+    std::map<std::pair<int, std::int64_t>, double> m;
+    for (int wi : {kBottom, kTop}) {
+      const Wall& w = s.walls[wi];
+      for (std::size_t k = 0; k < w.cand.size(); ++k) m[{wi, s.particles.id[w.cand[k]]}] = w.cand_fs[k];
+    }
+    return m;
+  };
+  const auto wa = wall_fs(a), wb = wall_fs(b);
+  ASSERT_EQ(wa, wb);
+  std::size_t wall_history = 0;
+  for (const auto& kv : wa) wall_history += kv.second != 0;
+  EXPECT_GT(wall_history, 0u);
+  EXPECT_TRUE(std::is_sorted(b.walls[kBottom].cand.begin(), b.walls[kBottom].cand.end()));
+  EXPECT_TRUE(std::is_sorted(b.walls[kTop].cand.begin(), b.walls[kTop].cand.end()));
   // then the same motion, and the same cracks (by bond index): weaken some bonds now, so that they break
   // after the re-sort
   double smax = 0;
@@ -482,7 +506,7 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
     EXPECT_NEAR(a.particles.x[k], b.particles.x[q], 1e-15);
     EXPECT_NEAR(a.particles.y[k], b.particles.y[q], 1e-15);
   }
-  for (std::size_t k = 0; k < a.bonds.size(); ++k) same_bond(k, 1e-8);
+  for (std::size_t k = 0; k < a.bonds.size(); ++k) same_bond(k, 1e-6);  // chaos grows rounding ~1e-8 in 300 cycles
   ASSERT_EQ(a.cracks.size(), b.cracks.size());
   EXPECT_GT(a.cracks.size(), 5u);
   for (std::size_t k = 0; k < a.cracks.size(); ++k) EXPECT_EQ(a.cracks[k].bond, b.cracks[k].bond);

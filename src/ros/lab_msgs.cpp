@@ -224,7 +224,7 @@ pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_
 }
 
 visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
-                                            const std::vector<double>& x_ref, const std::vector<double>& y_ref,
+                                            const PositionsById& ref,
                                             const std::string& color_field, const std::string& frame, const ros::Time& stamp) {
   visualization_msgs::MarkerArray arr;
   const auto& P = sim.particles;
@@ -247,9 +247,9 @@ visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const st
   std::vector<double> field(P.size(), 0.0);
   double fmax = 1e-30;
   for (std::size_t k = 0; k < P.size(); ++k) {
-    if (color_field == "displacement") {  // x_ref, y_ref by stable id
-      const auto id = static_cast<std::size_t>(P.id[k]);
-      if (id < x_ref.size() && std::isfinite(x_ref[id])) field[k] = std::hypot(P.x[k] - x_ref[id], P.y[k] - y_ref[id]);
+    if (color_field == "displacement") {  // the reference by stable id
+      const auto it = ref.find(P.id[k]);
+      if (it != ref.end()) field[k] = std::hypot(P.x[k] - it->second[0], P.y[k] - it->second[1]);
     }
     fmax = std::max(fmax, field[k]);
   }

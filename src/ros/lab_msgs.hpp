@@ -26,6 +26,9 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <cstdint>
+#include <array>
+#include <unordered_map>
 #include <vector>
 
 #include "pcc_lab/lab/flaws.hpp"
@@ -93,10 +96,11 @@ pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pc
 /// Cumulative counts: corrosion cracks, and the test's tensile / shear cracks (events from `first_test_crack`).
 pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack);
 
-/// `field`: displacement (from x_ref, y_ref, indexed by particle id: particles.id), stress (mean |Fn|/A of a particle's bonds) or damage (broken
+/// `field`: displacement (from `ref`, the reference positions by particle id: particles.id), stress (mean |Fn|/A of a particle's bonds) or damage (broken
 /// fraction of its bonds). Namespaces particles (4 radius bins), bonds, cracks, walls, flaws.
+using PositionsById = std::unordered_map<std::int64_t, std::array<double, 2>>;
 visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
-                                            const std::vector<double>& x_ref, const std::vector<double>& y_ref,
+                                            const PositionsById& ref,
                                             const std::string& field, const std::string& frame, const ros::Time& stamp);
 
 }  // namespace pcc_ros

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <cstdio>
 #include <functional>
-#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -204,14 +203,9 @@ class SimNode {
   std::string new_sample(const std::string& msg) {
     // reference positions by stable id (the engine may re-sort the particles during a test)
     const auto& P = lab_.sim().particles;
-    std::int64_t idmax = -1;
-    for (auto id : P.id) idmax = std::max(idmax, id);
-    x_ref_.assign(static_cast<std::size_t>(idmax + 1), std::numeric_limits<double>::quiet_NaN());
-    y_ref_ = x_ref_;
-    for (std::size_t k = 0; k < P.size(); ++k) {
-      x_ref_[P.id[k]] = P.x[k];
-      y_ref_[P.id[k]] = P.y[k];
-    }
+    ref_.clear();
+    ref_.reserve(P.size());
+    for (std::size_t k = 0; k < P.size(); ++k) ref_[P.id[k]] = {P.x[k], P.y[k]};
     published_cracks_ = lab_.sim().cracks.size();
     crack_seq_ = 0;  // crack events of a new sample count from 0 (corrosion cracks first)
     counts_sent_ = false;
@@ -288,7 +282,7 @@ class SimNode {
     const auto now = Clock::now();
     if (!force && std::chrono::duration<double>(now - last_markers_).count() < marker_period_) return;
     last_markers_ = now;
-    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, x_ref_, y_ref_, color_field_, frame_, ros::Time::now()));
+    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, ref_, color_field_, frame_, ros::Time::now()));
   }
 
   // ------------------------------------------------------------ worker: tasks first, else 100 test cycles
@@ -352,7 +346,7 @@ class SimNode {
   pcc::Lab lab_;
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_;
   std::vector<ros::ServiceServer> srv_;
-  std::vector<double> x_ref_, y_ref_;
+  pcc_ros::PositionsById ref_;  // positions at the last new sample, by particle id (displacement colours)
   std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_;
   std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;

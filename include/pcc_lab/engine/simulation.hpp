@@ -150,7 +150,8 @@ class Simulation {
   SpatialCurve spatial_curve = SpatialCurve::rows;
   /// Keep particles in curve order during a run: at each neighbour-list rebuild, when more than
   /// kSpatialDisorderLimit of consecutive particles are out of curve order, they are re-sorted
-  /// (bonds keep their index; pairs, walls and crack log follow). Off by default: whoever holds
+  /// (bonds keep their index, so the crack log stays valid; pairs and wall candidates follow with their
+  /// history). Off by default (genesis, corrosion and flaws hold per-particle arrays); whoever holds
   /// per-particle arrays across cycles sets on_reorder. Particles keep their stable id (particles.id).
   bool keep_spatial_order = false;
   static constexpr double kSpatialDisorderLimit = 0.05;
@@ -187,6 +188,7 @@ class Simulation {
     std::array<double, 4> wall_pos0{};
     double wall_moved = 0, max_disp2 = 0, max_v2 = 0;
     bool need_rebuild = true;
+    std::int64_t spatial_sorts = 0;
   };
   EngineState engine_state() const;
   /// Continue from a checkpoint: particles, bonds, pairs (with kn, ks), walls (with candidates), cracks,

@@ -37,6 +37,7 @@ struct BiaxialSummary {
   std::int64_t loading_steps = 0, confining_steps = 0;
   std::string stop_reason;
   std::int64_t cracks_before_loading = 0;  ///< bonds broken in the confinement phase (load cause, before loading)
+  std::int64_t spatial_sorts = 0;  ///< re-sorts of the particle order during the test (Simulation::keep_spatial_order)
   double residual_stress = 0;         ///< mean axial stress over the last 2e-4 strain before the stop, post-peak [Pa] (NaN: none)
   double strain_at_stop = 0;          ///< axial strain of the last recorded row [-]
   double confinement_error_max = 0;   ///< max |lateral stress - confining stress| over the recorded loading rows [Pa]
@@ -48,6 +49,7 @@ struct BiaxialTestState {
   int phase = 0;  ///< BiaxialTest::Phase
   std::vector<StressStrainSample> record;
   std::int64_t start_step = 0, loading_start_step = 0;
+  std::int64_t spatial_sorts0 = 0;  ///< the engine's spatial sorts when the test began
   double H0 = 0, W0 = 0, next_record = 0;
   double peak_axial = 0, confinement_error_max = 0, confinement_error_step_max = 0;
   double servo_integral[2] = {0, 0};
@@ -108,6 +110,7 @@ class BiaxialTest {
   Phase phase_ = Phase::confining;
   std::vector<StressStrainSample> record_;
   std::int64_t start_step_ = 0, loading_start_step_ = 0;
+  std::int64_t sorts0_ = 0;
   double H0_ = 0, W0_ = 0, next_record_ = 0;
   double peak_axial_ = 0, confinement_error_max_ = 0, confinement_error_step_max_ = 0;
   double servo_integral_[2] = {0, 0};  ///< integral terms of the left / right wall servo [m/s]

@@ -184,7 +184,6 @@ void Simulation::permute_particles(const std::vector<int>& perm) {
   }
   ++spatial_sorts_;
   invalidate();
-  if (on_reorder) on_reorder(perm);
 }
 
 namespace {
@@ -227,7 +226,8 @@ std::vector<std::pair<std::string, std::size_t>> Simulation::memory_breakdown() 
 void Simulation::sort_spatially() {
   const std::size_t n = particles.size();
   if (n == 0) return;
-  permute_particles(spatial_order(particles, 2 * largest_radius(particles), spatial_curve));
+  const std::vector<int> perm = spatial_order(particles, 2 * largest_radius(particles), spatial_curve);
+  permute_particles(perm);
   // at setup the bonds are also put in (i, j) order (a bond's index is its name in files from here on)
   const std::size_t nbnd = bonds.size();
   std::vector<std::size_t> order(nbnd);
@@ -243,6 +243,7 @@ void Simulation::sort_spatially() {
   for (std::size_t k = 0; k < nbnd; ++k) renamed[order[k]] = static_cast<std::int64_t>(k);
   for (auto& c : cracks)
     if (c.bond >= 0 && static_cast<std::size_t>(c.bond) < nbnd) c.bond = renamed[c.bond];
+  if (on_reorder) on_reorder(perm);
 }
 
 // ---------------------------------------------------------------- time step
@@ -354,13 +355,16 @@ void partition_items(const std::vector<std::int32_t>& ii, const std::vector<std:
 
 void Simulation::rebuild_lists() {
   const double skin = params.simulation.skin * params.rmin;
-  // keep the Hilbert order (cache locality) once particles have moved out of it; the test reads the
-  // state only, so every run through the same state (any thread count, resumed, or from a saved
-  // sample) re-sorts at the same cycle
+  // keep the curve order (cache locality) once particles have moved out of it; the test reads the state
+  // only (positions, radii, ids, order), so every run through the same state (any thread count, any
+  // backend, resumed from a checkpoint) re-sorts at the same cycle
   if (keep_spatial_order && particles.size() > 1) {
     const double cell = 2 * largest_radius(particles);
-    if (spatial_disorder(particles, cell, spatial_curve) > kSpatialDisorderLimit)
-      permute_particles(spatial_order(particles, cell, spatial_curve));
+    if (spatial_disorder(particles, cell, spatial_curve) > kSpatialDisorderLimit) {
+      const std::vector<int> perm = spatial_order(particles, cell, spatial_curve);
+      permute_particles(perm);
+      if (on_reorder) on_reorder(perm);
+    }
   }
   search_.rebuild(particles, skin, pairs);
   const std::size_t np = pairs.size();
@@ -434,6 +438,7 @@ Simulation::EngineState Simulation::engine_state() const {
   st.max_disp2 = max_disp2_;
   st.max_v2 = max_v2_;
   st.need_rebuild = need_rebuild_ || bond_adj_dirty_;
+  st.spatial_sorts = spatial_sorts_;
   return st;
 }
 
@@ -450,6 +455,7 @@ void Simulation::restore_engine_state(const EngineState& st) {
   max_disp2_ = st.max_disp2;
   max_v2_ = st.max_v2;
   need_rebuild_ = st.need_rebuild;
+  spatial_sorts_ = st.spatial_sorts;
 }
 
 // ---------------------------------------------------------------- the cycle

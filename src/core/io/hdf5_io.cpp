@@ -539,6 +539,13 @@ void validate_state(const std::string& path, const Simulation& sim) {
     if (P.x[k] < xl - P.r[k] || P.x[k] > xr + P.r[k] || P.y[k] < yb - P.r[k] || P.y[k] > yt + P.r[k])
       bad("/particles/x, y: the particle lies outside the walls", k);
   }
+  {  // stable ids: outputs and the spatial order name particles by them
+    std::vector<std::int64_t> ids(P.id);
+    std::sort(ids.begin(), ids.end());
+    if (ids.front() < 0) throw InputError("sample file '" + path + "': /particles/id must be >= 0 (found " + std::to_string(ids.front()) + ")");
+    auto d = std::adjacent_find(ids.begin(), ids.end());
+    if (d != ids.end()) throw InputError("sample file '" + path + "': /particles/id must be unique (" + std::to_string(*d) + " repeats)");
+  }
   const auto& B = sim.bonds;
   const std::size_t nb = B.i.size();
   for (const auto* v : {&B.rbar0, &B.damage, &B.rbar, &B.kn, &B.ks, &B.fn, &B.fs, &B.mom, &B.sigma_c, &B.tau_c})
@@ -694,6 +701,7 @@ void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& 
                         CheckpointInts& n, F&& f) {
   f("skin", es.skin);
   f("builds", es.builds);
+  f("spatial_sorts", es.spatial_sorts);  // absent in older checkpoints: 0
   f("wall_moved", es.wall_moved);
   f("max_disp2", es.max_disp2);
   f("max_v2", es.max_v2);
@@ -710,6 +718,7 @@ void checkpoint_scalars(Simulation::EngineState& es, ContactParams& cp, double& 
   f("test_phase", n.phase);
   f("test_start_step", ts.start_step);
   f("test_loading_start_step", ts.loading_start_step);
+  f("test_spatial_sorts0", ts.spatial_sorts0);
   f("test_H0", ts.H0);
   f("test_W0", ts.W0);
   f("test_next_record", ts.next_record);

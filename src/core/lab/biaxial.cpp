@@ -12,9 +12,10 @@
 namespace pcc {
 
 BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
-  // the particles stay in Hilbert order through the test (re-sorted at a list rebuild once out of order;
+  // the particles stay in spatial order through the test (re-sorted at a list rebuild once out of order;
   // the test holds no per-particle arrays, outputs name particles by id and bonds by their fixed index)
   sim_.keep_spatial_order = true;
+  sorts0_ = sim_.spatial_sorts();
   start_step_ = sim_.step_count;
   release_from_ = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
   sim_.context_cause = CrackCause::load;
@@ -185,6 +186,7 @@ BiaxialTestState BiaxialTest::state() const {
   st.record = record_;
   st.start_step = start_step_;
   st.loading_start_step = loading_start_step_;
+  st.spatial_sorts0 = sorts0_;
   st.H0 = H0_;
   st.W0 = W0_;
   st.next_record = next_record_;
@@ -212,6 +214,7 @@ void BiaxialTest::restore(const BiaxialTestState& st) {
   record_ = st.record;
   start_step_ = st.start_step;
   loading_start_step_ = st.loading_start_step;
+  sorts0_ = st.spatial_sorts0;
   H0_ = st.H0;
   W0_ = st.W0;
   next_record_ = st.next_record;
@@ -316,6 +319,7 @@ BiaxialSummary BiaxialTest::summarize() const {
   s.confinement_error_max = confinement_error_max_;
   s.confinement_error_step_max = confinement_error_step_max_;
   s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
+  s.spatial_sorts = sim_.spatial_sorts() - sorts0_;
   s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
   {
     const std::int64_t end = phase_ == Phase::confining ? sim_.step_count + 1 : loading_start_step_;

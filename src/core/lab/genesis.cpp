@@ -98,6 +98,7 @@ GenesisReport run_genesis(Simulation& sim, const Config& cfg, const ProgressFn& 
   std::vector<double> radii(n);
   for (auto& R : radii) R = geo.uniform(a, b);
 
+  sim.keep_spatial_order = false;  // the order is fixed while genesis holds per-particle radii (rfull)
   sim.particles = Particles{};
   sim.bonds = Bonds{};
   sim.cracks.clear();

@@ -51,6 +51,7 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const Config& cfg, co
   j["loading_steps"] = s.loading_steps;
   j["confining_steps"] = s.confining_steps;
   j["cracks_before_loading"] = s.cracks_before_loading;
+  j["spatial_sorts"] = s.spatial_sorts;
   j["timestep_s"] = sim.dt;
   j["stop_reason"] = s.stop_reason;
   j["threads"] = sim.threads();
