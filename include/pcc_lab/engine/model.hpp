@@ -22,6 +22,15 @@ struct Particles {
   void add(double px, double py, double radius, double mass, double inertia, std::int64_t pid);
   /// Keep only particles with keep[i] != 0; returns old->new index map (-1 for removed).
   std::vector<int> compact(const std::vector<char>& keep);
+  /// f(array) for every per-particle array (the one list of them: reorders, memory accounting).
+  template <class F>
+  void for_each_array(F&& f) {
+    f(x); f(y); f(vx); f(vy); f(w); f(theta); f(r); f(m); f(I); f(fx); f(fy); f(mz); f(id);
+  }
+  template <class F>
+  void for_each_array(F&& f) const {
+    f(x); f(y); f(vx); f(vy); f(w); f(theta); f(r); f(m); f(I); f(fx); f(fy); f(mz); f(id);
+  }
 };
 
 enum class CrackMode : std::int32_t { none = 0, tensile = 1, shear = 2 };
@@ -47,6 +56,17 @@ struct Bonds {
   void add(int a, int b, double rbar_intact, double kn_area, double ks_area, double sc, double tc, double t);
   /// Recompute rbar, area, inertia from rbar0 and damage (paper Eq. 8, consistent Eq. 10).
   void update_geometry(std::size_t k, double t);
+  /// f(array) for every per-bond array (the one list of them: reorders, removals, memory accounting).
+  template <class F>
+  void for_each_array(F&& f) {
+    f(i); f(j); f(rbar0); f(damage); f(rbar); f(area); f(inertia); f(kn); f(ks); f(fn); f(fs); f(mom);
+    f(sigma_c); f(tau_c); f(intact); f(mode);
+  }
+  template <class F>
+  void for_each_array(F&& f) const {
+    f(i); f(j); f(rbar0); f(damage); f(rbar); f(area); f(inertia); f(kn); f(ks); f(fn); f(fs); f(mom);
+    f(sigma_c); f(tau_c); f(intact); f(mode);
+  }
 };
 
 /// One broken bond = one micro-crack.

@@ -95,27 +95,6 @@ void Simulation::invalidate() {
   search_.invalidate();
 }
 
-void Simulation::remove_particles(const std::vector<char>& keep) {
-  auto map = particles.compact(keep);
-  Bonds nb;
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    const int a = map[bonds.i[k]], b = map[bonds.j[k]];
-    if (a < 0 || b < 0) continue;
-    nb.i.push_back(a); nb.j.push_back(b);
-    nb.rbar0.push_back(bonds.rbar0[k]); nb.damage.push_back(bonds.damage[k]);
-    nb.rbar.push_back(bonds.rbar[k]); nb.area.push_back(bonds.area[k]); nb.inertia.push_back(bonds.inertia[k]);
-    nb.kn.push_back(bonds.kn[k]); nb.ks.push_back(bonds.ks[k]);
-    nb.fn.push_back(bonds.fn[k]); nb.fs.push_back(bonds.fs[k]); nb.mom.push_back(bonds.mom[k]);
-    nb.sigma_c.push_back(bonds.sigma_c[k]); nb.tau_c.push_back(bonds.tau_c[k]);
-    nb.intact.push_back(bonds.intact[k]); nb.mode.push_back(bonds.mode[k]);
-  }
-  bonds = std::move(nb);
-  // pair indices are stale: drop history (only used during setup)
-  pairs = PairList{};
-  for (auto& w : walls) { w.cand.clear(); w.cand_fs.clear(); }
-  invalidate();
-}
-
 namespace {
 double largest_radius(const Particles& p) {
   double rmax = 0;
@@ -139,14 +118,28 @@ void gather(std::vector<T>& v, const std::vector<std::size_t>& order) {
 }
 }  // namespace
 
+void Simulation::remove_particles(const std::vector<char>& keep) {
+  auto map = particles.compact(keep);
+  std::vector<std::size_t> kept;  // the bonds whose two ends stay, in order
+  for (std::size_t k = 0; k < bonds.size(); ++k)
+    if (map[bonds.i[k]] >= 0 && map[bonds.j[k]] >= 0) kept.push_back(k);
+  bonds.for_each_array([&](auto& v) { gather(v, kept); });
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    bonds.i[k] = map[bonds.i[k]];
+    bonds.j[k] = map[bonds.j[k]];
+  }
+  // pair indices are stale: drop history (only used during setup)
+  pairs = PairList{};
+  for (auto& w : walls) { w.cand.clear(); w.cand_fs.clear(); }
+  invalidate();
+}
+
+
 void Simulation::permute_particles(const std::vector<int>& perm) {
   const std::size_t n = particles.size();
   std::vector<int> inv(n);
   for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<int>(k);
-  Particles& P = particles;
-  permute(P.x, perm); permute(P.y, perm); permute(P.vx, perm); permute(P.vy, perm); permute(P.w, perm);
-  permute(P.theta, perm); permute(P.r, perm); permute(P.m, perm); permute(P.I, perm);
-  permute(P.fx, perm); permute(P.fy, perm); permute(P.mz, perm); permute(P.id, perm);
+  particles.for_each_array([&](auto& v) { permute(v, perm); });
   // bonds keep their index (crack events and files name bonds by it); their ends are renumbered with
   // i < j kept. Swapping the ends flips the normal n and the tangent t = perp(n) together, so Fn and Fs
   // (components along n and t) are unchanged, while the moment, carried as the one on end i, changes sign.
@@ -198,14 +191,9 @@ std::size_t heap(const std::vector<std::vector<T>>& v) {
 }  // namespace
 
 std::vector<std::pair<std::string, std::size_t>> Simulation::memory_breakdown() const {
-  const Particles& P = particles;
-  const std::size_t part = heap(P.x) + heap(P.y) + heap(P.vx) + heap(P.vy) + heap(P.w) + heap(P.theta) + heap(P.r) +
-                           heap(P.m) + heap(P.I) + heap(P.fx) + heap(P.fy) + heap(P.mz) + heap(P.id) +
-                           heap(inv_m_) + heap(inv_I_);
-  const Bonds& B = bonds;
-  const std::size_t bnd = heap(B.i) + heap(B.j) + heap(B.rbar0) + heap(B.damage) + heap(B.rbar) + heap(B.area) +
-                          heap(B.inertia) + heap(B.kn) + heap(B.ks) + heap(B.fn) + heap(B.fs) + heap(B.mom) +
-                          heap(B.sigma_c) + heap(B.tau_c) + heap(B.intact) + heap(B.mode);
+  std::size_t part = heap(inv_m_) + heap(inv_I_), bnd = 0;
+  particles.for_each_array([&](const auto& v) { part += heap(v); });
+  bonds.for_each_array([&](const auto& v) { bnd += heap(v); });
   const std::size_t prs = heap(pairs.i) + heap(pairs.j) + heap(pairs.fs) + heap(pairs.fn) + heap(pairs.kn) + heap(pairs.ks);
   std::size_t wl = 0;
   for (const auto& w : walls) wl += heap(w.cand) + heap(w.cand_fs);
@@ -235,10 +223,7 @@ void Simulation::sort_spatially() {
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return bonds.i[a] != bonds.i[b] ? bonds.i[a] < bonds.i[b] : bonds.j[a] < bonds.j[b];
   });
-  gather(bonds.i, order); gather(bonds.j, order); gather(bonds.rbar0, order); gather(bonds.damage, order);
-  gather(bonds.rbar, order); gather(bonds.area, order); gather(bonds.inertia, order); gather(bonds.kn, order);
-  gather(bonds.ks, order); gather(bonds.fn, order); gather(bonds.fs, order); gather(bonds.mom, order);
-  gather(bonds.sigma_c, order); gather(bonds.tau_c, order); gather(bonds.intact, order); gather(bonds.mode, order);
+  bonds.for_each_array([&](auto& v) { gather(v, order); });
   std::vector<std::int64_t> renamed(nbnd);
   for (std::size_t k = 0; k < nbnd; ++k) renamed[order[k]] = static_cast<std::int64_t>(k);
   for (auto& c : cracks)
