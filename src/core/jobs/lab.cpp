@@ -396,7 +396,8 @@ void Lab::start_loading(double strain_rate, double stop_peak_fraction, double ma
   if (strain_per_wave_transit(cfg_, rate) > kQuasiStaticWarn)
     test_warnings_.push_back("loading: " + quasi_static_message(cfg_, rate, kQuasiStaticWarn,
                                                                 strain_rate > 0 ? "strain_rate" : "test.axial_strain_rate") +
-                             ": the peak is raised by inertia (halve the rate to check)");
+                             ": inertia raises the peak and distorts E, nu and the crack-initiation stress "
+                             "(halve the rate to check)");
   if (strain_rate > 0 || max_axial_strain > 0) {  // a loading other than the config's: its cost again
     const double emax = max_axial_strain > 0 ? max_axial_strain : cfg_.test.max_axial_strain;
     const double est = emax / (rate * sim_->dt);
