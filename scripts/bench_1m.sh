@@ -5,8 +5,9 @@
 #   scripts/bench_1m.sh [OUT_DIR] [--rate R] [--threads N] [--stop-fraction F]
 # OUT_DIR (default /tmp/pcc_1m) gets sample_1m.h5 (225 MB), ckpt_1m.h5, result_1m.h5 and the logs; it
 # needs about 1 GB. --rate: platen strain rate [1/s] (default 37.5, 30x the calibrated one, so the test
-# fits in about 2 h on 2 cores; 1.25 is quasi-static and takes about 17 h). --stop-fraction: end the test when
-# the axial stress falls below F x peak (test.stop_at_fraction_of_peak, default 0.5; 0.8 ends ~1 h sooner).
+# fits a session; 1.25 is quasi-static and takes about 17 h). --stop-fraction: end the test when the axial
+# stress falls below F x peak (test.stop_at_fraction_of_peak, default 0.5; with 0.8 the whole run took
+# 88 min on 2 cores, 2026-12-20; at 0.5 it was still at 0.74 x peak after 98 min of loading).
 # PCC_BIN: the pcc_lab binary.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
