@@ -28,7 +28,9 @@ TEST(Biaxial, ServoHoldsConfinementWithinOnePercent) {
   run_genesis(sim, c);
   sim.update_timestep();
   BiaxialTest test(sim, c.test);
-  while (test.phase() == BiaxialTest::Phase::confining) test.advance();
+  RunControl one;  // cycle by cycle, to stop where loading starts
+  one.max_cycles = 1;
+  while (test.phase() == BiaxialTest::Phase::confining) test.run(one);
   EXPECT_NEAR(sim.axial_stress(), 10e6, 0.01 * 10e6);
   EXPECT_NEAR(sim.lateral_stress(), 10e6, 0.01 * 10e6);
   // during loading, up to the peak, the lateral walls keep 10 MPa within 1 %

@@ -143,7 +143,7 @@ TEST(ParallelBond, BrokenAtFirstStepIsExactlyAnUnbondedContact) {
     s.particles.vy[1] = -0.2;
     s.particles.w[1] = 50.0;
     s.dt = 2e-9;  // the same step for both (the critical step would count the bond)
-    s.run(2000);
+    run_cycles(s, 2000);
     return s;
   };
   Simulation a = run(true), b = run(false);

@@ -65,11 +65,11 @@ TEST(Energy, UndampedBondedSystemConservesEnergy) {
   bonded_raft(s, 8, 0.3e-3, 3);
   ASSERT_GT(s.bonds.size(), 100u);
   s.update_timestep();
-  s.run(10);  // bond forces start at zero: let the first increments in
+  run_cycles(s, 10);  // bond forces start at zero: let the first increments in
   const double e0 = total_energy(s);
   double emax = e0, emin = e0;
   for (int k = 0; k < 200; ++k) {
-    s.run(100);
+    run_cycles(s, 100);
     const double e = total_energy(s);
     emax = std::max(emax, e);
     emin = std::min(emin, e);
@@ -86,9 +86,9 @@ TEST(Energy, DampedSystemComesToRest) {
   Simulation s(engine_params(c));
   bonded_raft(s, 8, 0.3e-3, 3);
   s.update_timestep();
-  s.run(5);
+  run_cycles(s, 5);
   const double k0 = s.kinetic_energy();
-  s.run(20000);
+  run_cycles(s, 20000);
   EXPECT_LT(s.kinetic_energy(), 1e-6 * k0);
 }
 
@@ -158,7 +158,7 @@ TEST(Determinism, SameResultForAnyThreadCountAndRun) {
     Simulation s(engine_params(c));
     bonded_raft(s, 12, 0.3e-3, 11);
     s.update_timestep();
-    s.run(3000);
+    run_cycles(s, 3000);
     std::vector<double> v = s.particles.x;
     v.insert(v.end(), s.particles.y.begin(), s.particles.y.end());
     v.insert(v.end(), s.particles.w.begin(), s.particles.w.end());
@@ -177,7 +177,7 @@ TEST(Determinism, SameResultForAnyThreadCountAndRun) {
     Simulation s(engine_params(c));
     bonded_raft(s, 12, 0.3e-3, 11);
     s.update_timestep();
-    s.run(3000);
+    run_cycles(s, 3000);
     return s.particles.x;
   };
   const auto b1 = other(1), b4 = other(4);
@@ -222,7 +222,7 @@ TEST(Backends, EveryBackendOfThisCpuGivesTheSameBits) {
     EXPECT_EQ(s.backend(), backend);
     bonded_raft(s, 12, 0.3e-3, 5);
     s.update_timestep();
-    s.run(200);
+    run_cycles(s, 200);
     double smax = 0, tmax = 0;  // strengths at 80 % of the largest stresses so far: some bonds break
     for (std::size_t k = 0; k < s.bonds.size(); ++k) {
       double sg, ta;
@@ -236,7 +236,7 @@ TEST(Backends, EveryBackendOfThisCpuGivesTheSameBits) {
       s.bonds.tau_c[k] = 0.8 * tmax;
     }
     s.bonds_changed();
-    s.run(2800);
+    run_cycles(s, 2800);
     std::vector<double> v;
     for (const auto* a : {&s.particles.x, &s.particles.y, &s.particles.w, &s.particles.fx, &s.particles.fy,
                           &s.particles.mz, &s.bonds.fn, &s.bonds.fs, &s.bonds.mom, &s.pairs.fs, &s.pairs.fn})
@@ -345,7 +345,7 @@ TEST(Stability, ForcedTimeStepFarAboveCriticalIsDetected) {
   bool thrown = false;
   std::string msg;
   try {
-    s.run(5000);
+    run_cycles(s, 5000);
   } catch (const NumericalError& e) {
     thrown = true;
     msg = e.what();
@@ -413,8 +413,8 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   }
   a.update_timestep();
   b.dt = a.dt;
-  a.run(150);
-  b.run(150);
+  run_cycles(a, 150);
+  run_cycles(b, 150);
   ASSERT_GT(spatial_disorder(b.particles, 0.6e-3), Simulation::kSpatialDisorderLimit);
   std::vector<int> seen;
   b.on_reorder = [&](const std::vector<int>& perm) { seen = perm; };
@@ -498,8 +498,8 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   }
   a.bonds_changed();
   b.bonds_changed();
-  a.run(300);
-  b.run(300);
+  run_cycles(a, 300);
+  run_cycles(b, 300);
   for (std::size_t k = 0; k < n; ++k) at[b.particles.id[k]] = k;
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t q = at[a.particles.id[k]];
@@ -522,8 +522,8 @@ TEST(Sort, SpatialSortKeepsThePhysics) {
   b.sort_spatially();
   a.update_timestep();
   b.dt = a.dt;
-  a.run(200);
-  b.run(200);
+  run_cycles(a, 200);
+  run_cycles(b, 200);
   // same particle (by id) at the same place: only the summation order changed
   std::vector<double> xb(b.particles.size());
   for (std::size_t k = 0; k < b.particles.size(); ++k) xb[b.particles.id[k]] = b.particles.x[k];

@@ -33,8 +33,8 @@ TEST(Hdf5, SampleRoundTripAndRestart) {
   // once both have rebuilt at the same step)
   a.invalidate();
   b.dt = a.dt;
-  a.run(300);
-  b.run(300);
+  run_cycles(a, 300);
+  run_cycles(b, 300);
   EXPECT_EQ(a.particles.x, b.particles.x);
   std::remove(path.c_str());
 }

@@ -305,8 +305,7 @@ class SimNode {
   void step_test() {
     bool more = true;
     try {
-      for (int k = 0; k < 100 && more && !lab_.holding(); ++k) more = lab_.advance();
-      if (lab_.holding()) lab_.advance();  // reports the confined phase
+      more = lab_.advance(100);  // a slice of 100 cycles (fewer when the test ends or reaches a hold)
     } catch (const std::exception& e) {
       status(std::string("simulation error: ") + e.what());
       return;

@@ -1,10 +1,12 @@
 // pcc_lab core: the simulation. One cycle (Simulation::step) runs the pipeline in this order:
+//   0. fixes: pre_cycle   (the processes installed by run_fixes, fix.hpp: radii, wall velocities, bonds)
 //   1. neighbour search   (Verlet list rebuild when needed)            neighbor.cpp
 //   2. contacts           (linear contact, friction, no tension)       contact_law.hpp
 //   3. bonds              (parallel bonds, breakage -> crack events)   contact_law.hpp
 //   4. walls              (ball-wall contacts, wall forces)
 //   5. integration        (leapfrog / central difference + Cundall local damping)
-//   6. wall motion / servo
+//   6. wall motion
+//   7. fixes: end_of_cycle (measure, record, decide)
 // Parallel: particles are split into contiguous blocks (spatial strips); their number is a function of
 // the particle count (block_count, or simulation.blocks), never of the thread count. A block owns the
 // contacts and bonds whose both ends lie in it and scatters their forces directly; threads share out the
@@ -14,7 +16,7 @@
 // Backends: stages 2-5 run on the engine backend chosen at run time (simulation.backend: scalar, avx2,
 // avx512; src/core/backend_*.cpp), each an instantiation of the one set of laws in contact_law.hpp over
 // the same chunks of links: every backend gives the same bits (test: Backends.* in test_engine.cpp).
-// Corrosion (corrosion.cpp) and measurement (measure) act between cycles.
+// Every process (genesis, corrosion, the tests) is a fix (fix.hpp) run by run_fixes, the one loop around step().
 #pragma once
 #include <array>
 #include <cstdint>
@@ -25,6 +27,7 @@
 #include <vector>
 
 #include "pcc_lab/base/config.hpp"
+#include "pcc_lab/engine/fix.hpp"
 #include "pcc_lab/engine/model.hpp"
 #include "pcc_lab/engine/neighbor.hpp"
 
@@ -228,12 +231,10 @@ class Simulation {
   void restore_engine_state(const EngineState& st);
 
   // ---- one cycle ----
+  /// One cycle: the stages 0-7 of the header. Drivers do not call it in a loop: run_fixes (fix.hpp) does.
   void step();
-  void run(std::int64_t n) {
-    for (std::int64_t k = 0; k < n; ++k) step();
-  }
-  /// Called after every step() (progress, servo), if set.
-  std::function<void(Simulation&)> on_step;
+  /// The fixes in the cycle (installed by run_fixes for its run, in order; not owned).
+  std::vector<Fix*> fixes;
 
   // ---- measurement ----
   Measurement measure() const;

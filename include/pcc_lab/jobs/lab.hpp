@@ -90,9 +90,11 @@ class Lab {
   void confine(double confining_stress);
   /// Start (or arm) the axial loading; 0 keeps the config's value. Only while confining or confined.
   void start_loading(double strain_rate = 0, double stop_peak_fraction = 0, double max_axial_strain = 0);
-  /// One cycle of the test (none while held at the confinement); false once the test is done, when the
-  /// summary is ready. Only while a test runs.
-  bool advance();
+  /// Run the test for up to `cycles` cycles (none while held at the confinement; < 0: to its end); false once
+  /// the test is done, when the summary is ready. Only while a test runs.
+  bool advance(std::int64_t cycles = 1);
+  /// The same with the driver's reports, cancel, checkpoints and cycle budget (fix.hpp RunControl).
+  bool advance(const RunControl& ctl);
   /// Ask the test to stop at its next cycle (operator stop); a held test takes that cycle.
   void stop(const std::string& why = "operator_stop");
   /// Continue the test of a checkpoint (sample, config, record and test state from it).

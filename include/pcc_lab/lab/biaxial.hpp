@@ -63,20 +63,27 @@ struct BiaxialTestState {
   double release_from = 0;  ///< mean wall stress at the start of the test [Pa] (release ramp)
 };
 
-/// Steppable test (used by the CLI loop and by the ROS node's worker thread).
-class BiaxialTest {
+/// The biaxial test as a fix (fix.hpp): before each cycle the walls' servo of the current phase, after it
+/// the confinement check or the loading record and stop rule. Run by run_fix (the CLI to its end, the ROS
+/// node in slices of cycles).
+class BiaxialTest : public Fix {
  public:
   enum class Phase { confining, loading, done };
   BiaxialTest(Simulation& sim, const TestConfig& tc);
 
-  /// One cycle of the current phase; returns false once the test is done.
-  bool advance();
-  /// Run to the end.
-  void run();
-  /// Ask the test to stop at the next cycle (operator stop).
+  /// Run the test until it is done, held at the confinement, or ctl.max_cycles; true once done.
+  bool run(const RunControl& ctl = {});
+  // ---- the fix: proceed (stop request, hold, loading start), the servo before the cycle, the checks after
+  std::string name() const override;  ///< "confining", "loading", "done"
+  bool proceed(Simulation&) override;
+  void pre_cycle(Simulation&) override;
+  void end_of_cycle(Simulation&) override;
+  double fraction() const override;  ///< axial strain over test.max_axial_strain (0 while confining)
+  std::string detail() const override;
+  /// Ask the test to stop before its next cycle (operator stop).
   void request_stop(const std::string& why) { stop_request_ = why; }
   /// Operator console (ROS load frame): hold the confinement once reached instead of starting the axial
-  /// loading at once; release_hold() starts it. While held the sample is frozen (advance() takes no cycle),
+  /// loading at once; release_hold() starts it. While held the sample is frozen (run() takes no cycle),
   /// so a test held and released gives exactly the numbers of one run straight through (the CLI).
   void set_hold(bool hold) { hold_ = hold; }
   void release_hold() { hold_ = false; }
@@ -103,6 +110,9 @@ class BiaxialTest {
 
  private:
   void start_loading();
+  void finish_test();
+  void end_confining_cycle();
+  void end_loading_cycle();
   void servo_lateral();
   double lateral_vmax() const;
   void take_sample();

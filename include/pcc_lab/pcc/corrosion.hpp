@@ -50,10 +50,38 @@ struct CorrosionReport {
   std::vector<std::string> warnings;
 };
 
+/// The immersion as a fix (fix.hpp): `increments` steps of damage along Eq. 9 from D_p(0) to D_p(days), each
+/// applied before the first cycle of its increment, then relax_steps cycles with the walls servoed to
+/// corrosion.confining_stress (0: stress-free). A milestone at the end of each increment.
+class CorrosionFix : public Fix {
+ public:
+  explicit CorrosionFix(const Config& cfg);
+  std::string name() const override { return "corroding"; }
+  bool proceed(Simulation& sim) override;
+  void pre_cycle(Simulation& sim) override;
+  void end_of_cycle(Simulation& sim) override;
+  double fraction() const override;
+  std::string detail() const override;
+  bool milestone() const override { return milestone_; }
+  int increments_done() const { return done_; }
+  std::int64_t steps() const { return steps_; }
+  /// D_p at the end of increment `inc` (Eq. 9) [-].
+  double damage_at(int inc) const;
+
+ private:
+  CorrosionKinetics kin_;
+  double days_, stress_;
+  int increments_, relax_steps_;
+  BondForceRule rule_;
+  int done_ = 0, cycle_ = 0;
+  std::int64_t steps_ = 0;
+  bool milestone_ = false;
+};
+
 /// Corrosion as a process: `increments` steps of damage from D_p(0) to D_p(days); after each the
 /// assembly re-equilibrates for relax_steps cycles, stress-free or with the walls servo-held at
 /// corrosion.confining_stress. Bonds that break are recorded with cause = corrosion.
-/// `on_increment(k, D)` is called after each increment (progress, NMR probe).
+/// `on_increment(k, D)` is called after each increment (progress, cancel). Runs a CorrosionFix.
 CorrosionReport run_corrosion(Simulation& sim, const Config& cfg,
                               const std::function<void(int, double)>& on_increment = {});
 

@@ -445,6 +445,7 @@ void Simulation::restore_engine_state(const EngineState& st) {
 
 // ---------------------------------------------------------------- the cycle
 void Simulation::step() {
+  for (Fix* f : fixes) f->pre_cycle(*this);  // 0. the processes: what this cycle integrates
   if (bond_adj_dirty_ || !search_.valid(particles.size()) ||
       block_start_.size() != static_cast<std::size_t>(block_count(particles.size(), params.simulation.blocks) + 1) ||
       block_start_.back() != static_cast<std::int64_t>(particles.size()))
@@ -459,7 +460,7 @@ void Simulation::step() {
   ++step_count;
   time += dt;
   check_blowup();
-  if (on_step) on_step(*this);
+  for (Fix* f : fixes) f->end_of_cycle(*this);  // 7. the processes: measure, record, decide
 }
 
 void Simulation::stage_neighbors() {

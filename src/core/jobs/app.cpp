@@ -116,33 +116,27 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     lab.confine(job.config.test.confining_stress);
     lab.start_loading();
   }
-  const bool checkpoints = job.checkpoint_every > 0 && !job.checkpoint_file.empty();
-  std::int64_t k = 0;
-  while (lab.advance()) {
-    const auto& sim = lab.sim();
-    const bool conf = lab.test().phase() == BiaxialTest::Phase::confining;
+  RunControl ctl;
+  ctl.report_every = 200;
+  ctl.max_cycles = -1;
+  if (job.checkpoint_every > 0 && !job.checkpoint_file.empty()) {
     // checkpoints at fixed cycles (multiples of checkpoint_every), so a resumed run writes them where the
     // uninterrupted one does
-    if (checkpoints && sim.step_count % job.checkpoint_every == 0) {
+    ctl.checkpoint_every = job.checkpoint_every;
+    ctl.checkpoint = [&](const Simulation& sim) {
       lab.checkpoint(job.checkpoint_file);
       if (progress)
-        progress({conf ? "confining" : "loading", conf ? 0.0 : lab.loading_fraction(),
+        progress({lab.test().name(), lab.test().phase() == BiaxialTest::Phase::confining ? 0.0 : lab.loading_fraction(),
                   sim.step_count, "checkpoint at step " + std::to_string(sim.step_count) + ": " + job.checkpoint_file, false});
-    }
-    if (++k % 200 != 0 || !progress) continue;
-    const auto cur = lab.test().current();
-    std::ostringstream os;
-    if (conf) {
-      os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
-      progress({"confining", 0.0, sim.step_count, os.str(), false});
-    } else {
-      os.setf(std::ios::fixed);
-      os.precision(3);
-      os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
-         << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
-      progress({"loading", lab.loading_fraction(), sim.step_count, os.str(), false});
-    }
+    };
   }
+  if (progress)
+    ctl.report = [&](const Fix& test, const Simulation& sim) {
+      const bool conf = lab.test().phase() == BiaxialTest::Phase::confining;
+      progress({test.name(), conf ? 0.0 : lab.loading_fraction(), sim.step_count, test.detail(), false});
+    };
+  if (lab.holding()) lab.start_loading();  // a checkpoint of a test held at the confinement (the ROS load frame)
+  lab.advance(ctl);                        // to the end of the test
   auto j = lab.summary();
   if (!job.result_file.empty()) {
     write_result(job.result_file, lab.sim(), lab.config(), lab.test(), j, lab.record().flaws);

@@ -145,9 +145,9 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   sim.dt = dt;
   sim.walls[kTop].vel = -erate * H0 * tile;
   sim.set_threads(threads);
-  sim.step();  // first step builds the lists (not timed)
+  run_cycles(sim, 1);  // the first cycle builds the lists (not timed)
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::int64_t s = 1; s < steps; ++s) sim.step();
+  run_cycles(sim, steps - 1);
   const auto t1 = std::chrono::steady_clock::now();
   BenchResult res;
   res.threads = sim.threads();

@@ -178,8 +178,7 @@ double ForwardModel::peak(double damage) {
     }
     lab.confine(impl_->cfg.test.confining_stress);
     lab.start_loading();
-    while (lab.advance()) {
-    }
+    lab.advance(-1);  // to the end of the test
     sum += lab.test().summarize().peak_axial_stress;
   }
   ++evals_;

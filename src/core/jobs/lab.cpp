@@ -414,21 +414,28 @@ void Lab::start_loading(double strain_rate, double stop_peak_fraction, double ma
   test_->release_hold();
 }
 
-bool Lab::advance() {
+bool Lab::advance(std::int64_t cycles) {
+  RunControl ctl;
+  ctl.max_cycles = cycles;
+  return advance(ctl);
+}
+
+bool Lab::advance(const RunControl& ctl) {
   if (!test_running()) throw InputError(std::string("lab: no test running (phase ") + phase_name(phase()) + ")");
-  if (test_->holding()) {
-    set_phase(LabPhase::confined);
-    return true;  // frozen at the confinement until start_loading()
+  if (!test_->holding()) {
+    try {
+      if (test_->run(ctl)) {
+        finish();
+        return false;
+      }
+    } catch (...) {  // a blow-up: the sample is in no state to test again
+      test_.reset();
+      set_phase(LabPhase::failed);
+      throw;
+    }
   }
-  try {
-    if (test_->advance()) return true;
-  } catch (...) {  // a blow-up: the sample is in no state to test again
-    test_.reset();
-    set_phase(LabPhase::failed);
-    throw;
-  }
-  finish();
-  return false;
+  if (test_->holding()) set_phase(LabPhase::confined);  // frozen at the confinement until start_loading()
+  return true;
 }
 
 double Lab::loading_fraction() {

@@ -106,56 +106,74 @@ void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, dou
   if (max_axial_strain > 0) tc_.max_axial_strain = max_axial_strain;
 }
 
-bool BiaxialTest::advance() {
+void BiaxialTest::finish_test() {
+  phase_ = Phase::done;
+  for (auto& w : sim_.walls) w.vel = 0;
+  if (on_phase) on_phase(phase_);
+}
+
+bool BiaxialTest::proceed(Simulation&) {
   if (phase_ == Phase::done) return false;
-  if (!stop_request_.empty()) {
+  if (!stop_request_.empty()) {  // an operator stop: no further cycle
     stop_reason_ = stop_request_;
-    phase_ = Phase::done;
-    for (auto& w : sim_.walls) w.vel = 0;
-    if (on_phase) on_phase(phase_);
+    finish_test();
     return false;
   }
-  const double s = tc_.confining_stress;
+  if (phase_ == Phase::confining && confined_) {
+    if (hold_) return false;  // held at the confinement (the load frame's operator): frozen, no cycle
+    start_loading();          // a released hold: loading starts now, exactly where the CLI's would have
+  }
+  return true;
+}
+
+void BiaxialTest::pre_cycle(Simulation&) {
   if (phase_ == Phase::confining) {
-    if (confined_) {  // a released hold: loading starts now, exactly where the CLI's would have
-      if (!hold_) start_loading();
-      return true;
-    }
     // A confining stress below the stress the sample starts at (an unconfined test: 0) is reached along a
     // linear ramp over release_steps cycles, then held: the stress locked in by genesis is released
     // quasi-statically instead of by the walls jumping away. A higher one is servoed to directly.
+    const double s = tc_.confining_stress;
     const std::int64_t k = sim_.step_count - start_step_;
-    const bool release = s < release_from_ && tc_.release_steps > 0;
     double target = s;
-    if (release && k < tc_.release_steps)
+    if (s < release_from_ && tc_.release_steps > 0 && k < tc_.release_steps)
       target = release_from_ + (s - release_from_) * static_cast<double>(k + 1) / tc_.release_steps;
     sim_.servo_walls(target, target);
-    sim_.step();
-    const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
-    const double tol = tc_.confine_tolerance * std::max(s, 1e5);
-    held_ = (ea < tol && el < tol && (!release || k + 1 >= tc_.release_steps)) ? held_ + 1 : 0;
-    if (held_ >= 200) {
-      confined_ = true;
-    } else if (sim_.step_count - start_step_ >= tc_.confine_max_steps) {
-      // out of its step limit: within the tolerance at that cycle counts as confined; otherwise the test
-      // fails with the reason (never a loading from a confinement that was not reached)
-      if (held_ > 0) {
-        confined_ = true;
-      } else {
-        std::ostringstream os;
-        os << "confinement not reached within test.confine_max_steps = " << tc_.confine_max_steps << " cycles: axial "
-           << sim_.axial_stress() / 1e6 << " MPa, lateral " << sim_.lateral_stress() / 1e6 << " MPa, target " << s / 1e6
-           << " MPa (test.confine_tolerance " << tc_.confine_tolerance << ")";
-        throw NumericalError(os.str());
-      }
-    }
-    if (confined_ && !hold_) start_loading();
-    return true;
+  } else if (phase_ == Phase::loading) {
+    servo_lateral();
+    sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
   }
-  // loading
-  servo_lateral();
-  sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
-  sim_.step();
+}
+
+void BiaxialTest::end_of_cycle(Simulation&) {
+  if (phase_ == Phase::confining) end_confining_cycle();
+  else if (phase_ == Phase::loading) end_loading_cycle();
+}
+
+void BiaxialTest::end_confining_cycle() {
+  const double s = tc_.confining_stress;
+  const std::int64_t k = sim_.step_count - start_step_;  // cycles of the confinement so far, this one included
+  const bool release = s < release_from_ && tc_.release_steps > 0;
+  const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
+  const double tol = tc_.confine_tolerance * std::max(s, 1e5);
+  held_ = (ea < tol && el < tol && (!release || k >= tc_.release_steps)) ? held_ + 1 : 0;
+  if (held_ >= 200) {
+    confined_ = true;
+  } else if (k >= tc_.confine_max_steps) {
+    // out of its step limit: within the tolerance at that cycle counts as confined; otherwise the test
+    // fails with the reason (never a loading from a confinement that was not reached)
+    if (held_ > 0) {
+      confined_ = true;
+    } else {
+      std::ostringstream os;
+      os << "confinement not reached within test.confine_max_steps = " << tc_.confine_max_steps << " cycles: axial "
+         << sim_.axial_stress() / 1e6 << " MPa, lateral " << sim_.lateral_stress() / 1e6 << " MPa, target " << s / 1e6
+         << " MPa (test.confine_tolerance " << tc_.confine_tolerance << ")";
+      throw NumericalError(os.str());
+    }
+  }
+  if (confined_ && !hold_) start_loading();
+}
+
+void BiaxialTest::end_loading_cycle() {
   confinement_error_step_max_ = std::max(confinement_error_step_max_, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
   const double ea = (H0_ - sim_.height()) / H0_;
   if (ea >= next_record_) {
@@ -169,19 +187,38 @@ bool BiaxialTest::advance() {
     const bool cracked = sim_.cracks.size() >= first_crack_ + static_cast<std::size_t>(tc_.peak_min_cracks);
     if (cracked && last.axial_stress < tc_.stop_at_fraction_of_peak * peak_axial_ && peak_axial_ > tc_.confining_stress) {
       stop_reason_ = "post_peak";
-      phase_ = Phase::done;
+      finish_test();
+      return;
     }
   }
-  if (phase_ != Phase::done && ea >= tc_.max_axial_strain) {
+  if (ea >= tc_.max_axial_strain) {
     stop_reason_ = "strain_limit";
-    phase_ = Phase::done;
+    finish_test();
   }
-  if (phase_ == Phase::done) {
-    for (auto& w : sim_.walls) w.vel = 0;
-    if (on_phase) on_phase(phase_);
-    return false;
+}
+
+double BiaxialTest::fraction() const {
+  if (phase_ == Phase::done) return 1.0;
+  if (phase_ == Phase::confining) return 0.0;
+  return std::min(1.0, (H0_ - sim_.height()) / H0_ / tc_.max_axial_strain);
+}
+
+std::string BiaxialTest::detail() const {
+  const auto cur = current();
+  std::ostringstream os;
+  if (phase_ == Phase::confining) {
+    os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
+  } else {
+    os.setf(std::ios::fixed);
+    os.precision(3);
+    os << "strain " << 100 * cur.axial_strain << " %, axial " << cur.axial_stress / 1e6 << " MPa, cracks "
+       << cur.tensile_cracks << " T / " << cur.shear_cracks << " S";
   }
-  return true;
+  return os.str();
+}
+
+std::string BiaxialTest::name() const {
+  return phase_ == Phase::confining ? "confining" : phase_ == Phase::loading ? "loading" : "done";
 }
 
 BiaxialTestState BiaxialTest::state() const {
@@ -238,9 +275,9 @@ void BiaxialTest::restore(const BiaxialTestState& st) {
   tc_.max_axial_strain = st.max_axial_strain;
 }
 
-void BiaxialTest::run() {
-  while (advance()) {
-  }
+bool BiaxialTest::run(const RunControl& ctl) {
+  run_fix(sim_, *this, ctl);
+  return phase_ == Phase::done;
 }
 
 void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu) {

@@ -131,7 +131,38 @@ struct GenesisRun {
   void apply_radii() {
     for (std::size_t q = 0; q < rfull.size(); ++q) sim.particles.r[q] = scale * rfull[q];
   }
-  void cycle() { sim.step(); ++steps; }
+
+  /// A stage of the genesis as a fix (fix.hpp): `go` decides before each cycle (false: the stage is complete),
+  /// `act` sets what the cycle integrates (radii, wall velocities); k counts the stage's cycles.
+  struct Stage : Fix {
+    std::function<bool(std::int64_t k)> go;
+    std::function<void(std::int64_t k)> act;
+    std::function<std::string()> what;
+    std::int64_t k = 0, planned = 1;
+    std::string name() const override { return "genesis"; }
+    bool proceed(Simulation&) override { return go(k); }
+    void pre_cycle(Simulation&) override {
+      if (act) act(k);
+    }
+    void end_of_cycle(Simulation&) override { ++k; }
+    double fraction() const override { return std::min(1.0, double(k) / std::max<std::int64_t>(1, planned)); }
+    std::string detail() const override { return what ? what() : std::string(); }
+  };
+  /// Run a stage to its end; its progress maps onto [f0, f1] of the genesis.
+  void run_stage(Stage& st, double f0, double f1) {
+    RunControl ctl;
+    if (progress)
+      ctl.report = [&](const Fix& f, const Simulation&) { progress("genesis", f0 + (f1 - f0) * f.fraction(), f.detail()); };
+    steps += run_fix(sim, st, ctl);
+  }
+  /// n cycles with an optional action before each.
+  void settle(std::int64_t n, std::function<void(std::int64_t)> act = {}) {
+    Stage st;
+    st.go = [n](std::int64_t k) { return k < n; };
+    st.act = std::move(act);
+    st.planned = n;
+    steps += run_fix(sim, st);
+  }
 
   /// Steps 1-2: radii, random placement at initial_radius_factor, the time step at full size.
   void place() {
@@ -181,25 +212,29 @@ struct GenesisRun {
     const double phi_full = area / (cfg.sample.width * cfg.sample.height);
     const double s1 = std::max(f0, std::min(1.0, std::sqrt(kFastAreaFraction / phi_full)));
     const int n = recipe.expansion_steps;
-    for (int k = 1; k <= n; ++k) {
-      scale = f0 + (s1 - f0) * k / n;
+    Stage grow;  // linear growth to s1 over n cycles
+    grow.planned = n;
+    grow.go = [n](std::int64_t k) { return k < n; };
+    grow.act = [&](std::int64_t k) {
+      scale = f0 + (s1 - f0) * double(k + 1) / n;
       apply_radii();
-      cycle();
-      if (progress && k % 500 == 0) progress("genesis", 0.2 * k / n, "expanding radii");
-    }
+    };
+    grow.what = [] { return std::string("expanding radii"); };
+    run_stage(grow, 0.0, 0.2);
     const double growth = 0.5 * recipe.isotropic_stress / cfg.material.contact_modulus;
-    for (int k = 0; k < recipe.max_steps; ++k) {
-      double z = 0;
-      if (internal_mean_stress(&z) >= recipe.isotropic_stress && z >= GenesisTolerances{}.contact_coordination_min) break;
+    double z = 0;
+    Stage jam;  // a loose packing grows on until it jams at sigma0
+    jam.planned = recipe.max_steps;
+    jam.go = [&](std::int64_t k) {
+      return k < recipe.max_steps &&
+             !(internal_mean_stress(&z) >= recipe.isotropic_stress && z >= GenesisTolerances{}.contact_coordination_min);
+    };
+    jam.act = [&](std::int64_t) {
       scale *= 1.0 + growth;
       apply_radii();
-      cycle();
-      if (progress && k % 500 == 0) {
-        std::ostringstream os;
-        os << "growing to jam: contact coordination " << z;
-        progress("genesis", 0.2 + 0.1 * std::min(1.0, double(k) / recipe.max_steps), os.str());
-      }
-    }
+    };
+    jam.what = [&] { return "growing to jam: contact coordination " + std::to_string(z); };
+    run_stage(jam, 0.2, 0.3);
   }
 
   /// Step 3b: isotropic stress installation (P&C 2004): all radii are scaled together (one factor `scale`, so
@@ -218,10 +253,15 @@ struct GenesisRun {
     // wave transit. Faster decompression (the old clamp: 1e-4 of the radius a cycle, 4x the target overlap
     // strain of the limestone) turns the packing into a granular gas.
     const double eta = 1e-3;
-    double suma = 0, suml = 0;
+    double suma = 0, suml = 0, sa = 0, sl = 0;
     int inblock = 0;
-    for (int k = 0; k < max_steps; ++k) {
-      const double sa = sim.axial_stress(), sl = sim.lateral_stress();
+    bool converged = false;
+    Stage servo;
+    servo.planned = max_steps;
+    servo.go = [&](std::int64_t k) {
+      if (k >= max_steps) return false;
+      sa = sim.axial_stress();
+      sl = sim.lateral_stress();
       suma += sa;
       suml += sl;
       if (++inblock == 200) {
@@ -232,11 +272,11 @@ struct GenesisRun {
         block_error = std::max(em, 0.5 * std::max(ea, el)) / target;
         suma = suml = 0;
         inblock = 0;
-        if (em < tol && ea < 2 * tol && el < 2 * tol && jammed()) {
-          for (auto& w : sim.walls) w.vel = 0;
-          return true;
-        }
+        if (em < tol && ea < 2 * tol && el < 2 * tol && jammed()) return !(converged = true);
       }
+      return true;
+    };
+    servo.act = [&](std::int64_t) {
       const double sm = 0.5 * (sa + sl);
       const double band = eta * std::max(sm, target) / Estar;
       const double rel = std::max(-band, std::min(band, (target - sm) / Estar));
@@ -246,15 +286,15 @@ struct GenesisRun {
       // radius servo's: the box stays the nominal one (walls servoing to the target decompress the packing
       // by moving out, 2.4 % of the width on a small sample)
       sim.servo_walls(sm, sm, recipe.wall_velocity);
-      cycle();
-      if (progress && k % 500 == 0) {
-        std::ostringstream os;
-        os << "isotropic stress " << sa / 1e6 << " / " << sl / 1e6 << " MPa -> " << target / 1e6 << " MPa";
-        progress("genesis", stage0 + (stage1 - stage0) * std::min(1.0, double(k) / max_steps), os.str());
-      }
-    }
+    };
+    servo.what = [&] {
+      std::ostringstream os;
+      os << "isotropic stress " << sa / 1e6 << " / " << sl / 1e6 << " MPa -> " << target / 1e6 << " MPa";
+      return os.str();
+    };
+    run_stage(servo, stage0, stage1);
     for (auto& w : sim.walls) w.vel = 0;
-    return false;
+    return converged;
   }
 
   /// Mean stress inside the assembly [Pa] (the 2D average stress tensor's trace/2, sigma = (1/V) sum f (x) l
@@ -308,7 +348,7 @@ struct GenesisRun {
         }
       if (!grown) break;
       apply_radii();
-      for (int k = 0; k < 50; ++k) cycle();
+      settle(50);
       if (progress && round % 10 == 0)
         progress("genesis", 0.5 + 0.02 * pass, "pass " + std::to_string(pass + 1) + ": growing " + std::to_string(grown) + " floaters");
     }
@@ -346,10 +386,7 @@ struct GenesisRun {
         install_bonds(sim, cfg.material, cfg.genesis.bond_gap * cfg.sample.rmin, mix_seed(cfg.seed, 1)));
     if (progress) progress("genesis", 0.75, "bonds installed");
     sim.update_timestep();
-    for (int k = 0; k < recipe.relax_steps; ++k) {
-      sim.servo_walls(recipe.relax_stress, recipe.relax_stress);
-      cycle();
-    }
+    settle(recipe.relax_steps, [&](std::int64_t) { sim.servo_walls(recipe.relax_stress, recipe.relax_stress); });
     for (auto& w : sim.walls) w.vel = 0;
   }
 

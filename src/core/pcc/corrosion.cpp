@@ -99,6 +99,45 @@ void apply_bond_damage(Simulation& sim, double D, BondForceRule rule) {
   sim.bonds_changed();
 }
 
+CorrosionFix::CorrosionFix(const Config& cfg)
+    : kin_(kinetics_from_config(cfg)), days_(cfg.corrosion.days), stress_(cfg.corrosion.confining_stress),
+      increments_(cfg.corrosion.increments), relax_steps_(cfg.corrosion.relax_steps), rule_(bond_force_rule(cfg.corrosion.bond_force)) {}
+
+double CorrosionFix::damage_at(int inc) const { return kin_.damage(days_ * inc / increments_); }
+
+bool CorrosionFix::proceed(Simulation& sim) {
+  if (relax_steps_ <= 0) {  // no re-equilibration: the increments in one go
+    for (; done_ < increments_; ++done_) apply_bond_damage(sim, damage_at(done_ + 1), rule_);
+    return false;
+  }
+  return done_ < increments_;
+}
+
+void CorrosionFix::pre_cycle(Simulation& sim) {
+  // damage grows along Eq. 9 in time; uniform over the bonds (the paper's shrink of every bond), at the start
+  // of each increment
+  if (cycle_ == 0) apply_bond_damage(sim, damage_at(done_ + 1), rule_);
+  // stress-free: walls follow the sample at zero stress; under load: held at corrosion.confining_stress
+  sim.servo_walls(stress_, stress_);
+}
+
+void CorrosionFix::end_of_cycle(Simulation&) {
+  ++steps_;
+  milestone_ = ++cycle_ == relax_steps_;
+  if (milestone_) {
+    cycle_ = 0;
+    ++done_;
+  }
+}
+
+double CorrosionFix::fraction() const { return increments_ > 0 ? double(done_) / increments_ : 1.0; }
+
+std::string CorrosionFix::detail() const {
+  std::ostringstream os;
+  os << "increment " << done_ << "/" << increments_ << ", D_p = " << (done_ > 0 ? damage_at(done_) : kin_.damage(0));
+  return os.str();
+}
+
 CorrosionReport run_corrosion(Simulation& sim, const Config& cfg, const std::function<void(int, double)>& on_increment) {
   CorrosionReport rep;
   const auto& cc = cfg.corrosion;
@@ -111,20 +150,17 @@ CorrosionReport run_corrosion(Simulation& sim, const Config& cfg, const std::fun
   const std::size_t first = sim.cracks.size();
   const CrackCause saved = sim.context_cause;
   sim.context_cause = CrackCause::corrosion;
-  const double s = cc.confining_stress;
-  const BondForceRule rule = bond_force_rule(cc.bond_force);
-  for (int inc = 1; inc <= cc.increments; ++inc) {
-    // damage grows along Eq. 9 in time; uniform over the bonds (the paper's shrink of every bond)
-    const double day = cc.days * inc / cc.increments;
-    apply_bond_damage(sim, kin.damage(day), rule);
-    for (int k = 0; k < cc.relax_steps; ++k) {
-      // stress-free: walls follow the sample at zero stress; under load: held at s
-      sim.servo_walls(s, s);
-      sim.step();
-      ++rep.steps;
-    }
-    if (on_increment) on_increment(inc, kin.damage(day));
+  CorrosionFix fix(cfg);
+  RunControl ctl;
+  ctl.report_every = 0;  // a report at the end of each increment (the fix's milestones)
+  if (on_increment) ctl.report = [&](const Fix&, const Simulation&) { on_increment(fix.increments_done(), fix.damage_at(fix.increments_done())); };
+  try {
+    run_fix(sim, fix, ctl);
+  } catch (...) {
+    sim.context_cause = saved;
+    throw;
   }
+  rep.steps = fix.steps();
   for (auto& w : sim.walls) w.vel = 0;
   sim.context_cause = saved;
   rep.corrosion_cracks = sim.cracks.size() - first;
