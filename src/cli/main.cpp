@@ -1,11 +1,7 @@
-// pcc_lab command-line interface: a thin wrapper over the core library.
-//   pcc_lab biaxial  [--config FILE] [--set k=v]... [--seed N] [--sample S.h5] [--out RESULT.h5] [--threads N] [--quiet]
-//   pcc_lab genesis  [--config FILE] [--set k=v]... [--seed N] --out SAMPLE.h5
-//   pcc_lab corrode  [--sample S.h5] --solution NAME --days D --out CORRODED.h5
-//   pcc_lab bench    --case DIR [--threads N] [--steps N]
-//   pcc_lab config   [--config FILE] [--set k=v]...   (print the effective config as YAML)
-//   pcc_lab keys                                      (every config key with unit, default, doc)
-// The last stdout line of biaxial, genesis and bench is one JSON object.
+// pcc_lab command-line interface: a thin adapter over the core library. commands() is the command table
+// (name, options, handler); each handler checks its arguments, calls the jobs layer (jobs/*.hpp) and hands back
+// the JSON that layer built (printed as the last stdout line) or text (config, keys) and the exit code.
+// pcc_lab --help (kUsage) lists the commands; docs and README name the same.
 #include <unistd.h>
 
 #include <chrono>
@@ -153,29 +149,6 @@ struct OptionSpec {
   bool flag;
 };
 
-const std::vector<std::pair<std::string, std::vector<std::string>>>& command_options() {
-  static const std::vector<std::pair<std::string, std::vector<std::string>>> m = {
-      {"biaxial", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--sample", "--out", "--solution",
-                   "--days", "--flaws", "--checkpoint", "--checkpoint-every", "--resume"}},
-      {"genesis", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--out"}},
-      {"corrode", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--sample", "--solution", "--days", "--out"}},
-      {"calibrate", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--seeds", "--max-iter",
-                     "--tolerance", "--workers", "--out", "--base-measured"}},
-      {"inverse", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--targets", "--forward-check", "--seeds"}},
-      {"campaign", {"--config", "--set", "--seed", "--threads", "--quiet", "--force", "--matrix", "--out", "--seeds",
-                    "--workers", "--confinement", "--summary-only"}},
-      {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}},
-      {"nmr", {"--targets"}},
-      {"probe", {"--config", "--set", "--sample", "--targets"}},
-      {"damage", {"--config", "--set", "--solution", "--days"}},
-      {"bench", {"--case", "--threads", "--steps", "--tile", "--backend", "--order"}},
-      {"config", {"--config", "--set", "--seed", "--threads", "--solution", "--days"}},
-      {"keys", {}},
-      {"check", {"--config", "--set", "--seed", "--solution", "--days", "--flaws"}},
-  };
-  return m;
-}
-
 const std::map<std::string, OptionSpec>& option_specs() {
   static const std::map<std::string, OptionSpec> m = {
       {"--config", {"--config", "YAML config file (default: the shipped config/default.yaml)", false}},
@@ -222,48 +195,23 @@ struct UsageError : pcc::InputError {
   using pcc::InputError::InputError;
 };
 
-Args parse(int argc, char** argv) {
-  Args a;
-  std::string names;
-  bool known = false;
-  for (const auto& c : command_options()) {
-    names += (names.empty() ? "" : ", ") + c.first;
-    known = known || (argc >= 2 && c.first == argv[1]);
-  }
-  if (argc < 2) throw pcc::InputError("missing command (" + names + ")");
-  if (!known) throw pcc::InputError("unknown command '" + std::string(argv[1]) + "' (" + names + "; pcc_lab --help)");
-  CLI::App app{"pcc_lab: parallel-bonded chemical corrosion (PCC) virtual rock lab", "pcc_lab"};
-  app.require_subcommand(1);
-  app.allow_windows_style_options(false);
-  std::map<std::string, std::map<std::string, std::vector<std::string>>> raw;  // command -> option -> values
-  std::map<std::string, std::map<std::string, bool>> flags;
-  for (const auto& [cmd, opts] : command_options()) {
-    CLI::App* sc = app.add_subcommand(cmd, "pcc_lab " + cmd + " (pcc_lab --help: every command)");
-    for (const auto& o : opts) {
-      const OptionSpec& spec = option_specs().at(o);
-      if (spec.flag) {
-        sc->add_flag(o, flags[cmd][o], spec.help);
-      } else {
-        auto* opt = sc->add_option(o, raw[cmd][o], spec.help)->expected(1)->allow_extra_args(false);
-        if (o == "--set") opt->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-        else opt->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-      }
-    }
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    for (auto* sc : app.get_subcommands()) std::cout << sc->help();
-    if (app.get_subcommands().empty()) std::cout << app.help();
-    throw CLI::Success();
-  } catch (const CLI::Success&) {
-    throw;
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(std::string(e.what()) + " (pcc_lab " + (argc > 1 ? std::string(argv[1]) + " " : "") + "--help)");
-  }
-  a.cmd = app.get_subcommands().front()->get_name();
-  const auto& v = raw[a.cmd];
-  const auto& fl = flags[a.cmd];
+/// What a command hands back: the JSON the jobs layer built (printed as one line), or text; the exit code.
+struct Reply {
+  ordered_json json;
+  std::string text;
+  int code = 0;
+};
+using Handler = Reply (*)(const Args&);
+/// The command table: name, the options it takes, its handler (defined below the table's users).
+struct Command {
+  const char* name;
+  std::vector<std::string> options;
+  Handler run;
+};
+const std::vector<Command>& commands();
+
+/// The values of the options given, converted with the project's range checks and messages.
+void read_values(Args& a, const std::map<std::string, std::vector<std::string>>& v, const std::map<std::string, bool>& fl) {
   auto given = [&](const char* f) {
     auto it = v.find(f);
     return it != v.end() && !it->second.empty();
@@ -272,6 +220,11 @@ Args parse(int argc, char** argv) {
   auto flag = [&](const char* f) {
     auto it = fl.find(f);
     return it != fl.end() && it->second;
+  };
+  auto nonempty = [&](const char* f, const char* what) {
+    const std::string x = value(f);
+    if (x.empty()) throw pcc::InputError(std::string(f) + " needs " + what);
+    return x;
   };
   if (given("--config")) a.config = value("--config");
   if (given("--set")) a.sets = v.at("--set");
@@ -283,11 +236,8 @@ Args parse(int argc, char** argv) {
   if (given("--steps")) a.steps = to_int("--steps", value("--steps"));
   if (given("--tile")) a.tile = to_int_in("--tile", value("--tile"), 1, 64);
   if (given("--backend")) a.backend = value("--backend");
-  if (given("--order")) {
-    a.order = value("--order");
-    if (a.order != "rows" && a.order != "hilbert")
-      throw pcc::InputError("--order must be rows or hilbert, got '" + a.order + "'");
-  }
+  if (given("--order")) a.order = value("--order");
+  if (a.order != "rows" && a.order != "hilbert") throw pcc::InputError("--order must be rows or hilbert, got '" + a.order + "'");
   if (given("--checkpoint")) a.checkpoint = value("--checkpoint");
   if (given("--checkpoint-every")) a.checkpoint_every = to_int("--checkpoint-every", value("--checkpoint-every"));
   if (given("--resume")) a.resume = value("--resume");
@@ -295,45 +245,34 @@ Args parse(int argc, char** argv) {
   a.force = flag("--force");
   a.summary_only = flag("--summary-only");
   a.forward_check = flag("--forward-check");
-  if (given("--solution")) {
-    a.solution = value("--solution");
-    if (a.solution.empty()) throw pcc::InputError("--solution needs a name (air, pH3, pH5, pH7, distilled_water, custom)");
-  }
+  if (given("--solution")) a.solution = nonempty("--solution", "a name (air, pH3, pH5, pH7, distilled_water, custom)");
   if (given("--seeds")) { a.seeds = to_int_in("--seeds", value("--seeds"), 1, 100000); a.has_seeds = true; }
   if (given("--max-iter")) a.max_iter = to_int_in("--max-iter", value("--max-iter"), 1, 1000);
   if (given("--tolerance")) {
-    const std::string t = value("--tolerance");
-    try {
-      std::size_t pos = 0;
-      a.tolerance = std::stod(t, &pos);
-      if (pos != t.size() || !(a.tolerance > 0 && a.tolerance < 0.5)) throw std::invalid_argument(t);
-    } catch (const std::exception&) {
-      throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + t + "'");
-    }
+    a.tolerance = to_double("--tolerance", value("--tolerance"));
+    if (!(a.tolerance > 0 && a.tolerance < 0.5))
+      throw pcc::InputError("--tolerance: expected a number in (0, 0.5), got '" + value("--tolerance") + "'");
   }
   if (given("--base-measured")) a.base_measured = value("--base-measured");
   if (given("--targets")) a.targets = value("--targets");
-  if (given("--flaws")) {
-    a.flaws = value("--flaws");
-    if (a.flaws.empty()) throw pcc::InputError("--flaws needs a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
-  }
+  if (given("--flaws")) a.flaws = nonempty("--flaws", "a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
   if (given("--matrix")) a.matrix = value("--matrix");
   if (given("--confinement")) { a.confinement = to_double("--confinement", value("--confinement")); a.has_confinement = true; }
   if (given("--workers")) { a.workers = to_int_in("--workers", value("--workers"), 1, 1024); a.has_workers = true; }
-  if (given("--days")) {
-    a.days = value("--days");
-    if (a.days.empty()) throw pcc::InputError("--days needs a number of days");
-  }
+  if (given("--days")) a.days = nonempty("--days", "a number of days");
   if (given("--result")) a.result = value("--result");
   if (given("--tip-distance")) a.crack.tip_distance = to_double("--tip-distance", value("--tip-distance"));
   if (given("--link-distance")) a.crack.link_distance = to_double("--link-distance", value("--link-distance"));
   if (given("--bridge-halfwidth")) a.crack.bridge_halfwidth = to_double("--bridge-halfwidth", value("--bridge-halfwidth"));
   if (given("--touch-distance")) a.crack.touch_distance = to_double("--touch-distance", value("--touch-distance"));
   if (given("--early-cracks")) a.crack.early_cracks = to_int_in("--early-cracks", value("--early-cracks"), 1, 100000);
-  // the output is checked before any work: a run that cannot write its result does not start
+}
+
+/// The output is checked before any work: a run that cannot write its result does not start.
+void check_paths(const Args& a) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
   if (!a.out.empty()) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
     const fs::path out(a.out);
     if (a.cmd == "campaign") {
       if (fs::exists(out, ec) && !fs::is_directory(out, ec))
@@ -347,8 +286,53 @@ Args parse(int argc, char** argv) {
         throw pcc::InputError("--out '" + a.out + "': the folder '" + dir.string() + "' is not writable");
     }
   }
-  if (!a.config.empty() && std::filesystem::is_directory(a.config))
+  if (!a.config.empty() && fs::is_directory(a.config, ec))
     throw pcc::InputError("--config '" + a.config + "' is a folder, not a YAML file");
+}
+
+/// The command line through CLI11 (per-command help, an option a command does not take is an error naming
+/// it, `--opt value` and `--opt=value`); values are kept as text and converted by read_values.
+Args parse(int argc, char** argv) {
+  std::string names;
+  bool known = false;
+  for (const auto& c : commands()) {
+    names += (names.empty() ? "" : ", ") + std::string(c.name);
+    known = known || (argc >= 2 && c.name == std::string(argv[1]));
+  }
+  if (argc < 2) throw pcc::InputError("missing command (" + names + ")");
+  if (!known) throw pcc::InputError("unknown command '" + std::string(argv[1]) + "' (" + names + "; pcc_lab --help)");
+  CLI::App app{"pcc_lab: parallel-bonded chemical corrosion (PCC) virtual rock lab", "pcc_lab"};
+  app.require_subcommand(1);
+  app.allow_windows_style_options(false);
+  std::map<std::string, std::map<std::string, std::vector<std::string>>> raw;  // command -> option -> values
+  std::map<std::string, std::map<std::string, bool>> flags;
+  for (const auto& c : commands()) {
+    CLI::App* sc = app.add_subcommand(c.name, std::string("pcc_lab ") + c.name + " (pcc_lab --help: every command)");
+    for (const auto& o : c.options) {
+      const OptionSpec& spec = option_specs().at(o);
+      if (spec.flag) {
+        sc->add_flag(o, flags[c.name][o], spec.help);
+        continue;
+      }
+      auto* opt = sc->add_option(o, raw[c.name][o], spec.help)->expected(1)->allow_extra_args(false);
+      opt->multi_option_policy(o == "--set" ? CLI::MultiOptionPolicy::TakeAll : CLI::MultiOptionPolicy::TakeLast);
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    for (auto* sc : app.get_subcommands()) std::cout << sc->help();
+    if (app.get_subcommands().empty()) std::cout << app.help();
+    throw CLI::Success();
+  } catch (const CLI::Success&) {
+    throw;
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(std::string(e.what()) + " (pcc_lab " + (argc > 1 ? std::string(argv[1]) + " " : "") + "--help)");
+  }
+  Args a;
+  a.cmd = app.get_subcommands().front()->get_name();
+  read_values(a, raw[a.cmd], flags[a.cmd]);
+  check_paths(a);
   return a;
 }
 
@@ -398,12 +382,209 @@ pcc::AppProgress make_progress(const pcc::Config& c) {
   };
 }
 
-int run(int argc, char** argv) {
-  if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
+Reply json(ordered_json j, int code = 0) {
+  Reply r;
+  r.json = std::move(j);
+  r.code = code;
+  return r;
+}
+
+Reply cmd_keys(const Args&) {
+  Reply r;
+  char line[1024];
+  for (const auto& k : pcc::config_keys()) {
+    std::snprintf(line, sizeof line, "%-42s %-8s %-14s %s\n", k.key.c_str(), k.unit.c_str(), k.default_value.c_str(), k.doc.c_str());
+    r.text += line;
+  }
+  return r;
+}
+
+Reply cmd_check(const Args& a) {  // the biaxial job's input checks, nothing run
+  const pcc::Config c = load_config(a);
+  ordered_json j;
+  j["ok"] = true;
+  j["solution"] = c.corrosion.solution;
+  j["days"] = c.corrosion.days;
+  if (!a.flaws.empty()) {
+    pcc::parse_flaw_layout(a.flaws);
+    j["flaws"] = a.flaws;
+  }
+  j["estimated_particles"] = pcc::estimated_particles(c);
+  return json(j);
+}
+
+Reply cmd_config(const Args& a) {
+  Reply r;
+  r.text = load_config(a).to_commented_yaml();
+  return r;
+}
+
+Reply cmd_bench(const Args& a) {
+  if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
+  if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
+  const auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile,
+                                     a.backend.empty() ? "auto" : a.backend, a.order);
+  return json(pcc::bench_json(r, a.order));
+}
+
+Reply cmd_genesis(const Args& a) {
+  if (a.out.empty()) throw pcc::InputError("genesis needs --out SAMPLE.h5");
+  const pcc::Config c = load_config(a);
+  return json(pcc::run_genesis_job(c, a.out, make_progress(c)));
+}
+
+Reply cmd_corrode(const Args& a) {
+  if (a.out.empty()) throw pcc::InputError("corrode needs --out SAMPLE.h5");
+  const pcc::Config c = load_config(a);
+  return json(pcc::run_corrode_job(c, a.sample, a.out, make_progress(c)));
+}
+
+Reply cmd_nmr(const Args& a) { return json(pcc::run_nmr_job(a.targets.empty() ? pcc::table2_default_path() : a.targets)); }
+
+Reply cmd_cracks(const Args& a) {
+  if (a.result.empty()) throw pcc::InputError("cracks needs --result RESULT.h5 (a pcc_lab biaxial --out file)");
+  return json(pcc::run_cracks_job(a.result, a.crack));
+}
+
+Reply cmd_probe(const Args& a) {  // the virtual NMR probe on a saved sample (optionally against a reference)
+  if (a.sample.empty()) throw pcc::InputError("probe needs --sample SAMPLE.h5 [--targets REFERENCE.h5]");
+  return json(pcc::run_probe_job(load_config(a), a.sample, a.targets));
+}
+
+Reply cmd_damage(const Args& a) { return json(pcc::run_damage_job(load_config(a))); }
+
+Reply cmd_campaign(const Args& a) {
+  pcc::Config c = load_config(a);
+  if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
+  if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
+    if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
+    pcc::write_table8(a.out, pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed));
+    return json({{"matrix", a.matrix}, {"table8_csv", a.out + "/table8.csv"}, {"table8_md", a.out + "/table8.md"}});
+  }
+  if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
+    throw pcc::InputError("--confinement must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
+  c.test.confining_stress = a.has_confinement ? a.confinement : pcc::campaign_default_confinement(a.matrix);
+  const bool quiet = !c.output.progress;
+  const auto r = pcc::run_campaign(c, a.matrix, a.out, a.has_seeds ? a.seeds : 5, a.workers, [&](const std::string& m) {
+    if (!quiet) std::fprintf(stderr, "[pcc_lab] campaign %s\n", m.c_str());
+  });
+  return json(pcc::campaign_json(r, a.matrix, c.test.confining_stress), r.failed ? 1 : 0);
+}
+
+/// --base-measured PEAK_MPA,E_GPA,NU
+pcc::MacroProps base_measured(const Args& a) {
+  std::vector<double> v;
+  std::stringstream ss(a.base_measured);
+  for (std::string item; std::getline(ss, item, ',');) v.push_back(to_double("--base-measured", item));
+  if (v.size() != 3 || !(v[0] > 0) || !(v[1] > 0) || !(v[2] > 0 && v[2] < 0.5))
+    throw pcc::InputError("--base-measured expects PEAK_MPA,E_GPA,NU (three positive numbers, nu < 0.5), got '" +
+                          a.base_measured + "'");
+  pcc::MacroProps m;
+  m.peak = v[0] * 1e6;
+  m.E = v[1] * 1e9;
+  m.nu = v[2];
+  m.runs = a.seeds;
+  return m;
+}
+
+Reply cmd_calibrate(const Args& a) {
+  const pcc::Config c = load_config(a);
+  pcc::CalibrationTargets tg;
+  tg.tol_peak = tg.tol_E = tg.tol_nu = a.tolerance;
+  const int workers = a.has_workers ? a.workers : 1;
+  const pcc::MacroProps measured = a.base_measured.empty() ? pcc::MacroProps{} : base_measured(a);
+  // --out is rewritten after every iteration (marked "in progress"), so an interrupted calibration
+  // restarts from its last parameters: pcc_lab calibrate --config CALIBRATED.yaml ...
+  const auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
+    std::fprintf(stderr,
+                 "[pcc_lab] calibrate iteration %d: E*=%.17g Pa Ebar=%.17g Pa kn/ks=%.17g strength=%.17g+-%.17g Pa -> "
+                 "peak %.2f+-%.2f MPa E %.2f+-%.2f GPa nu %.3f+-%.3f\n",
+                 it.iteration, it.contact_modulus, it.bond_modulus, it.stiffness_ratio, it.strength_mean,
+                 it.strength_std, it.result.peak / 1e6, it.result.peak_std / 1e6, it.result.E / 1e9,
+                 it.result.E_std / 1e9, it.result.nu, it.result.nu_std);
+    if (!a.out.empty())
+      pcc::write_calibrated_config(a.out, it.config, a.seeds, it.iteration, "in progress: this iteration's parameters, measured as logged");
+  }, workers, a.base_measured.empty() ? nullptr : &measured);
+  ordered_json j = pcc::calibration_json(r, tg, a.seeds, workers);
+  if (!a.out.empty()) {
+    pcc::write_calibrated_config(a.out, r.calibrated, a.seeds, static_cast<int>(r.iterations.size()),
+                                 r.converged ? "converged: yes" : "converged: no");
+    j["config_file"] = a.out;
+  }
+  return json(j, r.converged ? 0 : 4);
+}
+
+Reply cmd_inverse(const Args& a) {
+  const pcc::Config c = load_config(a);
+  std::vector<pcc::InverseTarget> targets;
+  if (a.forward_check) targets = pcc::forward_targets(c, {"pH3", "pH5", "pH7", "distilled_water"}, {20, 40, 60}, a.seeds);
+  else if (!a.targets.empty()) targets = pcc::load_inverse_targets(a.targets);
+  else throw pcc::InputError("inverse needs --targets FILE.csv (solution,days,peak_mpa) or --forward-check");
+  const auto r = pcc::inverse_analysis(c, targets, a.seeds, 0.005, [&](const std::string& m) {
+    if (c.output.progress) std::fprintf(stderr, "[pcc_lab] inverse %s\n", m.c_str());
+  });
+  for (std::size_t k = 0; k < r.targets.size(); ++k)
+    if (!r.converged[k])
+      std::fprintf(stderr, "pcc_lab: inverse: %s %g d not converged: %s\n", r.targets[k].solution.c_str(),
+                   r.targets[k].days, r.reasons[k].c_str());
+  // not converged: the numbers are there, marked, and the exit says so
+  return json(pcc::inverse_json(r, a.seeds), r.all_converged() ? 0 : 4);
+}
+
+Reply cmd_biaxial(const Args& a) {
+  if (a.checkpoint_every < 0) throw pcc::InputError("--checkpoint-every must be >= 0, got " + std::to_string(a.checkpoint_every));
+  if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw pcc::InputError("--checkpoint-every needs --checkpoint FILE.h5");
+  if (!a.checkpoint.empty() && a.checkpoint_every == 0) throw pcc::InputError("--checkpoint needs --checkpoint-every N (cycles)");
+  // a resumed run may go on writing the checkpoint it resumed (each write replaces it atomically)
+  if (!a.resume.empty() && (!a.config.empty() || !a.sets.empty() || a.has_seed || !a.sample.empty() || !a.flaws.empty() ||
+                            !a.solution.empty() || !a.days.empty()))
+    throw pcc::InputError("--resume continues the checkpoint's own run: --config, --set, --seed, --sample, --flaws, "
+                          "--solution and --days do not apply (only --out, --threads, --quiet, --checkpoint*)");
+  const pcc::Config c = load_config(a);
+  pcc::BiaxialJob job;
+  job.config = c;
+  job.sample_file = a.sample;
+  job.flaw_layout = a.flaws;
+  job.result_file = a.out;
+  job.checkpoint_file = a.checkpoint;
+  job.checkpoint_every = a.checkpoint_every;
+  job.resume_file = a.resume;
+  return json(pcc::run_biaxial_job(job, make_progress(c)));
+}
+
+const std::vector<std::string> kRun = {"--config", "--set", "--seed", "--threads", "--quiet", "--force"};
+std::vector<std::string> with_run(std::vector<std::string> extra) {
+  extra.insert(extra.begin(), kRun.begin(), kRun.end());
+  return extra;
+}
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> t = {
+      {"biaxial", with_run({"--sample", "--out", "--solution", "--days", "--flaws", "--checkpoint", "--checkpoint-every", "--resume"}), cmd_biaxial},
+      {"genesis", with_run({"--out"}), cmd_genesis},
+      {"corrode", with_run({"--sample", "--solution", "--days", "--out"}), cmd_corrode},
+      {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},
+      {"inverse", with_run({"--targets", "--forward-check", "--seeds"}), cmd_inverse},
+      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confinement", "--summary-only"}), cmd_campaign},
+      {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}, cmd_cracks},
+      {"nmr", {"--targets"}, cmd_nmr},
+      {"probe", {"--config", "--set", "--sample", "--targets"}, cmd_probe},
+      {"damage", {"--config", "--set", "--solution", "--days"}, cmd_damage},
+      {"bench", {"--case", "--threads", "--steps", "--tile", "--backend", "--order"}, cmd_bench},
+      {"config", {"--config", "--set", "--seed", "--threads", "--solution", "--days"}, cmd_config},
+      {"keys", {}, cmd_keys},
+      {"check", {"--config", "--set", "--seed", "--solution", "--days", "--flaws"}, cmd_check},
+  };
+  return t;
+}
+
+int dispatch(int argc, char** argv) {
+  const std::string first = argc >= 2 ? argv[1] : "";
+  if (first == "--help" || first == "-h" || first == "help") {
     std::printf(kUsage, pcc::version());
     return 0;
   }
-  if (argc >= 2 && std::string(argv[1]) == "--version") {
+  if (first == "--version") {
     std::printf("pcc_lab %s (git %s)\n", pcc::version(), pcc::git_commit());
     return 0;
   }
@@ -413,316 +594,14 @@ int run(int argc, char** argv) {
   } catch (const CLI::Success&) {
     return 0;  // a command's --help
   }
-  if (a.cmd == "keys") {
-    for (const auto& k : pcc::config_keys())
-      std::printf("%-42s %-8s %-14s %s\n", k.key.c_str(), k.unit.c_str(), k.default_value.c_str(), k.doc.c_str());
-    return 0;
-  }
-  if (a.cmd == "check") {  // the biaxial job's input checks, nothing run
-    const pcc::Config c = load_config(a);
-    nlohmann::ordered_json j;
-    j["ok"] = true;
-    j["solution"] = c.corrosion.solution;
-    j["days"] = c.corrosion.days;
-    if (!a.flaws.empty()) {
-      pcc::parse_flaw_layout(a.flaws);
-      j["flaws"] = a.flaws;
+  for (const auto& c : commands())
+    if (a.cmd == c.name) {
+      const Reply r = c.run(a);
+      if (r.json.is_null()) std::cout << r.text;
+      else std::cout << r.json.dump() << std::endl;
+      return r.code;
     }
-    j["estimated_particles"] = pcc::estimated_particles(c);
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "config") {
-    std::cout << load_config(a).to_commented_yaml();
-    return 0;
-  }
-  if (a.cmd == "bench") {
-    if (a.case_dir.empty()) throw pcc::InputError("bench needs --case DIR");
-    if (a.steps < 2) throw pcc::InputError("--steps must be >= 2");
-    auto r = pcc::run_peer_bench(a.case_dir, a.threads < 0 ? 1 : a.threads, a.steps, a.tile,
-                                 a.backend.empty() ? "auto" : a.backend, a.order);
-    ordered_json j;
-    j["threads"] = r.threads;
-    j["particles"] = r.particles;
-    j["bonds"] = r.bonds;
-    j["steps"] = r.steps;
-    j["ns_per_particle_step"] = r.ns_per_particle_step;
-    j["ns_per_bond_step"] = r.ns_per_bond_step;
-    j["loop_seconds"] = r.loop_seconds;
-    j["neighbor_builds"] = r.neighbor_builds;
-    j["final_axial_strain"] = r.final_axial_strain;
-    j["intact_bonds"] = r.intact_bonds;
-    j["tile"] = r.tile;
-    j["peak_rss_mb"] = r.peak_rss_mb;
-    j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
-    j["top_wall_force"] = r.top_wall_force;  // [N] at the last step (reduced units of the case)
-    j["backend"] = r.backend;
-    j["order"] = a.order;
-    j["spatial_sorts"] = r.spatial_sorts;
-    {  // where the bytes are: engine heap per structure, per particle [B]
-      ordered_json m;
-      double total = 0;
-      for (const auto& kv : r.memory) {
-        m[kv.first] = static_cast<double>(kv.second) / static_cast<double>(r.particles);
-        total += static_cast<double>(kv.second);
-      }
-      m["engine_total"] = total / static_cast<double>(r.particles);
-      j["bytes_per_particle_by_structure"] = m;
-    }
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "genesis") {
-    if (a.out.empty()) throw pcc::InputError("genesis needs --out SAMPLE.h5");
-    pcc::Config c = load_config(a);
-    auto j = pcc::run_genesis_job(c, a.out, make_progress(c));
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "corrode") {
-    if (a.out.empty()) throw pcc::InputError("corrode needs --out SAMPLE.h5");
-    pcc::Config c = load_config(a);
-    auto j = pcc::run_corrode_job(c, a.sample, a.out, make_progress(c));
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "nmr") {
-    // Eq. 1 / Eq. 2 fits of the Table 2 NMR data (t = 0, D = 0 included), both damage measures
-    const std::string path = a.targets.empty() ? pcc::table2_default_path() : a.targets;
-    auto rows = pcc::load_table2(path);
-    ordered_json j;
-    j["data_file"] = path;
-    j["rows"] = ordered_json::array();
-    for (const auto& r : rows)
-      j["rows"].push_back({{"solution", r.solution}, {"days", r.days}, {"n0", r.n0}, {"n", r.n},
-                           {"damage_eq1", pcc::porosity_damage(r.n0, r.n)}, {"change_rate", pcc::porosity_change_rate(r.n0, r.n)}});
-    j["fits"] = ordered_json::array();
-    for (const auto& s : pcc::table2_solutions(rows))
-      for (auto m : {pcc::DamageMeasure::damage_eq1, pcc::DamageMeasure::change_rate}) {
-        auto f = pcc::fit_damage_law(rows, s, m);
-        j["fits"].push_back({{"solution", s}, {"measure", m == pcc::DamageMeasure::damage_eq1 ? "damage_eq1" : "change_rate"},
-                             {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals},
-                             {"n", f.n}, {"t", f.t}, {"D", f.y}, {"fitted", f.fitted}});
-      }
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "cracks") {
-    if (a.result.empty()) throw pcc::InputError("cracks needs --result RESULT.h5 (a pcc_lab biaxial --out file)");
-    std::cout << pcc::run_cracks_job(a.result, a.crack).dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "probe") {
-    // virtual NMR probe on a saved sample (optionally against an uncorroded reference sample)
-    if (a.sample.empty()) throw pcc::InputError("probe needs --sample SAMPLE.h5 [--targets REFERENCE.h5]");
-    pcc::Config c = load_config(a);
-    auto measure = [&](const std::string& path, double reference) {
-      pcc::Lab lab(c);
-      lab.load(path);  // the sample's own geometry and material
-      return pcc::measure_porosity(lab.sim(), pcc::ProbeConfig{}, reference);
-    };
-    double ref = std::nan("");
-    if (!a.targets.empty()) ref = measure(a.targets, std::nan("")).porosity;
-    auto m = measure(a.sample, ref);
-    ordered_json j;
-    j["sample_file"] = a.sample;
-    j["porosity"] = m.porosity;
-    j["reference_porosity"] = ref;
-    j["damage_eq1"] = m.damage_vs_reference;
-    {  // calibrated instrument reading (probe.nmr_offset, probe.nmr_gain of the effective config)
-      const double nn = pcc::nmr_porosity(m.porosity, c.probe.nmr_offset, c.probe.nmr_gain);
-      j["nmr_porosity"] = nn;
-      if (!std::isnan(ref)) {
-        const double n0 = pcc::nmr_porosity(ref, c.probe.nmr_offset, c.probe.nmr_gain);
-        j["nmr_reference_porosity"] = n0;
-        j["nmr_damage_eq1"] = (nn - n0) / (1 - n0);
-      } else {
-        j["nmr_reference_porosity"] = nullptr;
-        j["nmr_damage_eq1"] = nullptr;
-      }
-    }
-    j["pores"] = m.pores;
-    j["pore_size_edges_m"] = m.pore_size_edges;
-    j["pore_size_counts"] = m.pore_size_counts;
-    j["t2_edges_s"] = m.t2_edges;
-    j["t2_amplitude"] = m.t2_amplitude;
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "damage") {
-    // D_p(t) of Eq. 9 for a solution (Table 6 corrected), held past the vertex
-    pcc::Config c = load_config(a);
-    auto kin = pcc::kinetics_from_config(c);
-    ordered_json j;
-    j["solution"] = kin.solution;
-    j["b1"] = kin.b1;
-    j["b2"] = kin.b2;
-    j["c"] = kin.c;
-    j["vertex_days"] = std::isfinite(kin.vertex()) ? ordered_json(kin.vertex()) : ordered_json(nullptr);
-    j["days"] = ordered_json::array();
-    j["bond_damage"] = ordered_json::array();
-    const double tmax = c.corrosion.days > 0 ? c.corrosion.days : 90.0;
-    for (int k = 0; k <= 90; ++k) {
-      const double t = tmax * k / 90.0;
-      j["days"].push_back(t);
-      j["bond_damage"].push_back(kin.damage(t));
-    }
-    std::vector<std::string> warnings;  // as in the biaxial JSON: vertex hold, beyond the 60-day data
-    j["damage_at_days"] = kin.damage(tmax, &warnings);
-    j["warnings"] = warnings;
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  if (a.cmd == "campaign") {
-    pcc::Config c = load_config(a);
-    if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
-    if (a.workers < 1) throw pcc::InputError("--workers must be >= 1");
-    const bool quiet = !c.output.progress;
-    if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
-      if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
-      pcc::write_table8(a.out, pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed));
-      ordered_json j;
-      j["matrix"] = a.matrix;
-      j["table8_csv"] = a.out + "/table8.csv";
-      j["table8_md"] = a.out + "/table8.md";
-      std::cout << j.dump() << std::endl;
-      return 0;
-    }
-    if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
-      throw pcc::InputError("--confinement must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
-    c.test.confining_stress = a.has_confinement ? a.confinement : pcc::campaign_default_confinement(a.matrix);
-    auto r = pcc::run_campaign(c, a.matrix, a.out, a.has_seeds ? a.seeds : 5, a.workers, [&](const std::string& m) {
-      if (!quiet) std::fprintf(stderr, "[pcc_lab] campaign %s\n", m.c_str());
-    });
-    ordered_json j;
-    j["matrix"] = a.matrix;
-    j["confinement_mpa"] = c.test.confining_stress / 1e6;
-    j["cases"] = r.cases;
-    j["samples_generated"] = r.samples_generated;
-    j["ran"] = r.ran;
-    j["skipped"] = r.skipped;
-    j["failed"] = r.failed;
-    j["wall_seconds"] = r.wall_seconds;
-    j["table8_csv"] = r.table8_csv;
-    j["table8_md"] = r.table8_md;
-    std::cout << j.dump() << std::endl;
-    return r.failed ? 1 : 0;
-  }
-  if (a.cmd == "calibrate") {
-    pcc::Config c = load_config(a);
-    if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
-    pcc::CalibrationTargets tg;
-    tg.tol_peak = tg.tol_E = tg.tol_nu = a.tolerance;
-    if (a.has_workers && a.workers < 1) throw pcc::InputError("--workers must be >= 1");
-    const int workers = a.has_workers ? a.workers : 1;
-    // --out is rewritten after every iteration (marked "in progress"), so an interrupted calibration
-    // restarts from its last parameters: pcc_lab calibrate --config CALIBRATED.yaml ...
-    auto write_out = [&](const pcc::Config& cfg, int iterations, const char* state) {
-      if (a.out.empty()) return;
-      std::ofstream f(a.out);
-      if (!f) throw pcc::InputError("cannot write --out '" + a.out + "'");
-      f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << a.seeds << " seeds, " << iterations
-        << " iterations, " << state << ")\n"
-        << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
-      f << cfg.to_commented_yaml();  // the base config's output section (runs are quietened inside)
-    };
-    pcc::MacroProps measured;
-    if (!a.base_measured.empty()) {
-      std::vector<double> v;
-      std::stringstream ss(a.base_measured);
-      for (std::string item; std::getline(ss, item, ',');) v.push_back(to_double("--base-measured", item));
-      if (v.size() != 3 || !(v[0] > 0) || !(v[1] > 0) || !(v[2] > 0 && v[2] < 0.5))
-        throw pcc::InputError("--base-measured expects PEAK_MPA,E_GPA,NU (three positive numbers, nu < 0.5), got '" +
-                              a.base_measured + "'");
-      measured.peak = v[0] * 1e6;
-      measured.E = v[1] * 1e9;
-      measured.nu = v[2];
-      measured.runs = a.seeds;
-    }
-    auto r = pcc::calibrate(c, tg, a.seeds, a.max_iter, [&](const pcc::CalibrationIteration& it) {
-      std::fprintf(stderr,
-                   "[pcc_lab] calibrate iteration %d: E*=%.17g Pa Ebar=%.17g Pa kn/ks=%.17g strength=%.17g+-%.17g Pa -> "
-                   "peak %.2f+-%.2f MPa E %.2f+-%.2f GPa nu %.3f+-%.3f\n",
-                   it.iteration, it.contact_modulus, it.bond_modulus, it.stiffness_ratio, it.strength_mean,
-                   it.strength_std, it.result.peak / 1e6, it.result.peak_std / 1e6, it.result.E / 1e9,
-                   it.result.E_std / 1e9, it.result.nu, it.result.nu_std);
-      write_out(it.config, it.iteration, "in progress: this iteration's parameters, measured as logged");
-    }, workers, a.base_measured.empty() ? nullptr : &measured);
-    ordered_json j;
-    j["converged"] = r.converged;
-    j["iterations"] = ordered_json::array();
-    for (const auto& it : r.iterations)
-      j["iterations"].push_back({{"iteration", it.iteration}, {"contact_modulus_gpa", it.contact_modulus / 1e9},
-                                 {"bond_modulus_gpa", it.bond_modulus / 1e9}, {"stiffness_ratio", it.stiffness_ratio},
-                                 {"bond_strength_mean_mpa", it.strength_mean / 1e6},
-                                 {"bond_strength_std_mpa", it.strength_std / 1e6},
-                                 {"peak_axial_stress_mpa", it.result.peak / 1e6}, {"peak_std_mpa", it.result.peak_std / 1e6},
-                                 {"youngs_modulus_gpa", it.result.E / 1e9}, {"e_std_gpa", it.result.E_std / 1e9},
-                                 {"poisson_ratio", it.result.nu}, {"nu_std", it.result.nu_std}});
-    j["seeds"] = a.seeds;
-    j["workers"] = workers;
-    j["targets"] = {{"peak_axial_stress_mpa", tg.peak / 1e6}, {"youngs_modulus_gpa", tg.E / 1e9}, {"poisson_ratio", tg.nu}};
-    if (!a.out.empty()) {
-      write_out(r.calibrated, static_cast<int>(r.iterations.size()), r.converged ? "converged: yes" : "converged: no");
-      j["config_file"] = a.out;
-    }
-    std::cout << j.dump() << std::endl;
-    return r.converged ? 0 : 4;
-  }
-  if (a.cmd == "inverse") {
-    pcc::Config c = load_config(a);
-    if (a.seeds < 1) throw pcc::InputError("--seeds must be >= 1");
-    std::vector<pcc::InverseTarget> targets;
-    if (a.forward_check) targets = pcc::forward_targets(c, {"pH3", "pH5", "pH7", "distilled_water"}, {20, 40, 60}, a.seeds);
-    else if (!a.targets.empty()) targets = pcc::load_inverse_targets(a.targets);
-    else throw pcc::InputError("inverse needs --targets FILE.csv (solution,days,peak_mpa) or --forward-check");
-    auto r = pcc::inverse_analysis(c, targets, a.seeds, 0.005, [&](const std::string& m) {
-      if (c.output.progress) std::fprintf(stderr, "[pcc_lab] inverse %s\n", m.c_str());
-    });
-    ordered_json j;
-    j["targets"] = ordered_json::array();
-    for (std::size_t k = 0; k < r.targets.size(); ++k)
-      j["targets"].push_back({{"solution", r.targets[k].solution}, {"days", r.targets[k].days},
-                              {"target_peak_mpa", r.targets[k].peak / 1e6}, {"bond_damage", r.damage[k]},
-                              {"peak_found_mpa", r.peak_found[k] / 1e6}, {"runs", r.evaluations[k]},
-                              {"converged", static_cast<bool>(r.converged[k])}, {"reason", r.reasons[k]}});
-    j["fits"] = ordered_json::array();
-    for (const auto& f : r.fits)
-      j["fits"].push_back({{"solution", f.solution}, {"b1", f.b1}, {"b2", f.b2}, {"c", f.c}, {"rms", f.rms}, {"points", f.points}});
-    j["seeds"] = a.seeds;
-    j["converged"] = r.all_converged();
-    std::cout << j.dump() << std::endl;
-    for (std::size_t k = 0; k < r.targets.size(); ++k)
-      if (!r.converged[k])
-        std::fprintf(stderr, "pcc_lab: inverse: %s %g d not converged: %s\n", r.targets[k].solution.c_str(),
-                     r.targets[k].days, r.reasons[k].c_str());
-    return r.all_converged() ? 0 : 4;  // not converged: the numbers are there, marked, and the exit says so
-  }
-  if (a.cmd == "biaxial") {
-    pcc::Config c = load_config(a);
-    pcc::BiaxialJob job;
-    job.config = c;
-    job.sample_file = a.sample;
-    job.flaw_layout = a.flaws;
-    job.result_file = a.out;
-    job.checkpoint_file = a.checkpoint;
-    job.checkpoint_every = a.checkpoint_every;
-    job.resume_file = a.resume;
-    if (a.checkpoint_every < 0) throw pcc::InputError("--checkpoint-every must be >= 0, got " + std::to_string(a.checkpoint_every));
-    if (a.checkpoint_every > 0 && a.checkpoint.empty()) throw pcc::InputError("--checkpoint-every needs --checkpoint FILE.h5");
-    if (!a.checkpoint.empty() && a.checkpoint_every == 0) throw pcc::InputError("--checkpoint needs --checkpoint-every N (cycles)");
-    if (!a.resume.empty() && (!a.config.empty() || !a.sets.empty() || a.has_seed || !a.sample.empty() || !a.flaws.empty() ||
-                              !a.solution.empty() || !a.days.empty()))
-      throw pcc::InputError("--resume continues the checkpoint's own run: --config, --set, --seed, --sample, --flaws, "
-                            "--solution and --days do not apply (only --out, --threads, --quiet, --checkpoint*)");
-    if (!a.resume.empty() && !a.checkpoint.empty() && a.resume == a.checkpoint) {
-      // allowed: the resumed run goes on writing the same checkpoint (each write replaces it atomically)
-    }
-    auto j = pcc::run_biaxial_job(job, make_progress(c));
-    std::cout << j.dump() << std::endl;
-    return 0;
-  }
-  throw pcc::InputError("unknown command '" + a.cmd + "' (biaxial, genesis, corrode, calibrate, inverse, campaign, cracks, nmr, probe, damage, bench, config, keys, check)");
+  throw pcc::InputError("unknown command '" + a.cmd + "'");
 }
 
 }  // namespace
@@ -730,7 +609,7 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   pcc::set_command_line(argc, argv);  // provenance of the files this run writes
   try {
-    return run(argc, argv);
+    return dispatch(argc, argv);
   } catch (const pcc::InputError& e) {
     std::fprintf(stderr, "pcc_lab: error: %s\n", e.what());
     return 2;

@@ -53,4 +53,12 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
 /// the campaign's runs, or the ROS data logger's files if they hold /flaws) with the given parameters.
 nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params);
 
+/// `pcc_lab nmr`: Eq. 1 / Eq. 2 fits of the Table 2 NMR data (t = 0, D = 0 included), both damage measures.
+nlohmann::ordered_json run_nmr_job(const std::string& table2_csv);
+/// `pcc_lab probe`: the virtual NMR probe on a saved sample, against an uncorroded reference sample when
+/// `reference_file` is not empty; the calibrated instrument reading from cfg.probe.
+nlohmann::ordered_json run_probe_job(const Config& cfg, const std::string& sample_file, const std::string& reference_file);
+/// `pcc_lab damage`: D_p(t) of Eq. 9 for cfg.corrosion's solution, 0..days (90 when 0), held past the vertex.
+nlohmann::ordered_json run_damage_job(const Config& cfg);
+
 }  // namespace pcc

@@ -3,6 +3,7 @@
 // parallel-bond model (normal, shear, moment, breakage check every step; strengths set out of reach, as
 // the peers' bonds are unbreakable).
 #pragma once
+#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -34,5 +35,8 @@ struct BenchResult {
 /// engine's default) or "hilbert" (neighbor.hpp SpatialCurve), kept through the loop as in a test.
 BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile = 1,
                            const std::string& backend = "auto", const std::string& order = "rows");
+
+/// The `pcc_lab bench` JSON of a result (`order`: the particle order it ran with).
+nlohmann::ordered_json bench_json(const BenchResult& r, const std::string& order);
 
 }  // namespace pcc

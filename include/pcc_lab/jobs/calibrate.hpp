@@ -3,6 +3,7 @@
 // then fit Eq. 9 over time).
 #pragma once
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -99,5 +100,14 @@ std::vector<InverseTarget> forward_targets(const Config& base, const std::vector
 
 /// Read targets from CSV: solution,days,peak_mpa (header line, # comments).
 std::vector<InverseTarget> load_inverse_targets(const std::string& path);
+
+/// The `pcc_lab calibrate` JSON: the iterations (parameters in GPa/MPa, the measured means and spreads),
+/// seeds, workers, targets.
+nlohmann::ordered_json calibration_json(const CalibrationResult& r, const CalibrationTargets& tg, int seeds, int workers);
+/// Write a calibrated config as commented YAML with a header naming the run and its state (`state`: "in
+/// progress ...", "converged: yes|no"). Throws InputError when the file cannot be written.
+void write_calibrated_config(const std::string& path, const Config& cfg, int seeds, int iterations, const std::string& state);
+/// The `pcc_lab inverse` JSON: D_p per target, the Eq. 9 fits, convergence.
+nlohmann::ordered_json inverse_json(const InverseResult& r, int seeds);
 
 }  // namespace pcc

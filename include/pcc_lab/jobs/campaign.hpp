@@ -5,6 +5,7 @@
 // its flaws from it, as lab samples come from one block.
 #pragma once
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,9 @@ struct CampaignReport {
 /// (Table 8 layout) and out_dir/table8_details.csv.
 CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
                             int workers, const std::function<void(const std::string&)>& log = {});
+
+/// The `pcc_lab campaign` JSON of a report.
+nlohmann::ordered_json campaign_json(const CampaignReport& r, const std::string& matrix, double confining_stress);
 
 /// Only the summary (from the JSONs present), e.g. after a partial run.
 void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases);

@@ -11,6 +11,7 @@
 #include <mutex>
 #include "pcc_lab/io/hdf5_io.hpp"
 #include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/pcc/nmr.hpp"
 #include "pcc_lab/pcc/probe.hpp"
 #include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/base/version.hpp"
@@ -142,6 +143,80 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     write_result(job.result_file, lab.sim(), lab.config(), lab.test(), j, lab.record().flaws);
     j["result_file"] = job.result_file;
   }
+  return j;
+}
+
+nlohmann::ordered_json run_nmr_job(const std::string& path) {
+  using nlohmann::ordered_json;
+  const auto rows = load_table2(path);
+  ordered_json j;
+  j["data_file"] = path;
+  j["rows"] = ordered_json::array();
+  for (const auto& r : rows)
+    j["rows"].push_back({{"solution", r.solution}, {"days", r.days}, {"n0", r.n0}, {"n", r.n},
+                         {"damage_eq1", porosity_damage(r.n0, r.n)}, {"change_rate", porosity_change_rate(r.n0, r.n)}});
+  j["fits"] = ordered_json::array();
+  for (const auto& s : table2_solutions(rows))
+    for (auto m : {DamageMeasure::damage_eq1, DamageMeasure::change_rate}) {
+      const auto f = fit_damage_law(rows, s, m);
+      j["fits"].push_back({{"solution", s}, {"measure", m == DamageMeasure::damage_eq1 ? "damage_eq1" : "change_rate"},
+                           {"a1", f.a1}, {"a2", f.a2}, {"c", f.c}, {"rms_residual", f.rms_residual}, {"residuals", f.residuals},
+                           {"n", f.n}, {"t", f.t}, {"D", f.y}, {"fitted", f.fitted}});
+    }
+  return j;
+}
+
+nlohmann::ordered_json run_probe_job(const Config& c, const std::string& sample_file, const std::string& reference_file) {
+  auto measure = [&](const std::string& path, double reference) {
+    Lab lab(c);
+    lab.load(path);  // the sample's own geometry and material
+    return measure_porosity(lab.sim(), ProbeConfig{}, reference);
+  };
+  const double ref = reference_file.empty() ? std::nan("") : measure(reference_file, std::nan("")).porosity;
+  const auto m = measure(sample_file, ref);
+  nlohmann::ordered_json j;
+  j["sample_file"] = sample_file;
+  j["porosity"] = m.porosity;
+  j["reference_porosity"] = ref;
+  j["damage_eq1"] = m.damage_vs_reference;
+  // the calibrated instrument reading (probe.nmr_offset, probe.nmr_gain of the effective config)
+  const double nn = nmr_porosity(m.porosity, c.probe.nmr_offset, c.probe.nmr_gain);
+  j["nmr_porosity"] = nn;
+  j["nmr_reference_porosity"] = nullptr;
+  j["nmr_damage_eq1"] = nullptr;
+  if (!std::isnan(ref)) {
+    const double n0 = nmr_porosity(ref, c.probe.nmr_offset, c.probe.nmr_gain);
+    j["nmr_reference_porosity"] = n0;
+    j["nmr_damage_eq1"] = (nn - n0) / (1 - n0);
+  }
+  j["pores"] = m.pores;
+  j["pore_size_edges_m"] = m.pore_size_edges;
+  j["pore_size_counts"] = m.pore_size_counts;
+  j["t2_edges_s"] = m.t2_edges;
+  j["t2_amplitude"] = m.t2_amplitude;
+  return j;
+}
+
+nlohmann::ordered_json run_damage_job(const Config& c) {
+  using nlohmann::ordered_json;
+  const auto kin = kinetics_from_config(c);
+  ordered_json j;
+  j["solution"] = kin.solution;
+  j["b1"] = kin.b1;
+  j["b2"] = kin.b2;
+  j["c"] = kin.c;
+  j["vertex_days"] = std::isfinite(kin.vertex()) ? ordered_json(kin.vertex()) : ordered_json(nullptr);
+  j["days"] = ordered_json::array();
+  j["bond_damage"] = ordered_json::array();
+  const double tmax = c.corrosion.days > 0 ? c.corrosion.days : 90.0;
+  for (int k = 0; k <= 90; ++k) {
+    const double t = tmax * k / 90.0;
+    j["days"].push_back(t);
+    j["bond_damage"].push_back(kin.damage(t));
+  }
+  std::vector<std::string> warnings;  // as in the biaxial JSON: vertex hold, beyond the 60-day data
+  j["damage_at_days"] = kin.damage(tmax, &warnings);
+  j["warnings"] = warnings;
   return j;
 }
 

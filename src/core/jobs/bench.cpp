@@ -171,4 +171,34 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   return res;
 }
 
+nlohmann::ordered_json bench_json(const BenchResult& r, const std::string& order) {
+  nlohmann::ordered_json j;
+  j["threads"] = r.threads;
+  j["particles"] = r.particles;
+  j["bonds"] = r.bonds;
+  j["steps"] = r.steps;
+  j["ns_per_particle_step"] = r.ns_per_particle_step;
+  j["ns_per_bond_step"] = r.ns_per_bond_step;
+  j["loop_seconds"] = r.loop_seconds;
+  j["neighbor_builds"] = r.neighbor_builds;
+  j["final_axial_strain"] = r.final_axial_strain;
+  j["intact_bonds"] = r.intact_bonds;
+  j["tile"] = r.tile;
+  j["peak_rss_mb"] = r.peak_rss_mb;
+  j["bytes_per_particle"] = r.peak_rss_mb * 1048576.0 / static_cast<double>(r.particles);
+  j["top_wall_force"] = r.top_wall_force;  // [N] at the last step (reduced units of the case)
+  j["backend"] = r.backend;
+  j["order"] = order;
+  j["spatial_sorts"] = r.spatial_sorts;
+  nlohmann::ordered_json m;  // where the bytes are: engine heap per structure, per particle [B]
+  double total = 0;
+  for (const auto& kv : r.memory) {
+    m[kv.first] = static_cast<double>(kv.second) / static_cast<double>(r.particles);
+    total += static_cast<double>(kv.second);
+  }
+  m["engine_total"] = total / static_cast<double>(r.particles);
+  j["bytes_per_particle_by_structure"] = m;
+  return j;
+}
+
 }  // namespace pcc

@@ -324,4 +324,47 @@ std::vector<InverseTarget> load_inverse_targets(const std::string& path) {
   return out;
 }
 
+nlohmann::ordered_json calibration_json(const CalibrationResult& r, const CalibrationTargets& tg, int seeds, int workers) {
+  nlohmann::ordered_json j;
+  j["converged"] = r.converged;
+  j["iterations"] = nlohmann::ordered_json::array();
+  for (const auto& it : r.iterations)
+    j["iterations"].push_back({{"iteration", it.iteration}, {"contact_modulus_gpa", it.contact_modulus / 1e9},
+                               {"bond_modulus_gpa", it.bond_modulus / 1e9}, {"stiffness_ratio", it.stiffness_ratio},
+                               {"bond_strength_mean_mpa", it.strength_mean / 1e6},
+                               {"bond_strength_std_mpa", it.strength_std / 1e6},
+                               {"peak_axial_stress_mpa", it.result.peak / 1e6}, {"peak_std_mpa", it.result.peak_std / 1e6},
+                               {"youngs_modulus_gpa", it.result.E / 1e9}, {"e_std_gpa", it.result.E_std / 1e9},
+                               {"poisson_ratio", it.result.nu}, {"nu_std", it.result.nu_std}});
+  j["seeds"] = seeds;
+  j["workers"] = workers;
+  j["targets"] = {{"peak_axial_stress_mpa", tg.peak / 1e6}, {"youngs_modulus_gpa", tg.E / 1e9}, {"poisson_ratio", tg.nu}};
+  return j;
+}
+
+void write_calibrated_config(const std::string& path, const Config& cfg, int seeds, int iterations, const std::string& state) {
+  std::ofstream f(path);
+  if (!f) throw InputError("cannot write --out '" + path + "'");
+  f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << seeds << " seeds, " << iterations << " iterations, "
+    << state << ")\n"
+    << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";
+  f << cfg.to_commented_yaml();  // the base config's output section (runs are quietened inside)
+}
+
+nlohmann::ordered_json inverse_json(const InverseResult& r, int seeds) {
+  nlohmann::ordered_json j;
+  j["targets"] = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < r.targets.size(); ++k)
+    j["targets"].push_back({{"solution", r.targets[k].solution}, {"days", r.targets[k].days},
+                            {"target_peak_mpa", r.targets[k].peak / 1e6}, {"bond_damage", r.damage[k]},
+                            {"peak_found_mpa", r.peak_found[k] / 1e6}, {"runs", r.evaluations[k]},
+                            {"converged", static_cast<bool>(r.converged[k])}, {"reason", r.reasons[k]}});
+  j["fits"] = nlohmann::ordered_json::array();
+  for (const auto& f : r.fits)
+    j["fits"].push_back({{"solution", f.solution}, {"b1", f.b1}, {"b2", f.b2}, {"c", f.c}, {"rms", f.rms}, {"points", f.points}});
+  j["seeds"] = seeds;
+  j["converged"] = r.all_converged();
+  return j;
+}
+
 }  // namespace pcc

@@ -395,4 +395,19 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
   return rep;
 }
 
+nlohmann::ordered_json campaign_json(const CampaignReport& r, const std::string& matrix, double confining_stress) {
+  nlohmann::ordered_json j;
+  j["matrix"] = matrix;
+  j["confinement_mpa"] = confining_stress / 1e6;
+  j["cases"] = r.cases;
+  j["samples_generated"] = r.samples_generated;
+  j["ran"] = r.ran;
+  j["skipped"] = r.skipped;
+  j["failed"] = r.failed;
+  j["wall_seconds"] = r.wall_seconds;
+  j["table8_csv"] = r.table8_csv;
+  j["table8_md"] = r.table8_md;
+  return j;
+}
+
 }  // namespace pcc
