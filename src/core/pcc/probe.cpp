@@ -123,8 +123,17 @@ inline int bin_of(double v, const std::vector<double>& e) {
 
 }  // namespace
 
-PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& cfg, double n0) {
-  // ---- input ----
+namespace {
+
+/// The probe's pixel grid over the wall box (pixel centres at x0 + (col + 1/2) hx, y0 + (row + 1/2) hy).
+struct ProbeGrid {
+  int nx = 1, ny = 1;
+  double x0 = 0, y0 = 0, hx = 0, hy = 0, h = 0;
+  std::size_t size() const { return static_cast<std::size_t>(nx) * ny; }
+};
+
+/// Input checks (each names its field); returns the smallest radius [m].
+double check_probe_inputs(const Simulation& sim, const ProbeConfig& cfg, double n0) {
   if (!std::isfinite(cfg.pixel_size) || cfg.pixel_size < 0)
     fail("probe.pixel_size", "must be > 0 (0: Rmin/8), got " + num(cfg.pixel_size));
   if (!std::isfinite(cfg.surface_relaxivity) || cfg.surface_relaxivity <= 0)
@@ -158,7 +167,14 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
         static_cast<std::size_t>(B.j[k]) >= np)
       fail("bonds", "bond " + std::to_string(k) + " refers to a particle that does not exist");
 
-  // ---- grid ----
+  return rmin;
+}
+
+ProbeGrid probe_grid(const Simulation& sim, const ProbeConfig& cfg, double rmin) {
+  const double W = sim.width(), H = sim.height();
+  ProbeGrid g;
+  g.x0 = sim.walls[kLeft].pos;
+  g.y0 = sim.walls[kBottom].pos;
   const double h = cfg.pixel_size > 0 ? cfg.pixel_size : rmin / 8.0;
   // the pores lie between the grains: a pixel wider than the smallest grain's radius cannot resolve them
   // (porosity 0 or 1 by rounding, whatever the sample), so it is not a measurement
@@ -170,12 +186,19 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   if (fx * fy > std::min(static_cast<double>(cfg.max_pixels), 2147483647.0))
     fail("probe.pixel_size", num(h) + " m gives " + num(fx * fy) + " pixels, more than probe.max_pixels (" +
                                  std::to_string(cfg.max_pixels) + ")");
-  const int nx = std::max(1, static_cast<int>(fx)), ny = std::max(1, static_cast<int>(fy));
-  const double hx = W / nx, hy = H / ny;
-  const std::size_t N = static_cast<std::size_t>(nx) * ny;
-  std::vector<std::uint8_t> mask(N, kPore);
+  g.nx = std::max(1, static_cast<int>(fx));
+  g.ny = std::max(1, static_cast<int>(fy));
+  g.hx = W / g.nx;
+  g.hy = H / g.ny;
+  g.h = h;
+  return g;
+}
 
-  // ---- grains: disks, row by row over their bounding box ----
+/// Grains: disks, row by row over their bounding box.
+void paint_grains(const Particles& P, const ProbeGrid& g, std::vector<std::uint8_t>& mask) {
+  const std::size_t np = P.size();
+  const int nx = g.nx, ny = g.ny;
+  const double x0 = g.x0, y0 = g.y0, hx = g.hx, hy = g.hy;
   for (std::size_t a = 0; a < np; ++a) {
     const double xc = P.x[a], yc = P.y[a], R = P.r[a];
     int r0, r1;
@@ -192,7 +215,12 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     }
   }
 
-  // ---- cement: band |u| <= Rbar, 0 <= s <= L along the line of centres, where not grain ----
+}
+
+/// Cement: band |u| <= Rbar, 0 <= s <= L along the line of centres, where not grain.
+void paint_cement(const Particles& P, const Bonds& B, const ProbeConfig& cfg, const ProbeGrid& g, std::vector<std::uint8_t>& mask) {
+  const int nx = g.nx, ny = g.ny;
+  const double x0 = g.x0, y0 = g.y0, hx = g.hx, hy = g.hy;
   for (std::size_t k = 0; k < B.size(); ++k) {
     if (!B.intact[k] && cfg.broken_bonds_are_pore) continue;
     const double rb = B.rbar[k];
@@ -201,10 +229,16 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     fill_band(mask, nx, ny, x0, y0, hx, hy, P.x[a], P.y[a], P.x[b], P.y[b], rb, kCement);
   }
 
-  // ---- contact seals: the pore space is disconnected where two disks touch or overlap, but a pixel
-  // centre can fall in the thin lens beside the contact point and let a 4-connected chain of pore
-  // pixels leak through. A band of half-width h/2 along the line of centres of every touching pair
-  // gives an 8-connected solid line there (expected area: h^3/(12 R) per contact, ~1 % of a pixel).
+}
+
+/// Contact seals: the pore space is disconnected where two disks touch or overlap, but a pixel
+/// centre can fall in the thin lens beside the contact point and let a 4-connected chain of pore
+/// pixels leak through. A band of half-width h/2 along the line of centres of every touching pair
+/// gives an 8-connected solid line there (expected area: h^3/(12 R) per contact, ~1 % of a pixel).
+void paint_seals(const Particles& P, const ProbeGrid& g, std::vector<std::uint8_t>& mask) {
+  const std::size_t np = P.size();
+  const int nx = g.nx, ny = g.ny;
+  const double x0 = g.x0, y0 = g.y0, hx = g.hx, hy = g.hy;
   {
     const double seal = 0.5 * std::max(hx, hy);
     double rmax = 0;
@@ -249,7 +283,13 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     }
   }
 
-  // ---- areas ----
+}
+
+/// Areas of grain, cement, seal and pore, the porosity and Eq. 1 against the reference n0.
+void measure_areas(const std::vector<std::uint8_t>& mask, const ProbeGrid& g, double W, double H, double n0, PorosityMeasurement& out) {
+  const std::size_t N = g.size();
+  const int nx = g.nx, ny = g.ny;
+  const double hx = g.hx, hy = g.hy;
   const double pa = hx * hy;
   std::size_t n_grain = 0, n_cement = 0, n_seal = 0;
   for (std::uint8_t v : mask) {
@@ -258,7 +298,6 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     n_seal += (v == kSeal);
   }
   const std::size_t n_pore = N - n_grain - n_cement - n_seal;
-  PorosityMeasurement out;
   out.nx = nx;
   out.ny = ny;
   out.pixel_dx = hx;
@@ -281,12 +320,24 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
                                                  : (n - n0) / n0;
   }
 
-  // ---- pores: 4-connected components (flood fill), area and perimeter ----
+}
+
+/// Pores: the 4-connected components of the pore pixels (flood fill), each with its pixel count and its
+/// pixel edges against solid (staircase: corrected by pi/4 later) and against the box edge (straight,
+/// axis-aligned: exact), split into vertical edges (length hy) and horizontal ones (hx).
+struct PoreLabels {
+  std::vector<std::int64_t> cnt, sv, sh, bv, bh;
+};
+PoreLabels label_pores(const std::vector<std::uint8_t>& mask, const ProbeGrid& g) {
+  const std::size_t N = g.size();
+  const int nx = g.nx, ny = g.ny;
+  PoreLabels L;
+  auto& cnt = L.cnt;
+  auto& sv = L.sv;
+  auto& sh = L.sh;
+  auto& bv = L.bv;
+  auto& bh = L.bh;
   std::vector<std::int32_t> label(N, -1);
-  std::vector<std::int64_t> cnt;      // pixels per pore
-  // pixel edges of each pore against solid (staircase: corrected by pi/4) and against the box edge
-  // (straight, axis-aligned: exact), split into vertical edges (length hy) and horizontal ones (hx)
-  std::vector<std::int64_t> sv, sh, bv, bh;
   std::vector<std::int32_t> stack;
   for (std::size_t p0 = 0; p0 < N; ++p0) {
     if (mask[p0] != kPore || label[p0] >= 0) continue;
@@ -324,6 +375,18 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     bv.push_back(e_bv);
     bh.push_back(e_bh);
   }
+  return L;
+}
+
+/// Each pore's area, perimeter and T2 (1/T2 = 1/T2_bulk + rho2 S/V, S/V = P/A in 2D, fast diffusion;
+/// Coates et al. 1999), and the histograms of pore size and T2 amplitude.
+void pore_spectra(const PoreLabels& L, const ProbeGrid& g, const ProbeConfig& cfg, PorosityMeasurement& out) {
+  const auto& cnt = L.cnt;
+  const auto& sv = L.sv;
+  const auto& sh = L.sh;
+  const auto& bv = L.bv;
+  const auto& bh = L.bh;
+  const double hx = g.hx, hy = g.hy, h = g.h, pa = hx * hy;
   const int npores = static_cast<int>(cnt.size());
   out.pores = npores;
   const double corr = cfg.perimeter_correction ? kPiProbe / 4.0 : 1.0;
@@ -354,7 +417,7 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
   }
   if (wsum > 0) out.t2_logmean = std::exp(wlog / wsum);
 
-  // ---- histograms ----
+  // histograms
   const int bins = cfg.histogram_bins;
   out.pore_size_edges = log_edges(npores ? dmin : h, npores ? dmax : h, cfg.pore_size_min, cfg.pore_size_max, bins);
   out.pore_size_counts.assign(bins, 0.0);
@@ -380,6 +443,20 @@ PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& c
     else
       out.t2_amplitude[bt] += f;
   }
+}
+
+}  // namespace
+
+PorosityMeasurement measure_porosity(const Simulation& sim, const ProbeConfig& cfg, double n0) {
+  const double rmin = check_probe_inputs(sim, cfg, n0);
+  const ProbeGrid g = probe_grid(sim, cfg, rmin);
+  std::vector<std::uint8_t> mask(g.size(), kPore);
+  paint_grains(sim.particles, g, mask);
+  paint_cement(sim.particles, sim.bonds, cfg, g, mask);
+  paint_seals(sim.particles, g, mask);
+  PorosityMeasurement out;
+  measure_areas(mask, g, sim.width(), sim.height(), n0, out);
+  pore_spectra(label_pores(mask, g), g, cfg, out);
   if (cfg.keep_image) out.image = std::move(mask);
   return out;
 }
