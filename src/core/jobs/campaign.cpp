@@ -180,23 +180,30 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
   }
 }
 
-CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
-                            int workers, const std::function<void(const std::string&)>& log) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto cases = campaign_matrix(matrix, seeds, base.seed);
-  fs::create_directories(out_dir + "/runs");
-  fs::create_directories(out_dir + "/samples");
-  CampaignReport rep;
-  rep.cases = static_cast<int>(cases.size());
-  std::atomic<std::size_t> next{0};
+namespace {
+
+/// One campaign: its folder, cases and counters; the stages of run_campaign.
+struct CampaignRun {
+  const Config& base;
+  std::string matrix, out_dir;
+  std::vector<CampaignCase> cases;
+  std::function<void(const std::string&)> log;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   std::atomic<int> ran{0}, skipped{0}, failed{0}, generated{0};
   std::mutex log_mx;
-  auto say = [&](const std::string& m) {
+  std::map<std::int64_t, std::string> sample_error;
+
+  CampaignRun(const Config& b, std::string m, std::string out, std::vector<CampaignCase> c,
+              std::function<void(const std::string&)> l)
+      : base(b), matrix(std::move(m)), out_dir(std::move(out)), cases(std::move(c)), log(std::move(l)) {}
+
+  void say(const std::string& m) {
     std::lock_guard<std::mutex> l(log_mx);
     if (log) log(m);
-  };
-  // 0. the loading condition and the test keys of the folder: a resumed campaign must not mix conditions
-  {
+  }
+
+  /// 0. The loading condition and the test keys of the folder: a resumed campaign must not mix conditions.
+  void check_condition() {
     nlohmann::ordered_json cond;
     cond["matrix"] = matrix;
     for (const auto& info : config_keys())
@@ -219,74 +226,75 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
       std::ofstream(cp) << cond.dump(1) << "\n";
     }
   }
-  // 1. one virgin sample per seed, generated once (in parallel over seeds) and reused on resume. The
-  // sidecar seed_N.json records the keys that make the sample; a sample made with other keys is an error.
-  std::vector<std::int64_t> seed_list;
-  for (const auto& c : cases)
-    if (std::find(seed_list.begin(), seed_list.end(), c.seed) == seed_list.end()) seed_list.push_back(c.seed);
-  auto sample_keys = [&](std::int64_t seed) {
+
+  /// The keys that make a seed's sample (recorded in its sidecar seed_N.json).
+  nlohmann::ordered_json sample_keys(std::int64_t seed) const {
     nlohmann::ordered_json k;
     k["seed"] = seed;
     for (const auto& info : config_keys())
       if (info.key.rfind("sample.", 0) == 0 || info.key.rfind("genesis.", 0) == 0 || info.key.rfind("material.", 0) == 0)
         k[info.key] = base.get(info.key);
     return k;
-  };
-  std::map<std::int64_t, std::string> sample_error;
-  std::atomic<std::size_t> next_seed{0};
-  auto sample_worker = [&]() {
-    for (;;) {
-      const std::size_t q = next_seed++;
-      if (q >= seed_list.size()) return;
-      const std::int64_t seed = seed_list[q];
-      const std::string stem = out_dir + "/samples/seed_" + std::to_string(seed);
-      const auto keys = sample_keys(seed);
-      try {
-        if (fs::exists(stem + ".h5") && fs::exists(stem + ".json")) {
-          nlohmann::json side;
-          std::ifstream(stem + ".json") >> side;
-          for (const auto& kv : keys.items())
-            if (!side.contains("keys") || side["keys"].value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
-              throw InputError("campaign: " + stem + ".h5 was made with another '" + kv.key() +
-                               "'; use another --out or delete the sample");
-          say("sample seed " + std::to_string(seed) + ": reused " + stem + ".h5");
-          continue;
-        }
-        Config cfg = base;
-        cfg.seed = seed;
-        cfg.simulation.threads = 1;
-        cfg.output.progress = false;
-        auto j = run_genesis_job(cfg, stem + ".h5.tmp");
-        fs::rename(stem + ".h5.tmp", stem + ".h5");
-        nlohmann::ordered_json side;
-        side["keys"] = keys;
-        side["genesis"] = j;
-        side["genesis"]["sample_file"] = "samples/seed_" + std::to_string(seed) + ".h5";
-        std::ofstream(stem + ".json.tmp") << side.dump(1) << "\n";
-        fs::rename(stem + ".json.tmp", stem + ".json");
-        ++generated;
-        std::ostringstream os;
-        os << "sample seed " << seed << ": " << j["particles"].get<std::int64_t>() << " disks, "
-           << j["wall_seconds"].get<double>() << " s";
-        say(os.str());
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> l(log_mx);
-        sample_error[seed] = e.what();
-        if (log) log("FAILED sample seed " + std::to_string(seed) + ": " + e.what());
-      }
-    }
-  };
-  {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < std::max(1, std::min<int>(workers, static_cast<int>(seed_list.size()))); ++w)
-      pool.emplace_back(sample_worker);
-    for (auto& t : pool) t.join();
   }
-  for (const auto& kv : sample_error)  // a mismatched sample is the user's error: stop before any case runs
-    if (kv.second.find("was made with another") != std::string::npos) throw InputError(kv.second);
-  // the run of a case, and the hash of its effective config (every key that changes its numbers: not the
-  // thread count, the progress output or the cost limits), recorded in its JSON as config_hash
-  auto make_job = [&](const CampaignCase& c, const std::string& stem) {
+
+  /// The virgin sample of one seed: reused when present and made with the same keys, else generated.
+  void make_sample(std::int64_t seed) {
+    const std::string stem = out_dir + "/samples/seed_" + std::to_string(seed);
+    const auto keys = sample_keys(seed);
+    try {
+      if (fs::exists(stem + ".h5") && fs::exists(stem + ".json")) {
+        nlohmann::json side;
+        std::ifstream(stem + ".json") >> side;
+        for (const auto& kv : keys.items())
+          if (!side.contains("keys") || side["keys"].value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
+            throw InputError("campaign: " + stem + ".h5 was made with another '" + kv.key() +
+                             "'; use another --out or delete the sample");
+        say("sample seed " + std::to_string(seed) + ": reused " + stem + ".h5");
+        return;
+      }
+      Config cfg = base;
+      cfg.seed = seed;
+      cfg.simulation.threads = 1;
+      cfg.output.progress = false;
+      auto j = run_genesis_job(cfg, stem + ".h5.tmp");
+      fs::rename(stem + ".h5.tmp", stem + ".h5");
+      nlohmann::ordered_json side;
+      side["keys"] = keys;
+      side["genesis"] = j;
+      side["genesis"]["sample_file"] = "samples/seed_" + std::to_string(seed) + ".h5";
+      std::ofstream(stem + ".json.tmp") << side.dump(1) << "\n";
+      fs::rename(stem + ".json.tmp", stem + ".json");
+      ++generated;
+      std::ostringstream os;
+      os << "sample seed " << seed << ": " << j["particles"].get<std::int64_t>() << " disks, "
+         << j["wall_seconds"].get<double>() << " s";
+      say(os.str());
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> l(log_mx);
+      sample_error[seed] = e.what();
+      if (log) log("FAILED sample seed " + std::to_string(seed) + ": " + e.what());
+    }
+  }
+
+  /// 1. One virgin sample per seed, generated once (in parallel over seeds) and reused on resume; a sample
+  /// made with other keys is the user's error: stop before any case runs.
+  void make_samples(int workers) {
+    std::vector<std::int64_t> seed_list;
+    for (const auto& c : cases)
+      if (std::find(seed_list.begin(), seed_list.end(), c.seed) == seed_list.end()) seed_list.push_back(c.seed);
+    std::atomic<std::size_t> next_seed{0};
+    auto worker = [&]() {
+      for (std::size_t q; (q = next_seed++) < seed_list.size();) make_sample(seed_list[q]);
+    };
+    std::vector<std::thread> pool;
+    for (int w = 0; w < std::max(1, std::min<int>(workers, static_cast<int>(seed_list.size()))); ++w) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    for (const auto& kv : sample_error)
+      if (kv.second.find("was made with another") != std::string::npos) throw InputError(kv.second);
+  }
+
+  /// The run of a case.
+  BiaxialJob make_job(const CampaignCase& c, const std::string& stem) const {
     BiaxialJob job;
     job.config = base;
     job.sample_file = out_dir + "/samples/seed_" + std::to_string(c.seed) + ".h5";
@@ -300,8 +308,11 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
     job.flaw_layout = lay.str();
     job.result_file = stem + ".h5";
     return job;
-  };
-  auto run_hash = [](const BiaxialJob& job) {
+  }
+
+  /// The hash of a job's effective config (every key that changes its numbers: not the thread count, the
+  /// progress output or the cost limits), recorded in its JSON as config_hash.
+  static std::string run_hash(const BiaxialJob& job) {
     Config c = job.config;
     const Config d{};
     c.simulation.threads = d.simulation.threads;
@@ -314,82 +325,100 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
     return std::string(buf);
-  };
-  auto worker = [&]() {
-    for (;;) {
-      const std::size_t k = next++;
-      if (k >= cases.size()) return;
-      const auto& c = cases[k];
-      const std::string stem = out_dir + "/runs/" + c.name();
-      if (fs::exists(stem + ".json")) {  // resumable: a finished case has its JSON (written last)
-        bool whole = false;
-        std::string hash;
-        try {
-          nlohmann::json jj;
-          std::ifstream(stem + ".json") >> jj;
-          whole = jj.is_object() && jj.contains("peak_axial_stress_mpa") && jj.value("case", std::string()) == c.name();
-          hash = jj.value("config_hash", std::string());
-        } catch (...) {
-        }
-        const std::string want = run_hash(make_job(c, stem));
-        if (whole && (hash.empty() || hash == want)) {
-          ++skipped;
-          say("skip " + c.name() + (hash.empty() ? " (done; a run from before config hashes: kept)" : " (done)"));
-          continue;
-        }
-        if (whole) say("rerun " + c.name() + ": made with another config (hash " + hash + ", now " + want + ")");
-        else say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
-        fs::remove(stem + ".json");
-      }
-      auto fail = [&](const std::string& why) {
-        ++failed;
-        nlohmann::ordered_json fj;
-        fj["case"] = c.name();
-        fj["reason"] = why;
-        std::ofstream(stem + ".failed.json") << fj.dump() << "\n";
-        say("FAILED " + c.name() + ": " + why);
-      };
-      if (sample_error.count(c.seed)) {
-        fail("sample seed " + std::to_string(c.seed) + ": " + sample_error.at(c.seed));
-        continue;
-      }
-      try {
-        BiaxialJob job = make_job(c, stem);
-        auto j = run_biaxial_job(job);
-        j["case"] = c.name();
-        j["config_hash"] = run_hash(job);
-        j["beta_deg"] = c.beta_deg;
-        j["sample_file"] = "samples/seed_" + std::to_string(c.seed) + ".h5";  // relative to the campaign folder
-        std::ofstream f(stem + ".json.tmp");
-        f << j.dump() << "\n";
-        f.close();
-        fs::rename(stem + ".json.tmp", stem + ".json");
-        fs::remove(stem + ".failed.json");
-        ++ran;
-        std::ostringstream os;
-        os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa, n1 "
-           << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan("")) << " (" << (k + 1) << "/" << cases.size() << ")";
-        // elapsed, and the ETA at this campaign's pace (the runs ahead include any that will be skipped)
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double ahead = static_cast<double>(cases.size()) - static_cast<double>(k + 1);
-        os.setf(std::ios::fixed);
-        os.precision(0);
-        os << ", elapsed " << el << " s, ETA " << (ran > 0 ? el / static_cast<double>(ran) * ahead : 0.0) << " s";
-        say(os.str());
-      } catch (const std::exception& e) {
-        fail(e.what());
-      }
+  }
+
+  /// Resumable: a finished case has its JSON (written last) made with the same config; true to skip it.
+  bool already_done(const CampaignCase& c, const std::string& stem) {
+    if (!fs::exists(stem + ".json")) return false;
+    bool whole = false;
+    std::string hash;
+    try {
+      nlohmann::json jj;
+      std::ifstream(stem + ".json") >> jj;
+      whole = jj.is_object() && jj.contains("peak_axial_stress_mpa") && jj.value("case", std::string()) == c.name();
+      hash = jj.value("config_hash", std::string());
+    } catch (...) {
     }
+    const std::string want = run_hash(make_job(c, stem));
+    if (whole && (hash.empty() || hash == want)) {
+      ++skipped;
+      say("skip " + c.name() + (hash.empty() ? " (done; a run from before config hashes: kept)" : " (done)"));
+      return true;
+    }
+    if (whole) say("rerun " + c.name() + ": made with another config (hash " + hash + ", now " + want + ")");
+    else say("rerun " + c.name() + ": its JSON is unreadable or incomplete");  // a truncated file is not a result
+    fs::remove(stem + ".json");
+    return false;
+  }
+
+  void fail(const CampaignCase& c, const std::string& stem, const std::string& why) {
+    ++failed;
+    nlohmann::ordered_json fj;
+    fj["case"] = c.name();
+    fj["reason"] = why;
+    std::ofstream(stem + ".failed.json") << fj.dump() << "\n";
+    say("FAILED " + c.name() + ": " + why);
+  }
+
+  /// 2. Case k: skipped when done, failed when its sample failed, else run and its JSON written last.
+  void run_case(std::size_t k) {
+    const auto& c = cases[k];
+    const std::string stem = out_dir + "/runs/" + c.name();
+    if (already_done(c, stem)) return;
+    if (sample_error.count(c.seed)) return fail(c, stem, "sample seed " + std::to_string(c.seed) + ": " + sample_error.at(c.seed));
+    try {
+      BiaxialJob job = make_job(c, stem);
+      auto j = run_biaxial_job(job);
+      j["case"] = c.name();
+      j["config_hash"] = run_hash(job);
+      j["beta_deg"] = c.beta_deg;
+      j["sample_file"] = "samples/seed_" + std::to_string(c.seed) + ".h5";  // relative to the campaign folder
+      std::ofstream f(stem + ".json.tmp");
+      f << j.dump() << "\n";
+      f.close();
+      fs::rename(stem + ".json.tmp", stem + ".json");
+      fs::remove(stem + ".failed.json");
+      ++ran;
+      std::ostringstream os;
+      os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa, n1 "
+         << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan("")) << " (" << (k + 1) << "/" << cases.size() << ")";
+      // elapsed, and the ETA at this campaign's pace (the runs ahead include any that will be skipped)
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double ahead = static_cast<double>(cases.size()) - static_cast<double>(k + 1);
+      os.setf(std::ios::fixed);
+      os.precision(0);
+      os << ", elapsed " << el << " s, ETA " << (ran > 0 ? el / static_cast<double>(ran) * ahead : 0.0) << " s";
+      say(os.str());
+    } catch (const std::exception& e) {
+      fail(c, stem, e.what());
+    }
+  }
+};
+
+}  // namespace
+
+CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
+                            int workers, const std::function<void(const std::string&)>& log) {
+  CampaignRun run(base, matrix, out_dir, campaign_matrix(matrix, seeds, base.seed), log);
+  fs::create_directories(out_dir + "/runs");
+  fs::create_directories(out_dir + "/samples");
+  run.check_condition();
+  run.make_samples(workers);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&]() {
+    for (std::size_t k; (k = next++) < run.cases.size();) run.run_case(k);
   };
   std::vector<std::thread> pool;
   for (int w = 0; w < std::max(1, workers); ++w) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  write_table8(out_dir, cases);
-  rep.ran = ran;
-  rep.skipped = skipped;
-  rep.failed = failed;
-  rep.samples_generated = generated;
-  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_table8(out_dir, run.cases);
+  CampaignReport rep;
+  rep.cases = static_cast<int>(run.cases.size());
+  rep.ran = run.ran;
+  rep.skipped = run.skipped;
+  rep.failed = run.failed;
+  rep.samples_generated = run.generated;
+  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count();
   rep.table8_csv = out_dir + "/table8.csv";
   rep.table8_md = out_dir + "/table8.md";
   return rep;
