@@ -507,14 +507,19 @@ void Simulation::pack_range(std::int64_t p0, std::int64_t p1) {
 // Chunks of 8 links (engine_lists.hpp) per block and for the boundary, in order of the first particle;
 // tiles; record slots. Every backend walks these same chunks, so every particle sums its forces in the
 // same order whatever the backend and the thread count.
-void Simulation::build_chunks() {
-  const int nblk = nblk_ + 1;  // blocks, then the boundary
-  L_->chunks.assign(nblk, {});
-  L_->cold.assign(nblk, {});
-  L_->tiles.assign(nblk_, {});
-  // the listed pair of each intact bond (i < j): the pairs grouped by first particle (the list is in
-  // (i, j) order; any other order is sorted here first)
-  const std::size_t np = pairs.size(), nbd = bonds.size(), npart = particles.size();
+namespace {
+
+/// A link: a listed pair (kp >= 0) with the intact bond on it (kb >= 0) if any, or a bond alone (kp < 0).
+struct Link {
+  std::int32_t i, j, kp, kb;
+};
+
+/// The listed pair of each intact bond (i < j): pair_bond[p] is the bond on pair p (-1: none), bond_listed[k]
+/// whether bond k has a listed pair. The pairs are grouped by first particle (the list is in (i, j) order;
+/// any other order is sorted here first).
+void pair_bonds(const PairList& pairs, const Bonds& bonds, std::size_t npart, std::vector<std::int32_t>& pair_bond,
+                std::vector<char>& bond_listed) {
+  const std::size_t np = pairs.size(), nbd = bonds.size();
   std::vector<std::int32_t> porder(np);
   std::iota(porder.begin(), porder.end(), 0);
   auto pless = [&](std::int32_t p, std::int32_t q) {
@@ -524,8 +529,8 @@ void Simulation::build_chunks() {
   std::vector<std::int32_t> pstart(npart + 1, 0);
   for (std::size_t q = 0; q < np; ++q) ++pstart[pairs.i[porder[q]] + 1];
   for (std::size_t p = 0; p < npart; ++p) pstart[p + 1] += pstart[p];
-  std::vector<std::int32_t> pair_bond(np, -1);
-  std::vector<char> bond_listed(nbd, 0);
+  pair_bond.assign(np, -1);
+  bond_listed.assign(nbd, 0);
   for (std::size_t k = 0; k < nbd; ++k) {
     if (!bonds.intact[k]) continue;  // a broken bond never heals: its pair is a contact only
     const std::int32_t i = bonds.i[k], j = bonds.j[k];
@@ -540,7 +545,137 @@ void Simulation::build_chunks() {
       break;
     }
   }
-  struct Link { std::int32_t i, j, kp, kb; };
+}
+
+/// The chunk of the links [l0, l0 + n), n <= 8: their ends, stiffnesses, bond constants, lane masks, and the
+/// breakage limits of the fast path.
+void emit_chunk(const std::vector<Link>& links, std::size_t l0, int n, const PairList& pairs, const Bonds& bonds,
+                std::vector<detail::LinkChunk>& H, std::vector<detail::LinkCold>& Cc) {
+  H.emplace_back();
+  Cc.emplace_back();
+  detail::LinkChunk& ch = H.back();
+  detail::LinkCold& cc = Cc.back();
+  ch = detail::LinkChunk{};
+  cc = detail::LinkCold{};
+  ch.n = static_cast<std::uint32_t>(n);
+  ch.kp0 = ch.kb0 = -1;
+  ch.pcompact = ch.bcompact = 1;
+  double ia_max = 0, roi_max = 0, sc_min = std::numeric_limits<double>::infinity(), tc_min = sc_min;
+  int np_l = 0, nb_l = 0;
+  for (int l = 0; l < 8; ++l) {
+    const Link& L = links[l0 + (l < n ? l : 0)];  // padding lanes: copies of lane 0, masked off
+    // a bond-only link keeps its bond's orientation
+    const std::int32_t a = L.kp >= 0 ? L.i : bonds.i[L.kb], b = L.kp >= 0 ? L.j : bonds.j[L.kb];
+    ch.a8[l] = static_cast<std::uint32_t>(a) * 8u;
+    ch.b8[l] = static_cast<std::uint32_t>(b) * 8u;
+    cc.kp[l] = L.kp >= 0 ? L.kp : 0;
+    cc.kb[l] = L.kb >= 0 ? L.kb : 0;
+    ch.kn[l] = L.kp >= 0 ? pairs.kn[L.kp] : 0.0;
+    ch.ks[l] = L.kp >= 0 ? pairs.ks[L.kp] : 0.0;
+    if (L.kb >= 0) {
+      const std::int32_t k = L.kb;
+      ch.knA[l] = bonds.kn[k] * bonds.area[k];
+      ch.ksA[l] = bonds.ks[k] * bonds.area[k];
+      ch.knI[l] = bonds.kn[k] * bonds.inertia[k];
+      cc.ia[l] = 1.0 / bonds.area[k];
+      cc.roi[l] = bonds.rbar[k] / bonds.inertia[k];
+      cc.sc[l] = bonds.sigma_c[k];
+      cc.tc[l] = bonds.tau_c[k];
+    }
+    if (l >= n) continue;
+    if (L.kp >= 0) {
+      ch.pmask |= 1u << l;
+      if (np_l == 0) ch.kp0 = L.kp;
+      else if (L.kp != ch.kp0 + np_l) ch.pcompact = 0;
+      ++np_l;
+    }
+    if (L.kb >= 0) {
+      ch.bmask |= 1u << l;
+      if (nb_l == 0) ch.kb0 = L.kb;
+      else if (L.kb != ch.kb0 + nb_l) ch.bcompact = 0;
+      ++nb_l;
+      ia_max = std::max(ia_max, cc.ia[l]);
+      roi_max = std::max(roi_max, cc.roi[l]);
+      sc_min = std::min(sc_min, cc.sc[l]);
+      tc_min = std::min(tc_min, cc.tc[l]);
+    }
+  }
+  // Breakage limits. With |M| <= mom_lim and -Fn <= -fn_lim each term of sigma_max = -Fn/A +
+  // |M|*Rbar/I stays below (1 - 1e-9)*sigma_c/2 (every lane: 1/A <= ia_max, Rbar/I <= roi_max,
+  // sigma_c >= sc_min), and |Fs| <= fs_lim keeps tau_max = |Fs|/A below (1 - 1e-9)*tau_c: the
+  // rounding of the exact check (~1e-16) cannot reach the strengths. Limits that are not plain
+  // positive numbers (no bond lane, odd values) send the bond lanes to the exact check.
+  const double shrink = 1.0 - 1e-9;
+  ch.mom_lim = ch.fs_lim = -1.0;
+  ch.fn_lim = std::numeric_limits<double>::infinity();
+  if (nb_l > 0 && ia_max > 0 && roi_max > 0 && ia_max < 1e300 && roi_max < 1e300 && sc_min > 0 && tc_min > 0) {
+    ch.mom_lim = 0.5 * sc_min / roi_max * shrink;
+    ch.fn_lim = -(0.5 * sc_min / ia_max * shrink);
+    ch.fs_lim = tc_min / ia_max * shrink;
+  }
+}
+
+/// The particles of each block that no boundary link touches: the longest run of them is integrated during
+/// the block pass (early[2 blk], early[2 blk + 1]); the rest wait for the boundary items.
+void mark_early_runs(detail::EngineLists& L, const std::vector<std::int64_t>& block_start, int nblk, std::size_t npart) {
+  std::vector<char> late(npart, 0);
+  for (const detail::LinkChunk& ch : L.chunks[nblk])
+    for (std::uint32_t q = 0; q < ch.n; ++q) {
+      late[ch.a8[q] / 8] = 1;
+      late[ch.b8[q] / 8] = 1;
+    }
+  L.early.assign(2 * nblk, 0);
+  for (int blk = 0; blk < nblk; ++blk) {
+    const std::int64_t P0 = block_start[blk], P1 = block_start[blk + 1];
+    std::int64_t best0 = P0, best1 = P0;
+    for (std::int64_t p = P0; p < P1;) {
+      if (late[p]) { ++p; continue; }
+      std::int64_t q = p;
+      while (q < P1 && !late[q]) ++q;
+      if (q - p > best1 - best0) { best0 = p; best1 = q; }
+      p = q;
+    }
+    L.early[2 * blk] = best0;
+    L.early[2 * blk + 1] = best1;
+  }
+}
+
+/// Record slots: a ring for the tiles in flight (a tile's links reach from its first particle up to its
+/// pack_hi), then the particles integrated after the boundary items; the chunks' ends point at the slots.
+void assign_record_slots(detail::EngineLists& L, const std::vector<std::int64_t>& block_start, int nblk, std::size_t npart) {
+  std::int64_t win = 8;
+  for (const auto& tb : L.tiles)
+    for (const detail::Tile& t : tb) win = std::max(win, t.pack_hi - t.p0);
+  L.ring = 8;
+  while (L.ring < win) L.ring *= 2;
+  L.slot.resize(npart);
+  const std::int64_t nring = nblk * L.ring;  // one ring per block
+  std::uint32_t nlate = 0;
+  for (int blk = 0; blk < nblk; ++blk)
+    for (std::int64_t p = block_start[blk]; p < block_start[blk + 1]; ++p) {
+      const bool early = p >= L.early[2 * blk] && p < L.early[2 * blk + 1];
+      L.slot[p] = early ? static_cast<std::uint32_t>(blk * L.ring + (p & (L.ring - 1))) : static_cast<std::uint32_t>(nring) + nlate++;
+    }
+  for (auto& H : L.chunks)
+    for (detail::LinkChunk& ch : H)
+      for (int l = 0; l < 8; ++l) {
+        ch.a8[l] = L.slot[ch.a8[l] / 8] * 8u;
+        ch.b8[l] = L.slot[ch.b8[l] / 8] * 8u;
+      }
+  L.hot.assign(static_cast<std::size_t>(nring) + nlate, detail::Hot{0, 0, 0, 0, 0, 0, 0, 0});
+  L.acc.assign(static_cast<std::size_t>(nring) + nlate, detail::Acc{0, 0, 0, 0});  // the cycle keeps it zero
+}
+
+}  // namespace
+
+void Simulation::build_chunks() {
+  const int nblk = nblk_ + 1;  // blocks, then the boundary
+  L_->chunks.assign(nblk, {});
+  L_->cold.assign(nblk, {});
+  L_->tiles.assign(nblk_, {});
+  std::vector<std::int32_t> pair_bond;
+  std::vector<char> bond_listed;
+  pair_bonds(pairs, bonds, particles.size(), pair_bond, bond_listed);
   std::vector<Link> links;
   for (int blk = 0; blk < nblk; ++blk) {
     const auto& pit = blk < nblk_ ? pair_blocks_[blk] : pair_boundary_;
@@ -558,73 +693,9 @@ void Simulation::build_chunks() {
     const std::size_t ntile = blk < nblk_ ? static_cast<std::size_t>((block_start_[blk + 1] - block_start_[blk]) / kTile + 1) : 1;
     H.reserve(links.size() / 8 + ntile + 1);
     Cc.reserve(links.size() / 8 + ntile + 1);
-    // one chunk of the links [l0, l0 + n), n <= 8
-    auto emit = [&](std::size_t l0, int n) {
-      H.emplace_back();
-      Cc.emplace_back();
-      detail::LinkChunk& ch = H.back();
-      detail::LinkCold& cc = Cc.back();
-      ch = detail::LinkChunk{};
-      cc = detail::LinkCold{};
-      ch.n = static_cast<std::uint32_t>(n);
-      ch.kp0 = ch.kb0 = -1;
-      ch.pcompact = ch.bcompact = 1;
-      double ia_max = 0, roi_max = 0, sc_min = std::numeric_limits<double>::infinity(), tc_min = sc_min;
-      int np_l = 0, nb_l = 0;
-      for (int l = 0; l < 8; ++l) {
-        const Link& L = links[l0 + (l < n ? l : 0)];  // padding lanes: copies of lane 0, masked off
-        // a bond-only link keeps its bond's orientation
-        const std::int32_t a = L.kp >= 0 ? L.i : bonds.i[L.kb], b = L.kp >= 0 ? L.j : bonds.j[L.kb];
-        ch.a8[l] = static_cast<std::uint32_t>(a) * 8u;
-        ch.b8[l] = static_cast<std::uint32_t>(b) * 8u;
-        cc.kp[l] = L.kp >= 0 ? L.kp : 0;
-        cc.kb[l] = L.kb >= 0 ? L.kb : 0;
-        ch.kn[l] = L.kp >= 0 ? pairs.kn[L.kp] : 0.0;
-        ch.ks[l] = L.kp >= 0 ? pairs.ks[L.kp] : 0.0;
-        if (L.kb >= 0) {
-          const std::int32_t k = L.kb;
-          ch.knA[l] = bonds.kn[k] * bonds.area[k];
-          ch.ksA[l] = bonds.ks[k] * bonds.area[k];
-          ch.knI[l] = bonds.kn[k] * bonds.inertia[k];
-          cc.ia[l] = 1.0 / bonds.area[k];
-          cc.roi[l] = bonds.rbar[k] / bonds.inertia[k];
-          cc.sc[l] = bonds.sigma_c[k];
-          cc.tc[l] = bonds.tau_c[k];
-        }
-        if (l >= n) continue;
-        if (L.kp >= 0) {
-          ch.pmask |= 1u << l;
-          if (np_l == 0) ch.kp0 = L.kp;
-          else if (L.kp != ch.kp0 + np_l) ch.pcompact = 0;
-          ++np_l;
-        }
-        if (L.kb >= 0) {
-          ch.bmask |= 1u << l;
-          if (nb_l == 0) ch.kb0 = L.kb;
-          else if (L.kb != ch.kb0 + nb_l) ch.bcompact = 0;
-          ++nb_l;
-          ia_max = std::max(ia_max, cc.ia[l]);
-          roi_max = std::max(roi_max, cc.roi[l]);
-          sc_min = std::min(sc_min, cc.sc[l]);
-          tc_min = std::min(tc_min, cc.tc[l]);
-        }
-      }
-      // Breakage limits. With |M| <= mom_lim and -Fn <= -fn_lim each term of sigma_max = -Fn/A +
-      // |M|*Rbar/I stays below (1 - 1e-9)*sigma_c/2 (every lane: 1/A <= ia_max, Rbar/I <= roi_max,
-      // sigma_c >= sc_min), and |Fs| <= fs_lim keeps tau_max = |Fs|/A below (1 - 1e-9)*tau_c: the
-      // rounding of the exact check (~1e-16) cannot reach the strengths. Limits that are not plain
-      // positive numbers (no bond lane, odd values) send the bond lanes to the exact check.
-      const double shrink = 1.0 - 1e-9;
-      ch.mom_lim = ch.fs_lim = -1.0;
-      ch.fn_lim = std::numeric_limits<double>::infinity();
-      if (nb_l > 0 && ia_max > 0 && roi_max > 0 && ia_max < 1e300 && roi_max < 1e300 && sc_min > 0 && tc_min > 0) {
-        ch.mom_lim = 0.5 * sc_min / roi_max * shrink;
-        ch.fn_lim = -(0.5 * sc_min / ia_max * shrink);
-        ch.fs_lim = tc_min / ia_max * shrink;
-      }
-    };
     auto emit_range = [&](std::size_t l0, std::size_t l1) {
-      for (std::size_t l = l0; l < l1; l += 8) emit(l, static_cast<int>(std::min<std::size_t>(8, l1 - l)));
+      for (std::size_t l = l0; l < l1; l += 8)
+        emit_chunk(links, l, static_cast<int>(std::min<std::size_t>(8, l1 - l)), pairs, bonds, H, Cc);
     };
     if (blk == nblk_) {  // boundary: one run
       emit_range(0, links.size());
@@ -658,53 +729,8 @@ void Simulation::build_chunks() {
       L_->tiles[blk].push_back(t);
     }
   }
-  // particles that boundary links touch wait for them; the longest run of the others is integrated
-  // during the block pass
-  std::vector<char> late(particles.size(), 0);
-  for (const detail::LinkChunk& ch : L_->chunks[nblk_])
-    for (std::uint32_t q = 0; q < ch.n; ++q) {
-      late[ch.a8[q] / 8] = 1;
-      late[ch.b8[q] / 8] = 1;
-    }
-  L_->early.assign(2 * nblk_, 0);
-  for (int blk = 0; blk < nblk_; ++blk) {
-    const std::int64_t P0 = block_start_[blk], P1 = block_start_[blk + 1];
-    std::int64_t best0 = P0, best1 = P0;
-    for (std::int64_t p = P0; p < P1;) {
-      if (late[p]) { ++p; continue; }
-      std::int64_t q = p;
-      while (q < P1 && !late[q]) ++q;
-      if (q - p > best1 - best0) { best0 = p; best1 = q; }
-      p = q;
-    }
-    L_->early[2 * blk] = best0;
-    L_->early[2 * blk + 1] = best1;
-  }
-  // record slots: a ring for the tiles in flight (a tile's links reach from its first particle up to
-  // its pack_hi), then the particles integrated after the boundary items
-  std::int64_t win = 8;
-  for (const auto& tb : L_->tiles)
-    for (const detail::Tile& t : tb) win = std::max(win, t.pack_hi - t.p0);
-  L_->ring = 8;
-  while (L_->ring < win) L_->ring *= 2;
-  const std::size_t n = particles.size();
-  L_->slot.resize(n);
-  const std::int64_t nring = nblk_ * L_->ring;  // one ring per block
-  std::uint32_t nlate = 0;
-  for (int blk = 0; blk < nblk_; ++blk)
-    for (std::int64_t p = block_start_[blk]; p < block_start_[blk + 1]; ++p) {
-      const bool early = p >= L_->early[2 * blk] && p < L_->early[2 * blk + 1];
-      L_->slot[p] = early ? static_cast<std::uint32_t>(blk * L_->ring + (p & (L_->ring - 1)))
-                       : static_cast<std::uint32_t>(nring) + nlate++;
-    }
-  for (auto& H : L_->chunks)
-    for (detail::LinkChunk& ch : H)
-      for (int l = 0; l < 8; ++l) {
-        ch.a8[l] = L_->slot[ch.a8[l] / 8] * 8u;
-        ch.b8[l] = L_->slot[ch.b8[l] / 8] * 8u;
-      }
-  L_->hot.assign(static_cast<std::size_t>(nring) + nlate, detail::Hot{0, 0, 0, 0, 0, 0, 0, 0});
-  L_->acc.assign(static_cast<std::size_t>(nring) + nlate, detail::Acc{0, 0, 0, 0});  // the cycle keeps it zero
+  mark_early_runs(*L_, block_start_, nblk_, particles.size());
+  assign_record_slots(*L_, block_start_, nblk_, particles.size());
 }
 
 // 2. contacts and 3. bonds of chunks [c0, c1) of block blk (nblk_: the boundary) by the backend; then the
