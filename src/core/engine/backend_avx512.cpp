@@ -179,6 +179,68 @@ inline unsigned nonzero_bytes8(const std::uint8_t* p) {
 }
 
 
+/// The lanes of chunk C whose bond is still intact.
+inline __attribute__((always_inline)) unsigned intact_lanes(const LinkChunk& C, const LinkCold& K,
+                                                            const std::uint8_t* __restrict intact, std::int64_t nbd) {
+  const unsigned bm = C.bmask;
+  unsigned lb = 0;
+  if (!bm) return 0;
+  if (C.bcompact) {
+    const unsigned m = static_cast<unsigned>(__builtin_popcount(bm));
+    unsigned bits = 0;
+    if (C.kb0 + 8 <= nbd) bits = nonzero_bytes8(intact + C.kb0) & ((1u << m) - 1);
+    else
+      for (unsigned q = 0; q < m; ++q) bits |= static_cast<unsigned>(intact[C.kb0 + q] != 0) << q;
+    return _pdep_u32(bits, bm);
+  }
+  for (int l = 0; l < 8; ++l)
+    if ((bm >> l) & 1u) lb |= static_cast<unsigned>(intact[K.kb[l]] != 0) << l;
+  return lb;
+}
+
+/// The parallel bonds of the intact lanes lb (P&C 2004 Eq. 3-6 through contact_law.hpp): force increments,
+/// the breakage check (exact only where a lane passes the chunk's limits), the stored state, the breaks, and
+/// the link totals fnt, fst, mom. Returns the lanes whose bond holds.
+inline __attribute__((always_inline)) unsigned bond_lanes(const LinkChunk& C, const LinkCold& K, const PairKinematicsT<V8>& k,
+                                                          unsigned lb, const V8& h, double* __restrict bfn,
+                                                          double* __restrict bfs, double* __restrict bmom, V8& fnt, V8& fst,
+                                                          V8& mom, std::vector<BondBreak>& broken) {
+  const unsigned bm = C.bmask;
+  const V8 zero(0.0);
+  const V8 fn0(load_state(bfn, bm, C.kb0, C.bcompact, K.kb));
+  const V8 fs0(load_state(bfs, bm, C.kb0, C.bcompact, K.kb));
+  const V8 m0(load_state(bmom, bm, C.kb0, C.bcompact, K.kb));
+  V8 fn = fn0, fs = fs0, mo = m0;
+  parallel_bond_increment(k.vn, k.vs, k.dw, h, V8(_mm512_load_pd(C.knA)), V8(_mm512_load_pd(C.ksA)),
+                          V8(_mm512_load_pd(C.knI)), fn, fs, mo);
+  // Eq. 6. Lanes within the chunk's limits cannot break; the exact check runs only where one is reached.
+  __mmask8 safe = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), _mm512_abs_pd(mo.v),
+                                          _mm512_set1_pd(C.mom_lim), _CMP_LE_OQ);
+  safe = _mm512_mask_cmp_pd_mask(safe, fn.v, _mm512_set1_pd(C.fn_lim), _CMP_GE_OQ);
+  safe = _mm512_mask_cmp_pd_mask(safe, _mm512_abs_pd(fs.v), _mm512_set1_pd(C.fs_lim), _CMP_LE_OQ);
+  const unsigned cand = lb & ~static_cast<unsigned>(safe);
+  unsigned ten = 0, brk = 0;
+  if (__builtin_expect(cand != 0, 0)) {
+    V8 sig, tau;
+    bond_stresses_law(fn, fs, mo, V8(_mm512_load_pd(K.ia)), V8(_mm512_load_pd(K.roi)), sig, tau);
+    ten = lb & mbits(bond_breaks_tensile(sig, V8(_mm512_load_pd(K.sc))));
+    brk = ten | (lb & mbits(bond_breaks_shear(tau, V8(_mm512_load_pd(K.tc)))));
+  }
+  const unsigned keep = lb & ~brk;
+  const M8 kk = mk(keep);
+  store_state(bfn, bm, C.kb0, C.bcompact, K.kb, vselect(kk, fn, fn0).v);
+  store_state(bfs, bm, C.kb0, C.bcompact, K.kb, vselect(kk, fs, fs0).v);
+  store_state(bmom, bm, C.kb0, C.bcompact, K.kb, vselect(kk, mo, m0).v);
+  if (__builtin_expect(brk != 0, 0)) {
+    for (int l = 0; l < 8; ++l)
+      if ((brk >> l) & 1u) add_break(broken, lane_bond(C, K, l), ((ten >> l) & 1u) ? CrackMode::tensile : CrackMode::shear);
+  }
+  fnt = vselect(kk, fnt + fn, fnt);
+  fst = vselect(kk, fst + fs, fst);
+  mom = vselect(kk, mo, zero);
+  return keep;
+}
+
 }  // namespace
 
 void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector<BondBreak>& broken) {
@@ -205,22 +267,8 @@ void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector
   };
   auto front = [&](std::size_t c, Front& f) __attribute__((always_inline)) {
     const LinkChunk& C = H[c];
-    const unsigned pm = C.pmask, bm = C.bmask;
-    // bonds still intact
-    unsigned lb = 0;
-    if (bm) {
-      if (C.bcompact) {
-        const unsigned m = static_cast<unsigned>(__builtin_popcount(bm));
-        unsigned bits = 0;
-        if (C.kb0 + 8 <= nbd) bits = nonzero_bytes8(intact + C.kb0) & ((1u << m) - 1);
-        else
-          for (unsigned q = 0; q < m; ++q) bits |= static_cast<unsigned>(intact[C.kb0 + q] != 0) << q;
-        lb = _pdep_u32(bits, bm);
-      } else {
-        for (int l = 0; l < 8; ++l)
-          if ((bm >> l) & 1u) lb |= static_cast<unsigned>(intact[cold[c].kb[l]] != 0) << l;
-      }
-    }
+    const unsigned pm = C.pmask;
+    const unsigned lb = intact_lanes(C, cold[c], intact, nbd);  // bonds still intact
     const PairRows r = load_pairs(P, C.a8, C.b8);
     const V8 dx(r.dx), dy(r.dy), Ra(r.ra), Rb(r.rb);
     const V8 d2 = pair_distance2(dx, dy);
@@ -233,7 +281,7 @@ void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector
   };
   auto back = [&](std::size_t c, const Front& f) __attribute__((always_inline)) {
     const LinkChunk& C = H[c];
-    const unsigned pm = C.pmask, bm = C.bmask, touch = f.touch, lb = f.lb;
+    const unsigned pm = C.pmask, touch = f.touch, lb = f.lb;
     if (!(touch | lb)) {
       if (pm) {
         store_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp, zero.v);
@@ -253,42 +301,7 @@ void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector
       fnt = fn;
       fst = fs;
     }
-    unsigned keep = 0;
-    if (lb) {
-      const V8 fn0(load_state(bfn, bm, C.kb0, C.bcompact, cold[c].kb));
-      const V8 fs0(load_state(bfs, bm, C.kb0, C.bcompact, cold[c].kb));
-      const V8 m0(load_state(bmom, bm, C.kb0, C.bcompact, cold[c].kb));
-      V8 fn = fn0, fs = fs0, mo = m0;
-      parallel_bond_increment(k.vn, k.vs, k.dw, h, V8(_mm512_load_pd(C.knA)), V8(_mm512_load_pd(C.ksA)),
-                              V8(_mm512_load_pd(C.knI)), fn, fs, mo);
-      // Eq. 6. Lanes within the chunk's limits cannot break; the exact check runs only where one is reached.
-      __mmask8 safe = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), _mm512_abs_pd(mo.v),
-                                              _mm512_set1_pd(C.mom_lim), _CMP_LE_OQ);
-      safe = _mm512_mask_cmp_pd_mask(safe, fn.v, _mm512_set1_pd(C.fn_lim), _CMP_GE_OQ);
-      safe = _mm512_mask_cmp_pd_mask(safe, _mm512_abs_pd(fs.v), _mm512_set1_pd(C.fs_lim), _CMP_LE_OQ);
-      const unsigned cand = lb & ~static_cast<unsigned>(safe);
-      unsigned ten = 0, brk = 0;
-      if (__builtin_expect(cand != 0, 0)) {
-        const LinkCold& K = cold[c];
-        V8 sig, tau;
-        bond_stresses_law(fn, fs, mo, V8(_mm512_load_pd(K.ia)), V8(_mm512_load_pd(K.roi)), sig, tau);
-        ten = lb & mbits(bond_breaks_tensile(sig, V8(_mm512_load_pd(K.sc))));
-        brk = ten | (lb & mbits(bond_breaks_shear(tau, V8(_mm512_load_pd(K.tc)))));
-      }
-      keep = lb & ~brk;
-      const M8 kk = mk(keep);
-      store_state(bfn, bm, C.kb0, C.bcompact, cold[c].kb, vselect(kk, fn, fn0).v);
-      store_state(bfs, bm, C.kb0, C.bcompact, cold[c].kb, vselect(kk, fs, fs0).v);
-      store_state(bmom, bm, C.kb0, C.bcompact, cold[c].kb, vselect(kk, mo, m0).v);
-      if (__builtin_expect(brk != 0, 0)) {
-        for (int l = 0; l < 8; ++l)
-          if ((brk >> l) & 1u)
-            add_break(broken, lane_bond(C, cold[c], l), ((ten >> l) & 1u) ? CrackMode::tensile : CrackMode::shear);
-      }
-      fnt = vselect(kk, fnt + fn, fnt);
-      fst = vselect(kk, fst + fs, fst);
-      mom = vselect(kk, mo, zero);
-    }
+    const unsigned keep = lb ? bond_lanes(C, cold[c], k, lb, h, bfn, bfs, bmom, fnt, fst, mom, broken) : 0u;
     const unsigned act = on | keep;
     if (!act) return;
     V8 fx, fy, ma, mb;
