@@ -223,53 +223,56 @@ pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_
   return c;
 }
 
-visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
-                                            const PositionsById& ref,
-                                            const std::string& color_field, const std::string& frame, const ros::Time& stamp) {
-  visualization_msgs::MarkerArray arr;
+namespace {
+
+visualization_msgs::Marker marker(const std::string& frame, const ros::Time& stamp, const std::string& ns, int id, int type) {
+  visualization_msgs::Marker m;
+  m.header.frame_id = frame;
+  m.header.stamp = stamp;
+  m.ns = ns;
+  m.id = id;
+  m.type = type;
+  m.action = visualization_msgs::Marker::ADD;
+  m.pose.orientation.w = 1.0;
+  return m;
+}
+
+/// The colour field of each particle, in [0, fmax]: displacement from the reference (by stable id), or the
+/// mean |Fn|/A of its bonds (stress), or the broken fraction of its bonds (damage, fmax = 1).
+std::vector<double> particle_field(const pcc::Simulation& sim, const PositionsById& ref, const std::string& color_field,
+                                   double& fmax) {
   const auto& P = sim.particles;
-  auto base = [&](const std::string& ns, int id, int type) {
-    visualization_msgs::Marker m;
-    m.header.frame_id = frame;
-    m.header.stamp = stamp;
-    m.ns = ns;
-    m.id = id;
-    m.type = type;
-    m.action = visualization_msgs::Marker::ADD;
-    m.pose.orientation.w = 1.0;
-    return m;
-  };
-  // particles: SPHERE_LIST markers share one scale, so radii go in 4 bins (one marker each)
-  double rmin = 1e30, rmax = 0;
-  for (double R : P.r) { rmin = std::min(rmin, R); rmax = std::max(rmax, R); }
-  const double zb = 1.1 * rmax, zc = 1.2 * rmax, zf = 1.3 * rmax;  // above the spheres' tops
-  const int bins = 4;
   std::vector<double> field(P.size(), 0.0);
-  double fmax = 1e-30;
-  for (std::size_t k = 0; k < P.size(); ++k) {
-    if (color_field == "displacement") {  // the reference by stable id
+  fmax = 1e-30;
+  if (color_field == "displacement") {
+    for (std::size_t k = 0; k < P.size(); ++k) {
       const auto it = ref.find(P.id[k]);
       if (it != ref.end()) field[k] = std::hypot(P.x[k] - it->second[0], P.y[k] - it->second[1]);
-    }
-    fmax = std::max(fmax, field[k]);
-  }
-  if (color_field != "displacement") {
-    // stress: mean |Fn|/A of a particle's bonds; damage: broken fraction of its bonds
-    std::vector<double> sum(P.size(), 0.0), cnt(P.size(), 0.0);
-    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
-      double v = color_field == "stress" ? (sim.bonds.intact[b] ? std::fabs(sim.bonds.fn[b]) / sim.bonds.area[b] : 0.0)
-                                          : (sim.bonds.intact[b] ? sim.bonds.damage[b] : 1.0);
-      for (int e : {sim.bonds.i[b], sim.bonds.j[b]}) { sum[e] += v; cnt[e] += 1; }
-    }
-    fmax = 1e-30;
-    for (std::size_t k = 0; k < P.size(); ++k) {
-      field[k] = cnt[k] > 0 ? sum[k] / cnt[k] : 0.0;
       fmax = std::max(fmax, field[k]);
     }
-    if (color_field == "damage") fmax = 1.0;
+    return field;
   }
+  std::vector<double> sum(P.size(), 0.0), cnt(P.size(), 0.0);
+  for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
+    double v = color_field == "stress" ? (sim.bonds.intact[b] ? std::fabs(sim.bonds.fn[b]) / sim.bonds.area[b] : 0.0)
+                                        : (sim.bonds.intact[b] ? sim.bonds.damage[b] : 1.0);
+    for (int e : {sim.bonds.i[b], sim.bonds.j[b]}) { sum[e] += v; cnt[e] += 1; }
+  }
+  for (std::size_t k = 0; k < P.size(); ++k) {
+    field[k] = cnt[k] > 0 ? sum[k] / cnt[k] : 0.0;
+    fmax = std::max(fmax, field[k]);
+  }
+  if (color_field == "damage") fmax = 1.0;
+  return field;
+}
+
+/// Particles: SPHERE_LIST markers share one scale, so radii go in 4 bins (one marker each).
+void particle_markers(const pcc::Simulation& sim, const std::vector<double>& field, double fmax, double rmin, double rmax,
+                      const std::string& frame, const ros::Time& stamp, visualization_msgs::MarkerArray& arr) {
+  const auto& P = sim.particles;
+  const int bins = 4;
   for (int b = 0; b < bins; ++b) {
-    auto m = base("particles", b, visualization_msgs::Marker::SPHERE_LIST);
+    auto m = marker(frame, stamp, "particles", b, visualization_msgs::Marker::SPHERE_LIST);
     const double lo = rmin + (rmax - rmin) * b / bins, hi = rmin + (rmax - rmin) * (b + 1) / bins;
     const double d = 2 * 0.5 * (lo + hi);
     m.scale.x = m.scale.y = m.scale.z = d;
@@ -290,70 +293,94 @@ visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const st
     }
     arr.markers.push_back(m);
   }
-  // bonds coloured by damage (green intact -> orange corroded)
-  {
-    auto m = base("bonds", 0, visualization_msgs::Marker::LINE_LIST);
-    m.scale.x = 0.3 * rmin;
-    for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
-      if (!sim.bonds.intact[b]) continue;
-      geometry_msgs::Point p, q;
-      p.x = P.x[sim.bonds.i[b]]; p.y = P.y[sim.bonds.i[b]]; p.z = zb;
-      q.x = P.x[sim.bonds.j[b]]; q.y = P.y[sim.bonds.j[b]]; q.z = zb;
-      std_msgs::ColorRGBA c;
-      const double D = sim.bonds.damage[b];
-      c.r = 0.2 + 0.8 * D; c.g = 0.7 - 0.3 * D; c.b = 0.2; c.a = 0.6;
-      m.points.push_back(p); m.points.push_back(q);
-      m.colors.push_back(c); m.colors.push_back(c);
-    }
-    arr.markers.push_back(m);
+}
+
+/// Bonds coloured by damage (green intact -> orange corroded), at height z.
+visualization_msgs::Marker bond_marker(const pcc::Simulation& sim, double width, double z, const std::string& frame,
+                                       const ros::Time& stamp) {
+  const auto& P = sim.particles;
+  auto m = marker(frame, stamp, "bonds", 0, visualization_msgs::Marker::LINE_LIST);
+  m.scale.x = width;
+  for (std::size_t b = 0; b < sim.bonds.size(); ++b) {
+    if (!sim.bonds.intact[b]) continue;
+    geometry_msgs::Point p, q;
+    p.x = P.x[sim.bonds.i[b]]; p.y = P.y[sim.bonds.i[b]]; p.z = z;
+    q.x = P.x[sim.bonds.j[b]]; q.y = P.y[sim.bonds.j[b]]; q.z = z;
+    std_msgs::ColorRGBA c;
+    const double D = sim.bonds.damage[b];
+    c.r = 0.2 + 0.8 * D; c.g = 0.7 - 0.3 * D; c.b = 0.2; c.a = 0.6;
+    m.points.push_back(p); m.points.push_back(q);
+    m.colors.push_back(c); m.colors.push_back(c);
   }
-  // cracks: tensile red, shear black (as in the paper's figures)
-  {
-    auto m = base("cracks", 0, visualization_msgs::Marker::LINE_LIST);
-    m.scale.x = 0.4 * rmin;
-    for (const auto& e : sim.cracks) {
-      geometry_msgs::Point p, q;
-      const double dx = 0.5 * e.size * std::cos(e.orientation), dy = 0.5 * e.size * std::sin(e.orientation);
-      p.x = e.x - dx; p.y = e.y - dy; p.z = zc;
-      q.x = e.x + dx; q.y = e.y + dy; q.z = zc;
-      std_msgs::ColorRGBA c;
-      c.a = 1.0;
-      if (e.mode == pcc::CrackMode::tensile) c.r = 1.0;
-      m.points.push_back(p); m.points.push_back(q);
-      m.colors.push_back(c); m.colors.push_back(c);
-    }
-    if (m.points.empty()) m.action = visualization_msgs::Marker::DELETE;
-    arr.markers.push_back(m);
+  return m;
+}
+
+/// Cracks: tensile red, shear black (as in the paper's figures), at height z.
+visualization_msgs::Marker crack_marker(const pcc::Simulation& sim, double width, double z, const std::string& frame,
+                                        const ros::Time& stamp) {
+  auto m = marker(frame, stamp, "cracks", 0, visualization_msgs::Marker::LINE_LIST);
+  m.scale.x = width;
+  for (const auto& e : sim.cracks) {
+    geometry_msgs::Point p, q;
+    const double dx = 0.5 * e.size * std::cos(e.orientation), dy = 0.5 * e.size * std::sin(e.orientation);
+    p.x = e.x - dx; p.y = e.y - dy; p.z = z;
+    q.x = e.x + dx; q.y = e.y + dy; q.z = z;
+    std_msgs::ColorRGBA c;
+    c.a = 1.0;
+    if (e.mode == pcc::CrackMode::tensile) c.r = 1.0;
+    m.points.push_back(p); m.points.push_back(q);
+    m.colors.push_back(c); m.colors.push_back(c);
   }
-  // walls and flaws
-  {
-    auto m = base("walls", 0, visualization_msgs::Marker::LINE_STRIP);
-    m.scale.x = 0.5 * rmin;
-    m.color.r = m.color.g = m.color.b = 0.2;
-    m.color.a = 1.0;
-    const double x0 = sim.walls[pcc::kLeft].pos, x1 = sim.walls[pcc::kRight].pos;
-    const double y0 = sim.walls[pcc::kBottom].pos, y1 = sim.walls[pcc::kTop].pos;
-    for (auto xy : std::vector<std::pair<double, double>>{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}) {
-      geometry_msgs::Point p;
-      p.x = xy.first;
-      p.y = xy.second;
-      m.points.push_back(p);
-    }
-    arr.markers.push_back(m);
-    auto f = base("flaws", 0, visualization_msgs::Marker::LINE_LIST);
-    f.scale.x = 0.6 * rmin;
-    f.color.b = 1.0;
-    f.color.a = 1.0;
-    for (const auto& fl : flaws) {
-      geometry_msgs::Point p, q;
-      fl.endpoints(p.x, p.y, q.x, q.y);
-      p.z = q.z = zf;
-      f.points.push_back(p);
-      f.points.push_back(q);
-    }
-    if (f.points.empty()) f.action = visualization_msgs::Marker::DELETE;
-    arr.markers.push_back(f);
+  if (m.points.empty()) m.action = visualization_msgs::Marker::DELETE;
+  return m;
+}
+
+/// The wall box and the flaws (blue, at height z).
+void wall_and_flaw_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws, double rmin, double z,
+                           const std::string& frame, const ros::Time& stamp, visualization_msgs::MarkerArray& arr) {
+  auto m = marker(frame, stamp, "walls", 0, visualization_msgs::Marker::LINE_STRIP);
+  m.scale.x = 0.5 * rmin;
+  m.color.r = m.color.g = m.color.b = 0.2;
+  m.color.a = 1.0;
+  const double x0 = sim.walls[pcc::kLeft].pos, x1 = sim.walls[pcc::kRight].pos;
+  const double y0 = sim.walls[pcc::kBottom].pos, y1 = sim.walls[pcc::kTop].pos;
+  for (auto xy : std::vector<std::pair<double, double>>{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}) {
+    geometry_msgs::Point p;
+    p.x = xy.first;
+    p.y = xy.second;
+    m.points.push_back(p);
   }
+  arr.markers.push_back(m);
+  auto f = marker(frame, stamp, "flaws", 0, visualization_msgs::Marker::LINE_LIST);
+  f.scale.x = 0.6 * rmin;
+  f.color.b = 1.0;
+  f.color.a = 1.0;
+  for (const auto& fl : flaws) {
+    geometry_msgs::Point p, q;
+    fl.endpoints(p.x, p.y, q.x, q.y);
+    p.z = q.z = z;
+    f.points.push_back(p);
+    f.points.push_back(q);
+  }
+  if (f.points.empty()) f.action = visualization_msgs::Marker::DELETE;
+  arr.markers.push_back(f);
+}
+
+}  // namespace
+
+visualization_msgs::MarkerArray lab_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws,
+                                            const PositionsById& ref,
+                                            const std::string& color_field, const std::string& frame, const ros::Time& stamp) {
+  visualization_msgs::MarkerArray arr;
+  double rmin = 1e30, rmax = 0;
+  for (double R : sim.particles.r) { rmin = std::min(rmin, R); rmax = std::max(rmax, R); }
+  const double zb = 1.1 * rmax, zc = 1.2 * rmax, zf = 1.3 * rmax;  // above the spheres' tops
+  double fmax = 0;
+  const auto field = particle_field(sim, ref, color_field, fmax);
+  particle_markers(sim, field, fmax, rmin, rmax, frame, stamp, arr);
+  arr.markers.push_back(bond_marker(sim, 0.3 * rmin, zb, frame, stamp));
+  arr.markers.push_back(crack_marker(sim, 0.4 * rmin, zc, frame, stamp));
+  wall_and_flaw_markers(sim, flaws, rmin, zf, frame, stamp, arr);
   return arr;
 }
 

@@ -44,6 +44,18 @@ class SimNode {
     pnh_.param<std::string>("color_field", color_field_, "displacement");
     pnh_.param("status_period", status_period_, 0.2);
     read_dirs_ = pcc_ros::lab_folders(pnh_, files_dir_);  // files_dir_ first: save_sample writes only there
+    advertise();
+    serve_sample_services();
+    serve_test_services();
+    serve_copies();
+    status("no sample: call generate_sample or load_sample");
+    warn_omp_policy();
+    worker_ = std::thread([this] { work(); });
+  }
+
+ private:
+  /// The topics (REP 103: SI units) and the lab's callbacks that feed them.
+  void advertise() {
     pub_ss_ = nh_.advertise<pcc_lab::StressStrain>("stress_strain", 1000);
     pub_crack_ = nh_.advertise<pcc_lab::CrackEventArray>("cracks", 1000);
     pub_counts_ = nh_.advertise<pcc_lab::CrackCounts>("crack_counts", 10);
@@ -59,6 +71,10 @@ class SimNode {
     };
     lab_.on_sample = [this](const pcc::StressStrainSample& s) { publish_sample(s); };
     lab_.interrupt = [this] { publish_new_cracks(); };
+  }
+
+  /// The sample services: generate_sample, load_sample, create_flaws, corrode.
+  void serve_sample_services() {
     serve<pcc_lab::GenerateSample>("generate_sample", LabAction::generate, [this](auto& rq, auto& rs) {
       pcc::Config c = pcc_ros::sample_config(base_, rq, read_dirs_);
       const auto rep = lab_.generate(c);
@@ -95,6 +111,10 @@ class SimNode {
       for (const auto& w : rep.warnings) m += "; warning: " + w;
       return status(m);
     });
+  }
+
+  /// The test services: set_confinement, start_loading, stop_loading, measure_porosity, save_sample.
+  void serve_test_services() {
     serve<pcc_lab::SetConfinement>("set_confinement", LabAction::confine, [this](auto& rq, auto&) {
       lab_.confine(rq.pressure);
       ss_seq_ = 0;
@@ -129,6 +149,10 @@ class SimNode {
       lab_.save(path);
       return "saved " + path;
     });
+  }
+
+  /// The services answered at once from copies (get_summary) or that cancel first (reset).
+  void serve_copies() {
     // answered by the service thread: the summary is a copy, never waits for the worker
     srv_.push_back(nh_.advertiseService<pcc_lab::GetSummary::Request, pcc_lab::GetSummary::Response>(
         "get_summary", [this](auto&, auto& rs) {
@@ -148,7 +172,9 @@ class SimNode {
           }, rs.message);
           return true;
         }));
-    status("no sample: call generate_sample or load_sample");
+  }
+
+  void warn_omp_policy() {
     // OpenMP threads that spin at a barrier (libgomp's default) lose whole scheduler time slices when the
     // node's cores are shared with other processes: lab.launch sets OMP_WAIT_POLICY=PASSIVE (docs/ros.md)
     const char* policy = std::getenv("OMP_WAIT_POLICY");
@@ -157,8 +183,9 @@ class SimNode {
       ROS_WARN("OMP_WAIT_POLICY is not set: OpenMP threads spin at barriers; if other processes use these cores, "
                "a test can run tens of times slower (set OMP_WAIT_POLICY=PASSIVE, as lab.launch does, or ~threads 1)");
     ROS_INFO("pcc_sim_node: %d OpenMP threads (0 = all cores), OMP_WAIT_POLICY %s", threads, policy ? policy : "unset");
-    worker_ = std::thread([this] { work(); });
   }
+
+ public:
   ~SimNode() {
     running_ = false;
     tasks_.wake();

@@ -25,30 +25,34 @@ double wall_var(const std::string& text, const std::string& name) {
 }
 }  // namespace
 
-BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile,
-                           const std::string& backend, const std::string& order) {
-  if (order != "rows" && order != "hilbert") throw InputError("bench order must be rows or hilbert, got '" + order + "'");
-  if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
-  const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
+namespace {
+
+/// The shared peer case (packing.txt: x y r; bonds.txt: i j r0; walls.in: ybot, ytop0, H0).
+struct PeerCase {
+  std::vector<double> px, py, pr;
+  std::vector<std::array<double, 3>> bl;  ///< i, j, r0
+  double rmin = 1e30, xlo = 1e300, xhi = -1e300;
+  double ybot = 0, ytop = 0, H0 = 0;
+};
+
+/// Read the case files strictly: every line is the expected numbers, finite and in range; an error names the
+/// file, the line and the field.
+PeerCase read_peer_case(const std::string& dir) {
   std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
   if (!fp || !fb || !fw) throw InputError("bench --case '" + dir + "': needs packing.txt, bonds.txt and walls.in");
   std::stringstream ws;
   ws << fw.rdbuf();
-  const double ybot = wall_var(ws.str(), "ybot"), ytop = wall_var(ws.str(), "ytop0"), H0 = wall_var(ws.str(), "H0");
-
-  Config cfg;
-  cfg.sample.thickness = 1.0;
-  cfg.sample.density = 1.0;
-  cfg.simulation.threads = threads;
-  cfg.simulation.backend = backend;
-  cfg.simulation.timestep = dt;
-  cfg.simulation.check_interval = 1000;
-  Simulation sim(engine_params(cfg));
-  // the case's disks and bonds, tiled K x K (copy (a, b) shifted by a*Lx, b*H; no bonds across copies)
-  // the case files, read strictly: every line is the expected numbers, finite and in range; an error names
-  // the file, the line and the field
-  std::vector<double> px, py, pr;
-  double rmin = 1e30, xlo = 1e300, xhi = -1e300;
+  PeerCase pc;
+  pc.ybot = wall_var(ws.str(), "ybot");
+  pc.ytop = wall_var(ws.str(), "ytop0");
+  pc.H0 = wall_var(ws.str(), "H0");
+  auto& px = pc.px;
+  auto& py = pc.py;
+  auto& pr = pc.pr;
+  auto& bl = pc.bl;
+  double& rmin = pc.rmin;
+  double& xlo = pc.xlo;
+  double& xhi = pc.xhi;
   auto fields = [&](const std::string& file, std::istream& in, std::size_t want,
                     const std::function<void(std::size_t, const std::vector<std::string>&)>& row) {
     std::string line;
@@ -91,7 +95,6 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   });
   if (px.empty()) throw InputError("bench case: packing.txt holds no particle");
   if (px.size() > 5000000) throw InputError("bench case: packing.txt holds more than 5 000 000 particles");
-  std::vector<std::array<double, 3>> bl;
   std::set<std::pair<long long, long long>> seen;
   fields("bonds.txt", fb, 3, [&](std::size_t ln, const std::vector<std::string>& f) {
     const double da = number("bonds.txt", ln, "i", f[0]), db = number("bonds.txt", ln, "j", f[1]);
@@ -107,7 +110,18 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
       throw InputError("bench case: bonds.txt line " + std::to_string(ln) + ": duplicate bond " + f[0] + " " + f[1]);
     bl.push_back({da, db, r0});
   });
-  if (!(H0 > 0) || !(ytop > ybot)) throw InputError("bench case: walls.in needs ytop0 > ybot and H0 > 0");
+  if (!(pc.H0 > 0) || !(pc.ytop > pc.ybot)) throw InputError("bench case: walls.in needs ytop0 > ybot and H0 > 0");
+  return pc;
+}
+
+/// The case's disks and bonds in `sim`, tiled K x K (copy (a, b) shifted by a*Lx, b*H; no bonds across
+/// copies), with the peers' contact and bond springs, the platens and the particle order.
+void build_peer_sample(Simulation& sim, const PeerCase& pc, int tile, const std::string& order, double kn, double mu) {
+  const auto& px = pc.px;
+  const auto& py = pc.py;
+  const auto& pr = pc.pr;
+  const auto& bl = pc.bl;
+  const double rmin = pc.rmin, xlo = pc.xlo, xhi = pc.xhi, ybot = pc.ybot, ytop = pc.ytop;
   const double Lx = xhi - xlo, H = ytop - ybot;
   const std::size_t n1 = px.size();
   const double pi = 3.14159265358979323846;
@@ -142,6 +156,26 @@ BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t ste
   sim.spatial_curve = order == "hilbert" ? SpatialCurve::hilbert : SpatialCurve::rows;
   sim.sort_spatially();
   sim.keep_spatial_order = true;  // as in a test
+}
+
+}  // namespace
+
+BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile,
+                           const std::string& backend, const std::string& order) {
+  if (order != "rows" && order != "hilbert") throw InputError("bench order must be rows or hilbert, got '" + order + "'");
+  if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
+  const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
+  const PeerCase pc = read_peer_case(dir);
+  const double ybot = pc.ybot, H0 = pc.H0, H = pc.ytop - pc.ybot;
+  Config cfg;
+  cfg.sample.thickness = 1.0;
+  cfg.sample.density = 1.0;
+  cfg.simulation.threads = threads;
+  cfg.simulation.backend = backend;
+  cfg.simulation.timestep = dt;
+  cfg.simulation.check_interval = 1000;
+  Simulation sim(engine_params(cfg));
+  build_peer_sample(sim, pc, tile, order, kn, mu);
   sim.dt = dt;
   sim.walls[kTop].vel = -erate * H0 * tile;
   sim.set_threads(threads);
