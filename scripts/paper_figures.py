@@ -4,7 +4,7 @@
 Usage:
   /usr/bin/python3 scripts/paper_figures.py [--out DIR] [--seeds N] [--first-seed K]
         [--config FILE] [--overrides "key=value key=value"] [--threads T] [--jobs J]
-        [--compare-config FILE] [--bin PATH] [--force]
+        [--compare-config FILE] [--bin PATH] [--force] [--runs RUNS]
 
 Writes into DIR (default docs/results):
   fig2_nmr_damage.png/.csv      NMR damage vs time per solution, Table 2 points and Eq. 2 fits
@@ -13,10 +13,12 @@ Writes into DIR (default docs/results):
   fig7_damage_vs_days.png/.csv  bond damage ratio D_p(t) of Eq. 9 (Table 6, clamped at the vertex)
   table4_comparison.csv/.md     lab / paper PFC2D / this engine (air, mean +- std over seeds)
   figures.json                  everything above plus the order check at 60 days
-  runs/<solution>_<days>d_seed<K>.json   one biaxial run each (the engine's JSON, cached)
-  runs_compare/...              the air runs of --compare-config (if given)
+  RUNS/<solution>_<days>d_seed<K>.json   one biaxial run each (the engine's JSON, cached)
+  RUNS_compare/...              the air runs of --compare-config (if given)
+RUNS is --runs (default DIR/runs; for DIR = the repository's docs/results, the study folder
+studies/runs, where the committed runs of docs/results live).
 
-Runs already cached in DIR/runs are reused (resumable); a cached run made with another
+Runs already cached in RUNS are reused (resumable); a cached run made with another
 configuration (config file contents or overrides differ) is rerun. --force reruns all.
 Progress goes to stderr; the last stdout line is the strength-order check at 60 days.
 Exit codes: 0 ok (the order check may still FAIL: it is a result, not an error),
@@ -565,6 +567,7 @@ def parse_args(argv):
     ap.add_argument("--bin", help="pcc_lab binary (default: $PCC_BIN, then "
                     "<repo>/../<reponame>_build/devel/lib/pcc_lab/pcc_lab)")
     ap.add_argument("--force", action="store_true", help="rerun every simulation (ignore cache)")
+    ap.add_argument("--runs", help="folder of the cached runs (default OUT/runs; studies/runs for docs/results)")
     args = ap.parse_args(argv)
     if args.seeds < 1 or args.threads < 1 or args.jobs < 1:
         raise Failure("--seeds, --threads and --jobs must be >= 1", 2)
@@ -579,6 +582,17 @@ def parse_args(argv):
                 raise Failure("--%s: no such file: %s" % (opt.replace("_", "-"), v), 2)
             setattr(args, opt, os.path.abspath(v))
     return args
+
+
+def default_runs_dir(out, given, name):
+    """The run cache: `given`, else OUT/<name>; the repository's docs/results keeps its runs in studies/<name>
+    (study outputs live outside docs/)."""
+    if given:
+        return os.path.abspath(given)
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    if os.path.abspath(out) == os.path.join(repo, "docs", "results"):
+        return os.path.join(repo, "studies", name)
+    return os.path.join(out, name)
 
 
 def main(argv):
@@ -603,8 +617,8 @@ def main(argv):
     seeds_text = "%d-%d" % (seeds[0], seeds[-1]) if len(seeds) > 1 else str(seeds[0])
     conds = [("air", 0)] + [(s, p) for s in SOLUTIONS for p in PERIODS]
     by_cond = {c: [(c[0], c[1], k) for k in seeds] for c in conds}
-    results = runner.run_all([x for c in conds for x in by_cond[c]],
-                             os.path.join(out, "runs"), "Fig. 6")
+    runs_dir = default_runs_dir(out, args.runs, "runs")
+    results = runner.run_all([x for c in conds for x in by_cond[c]], runs_dir, "Fig. 6")
     agg = aggregate(results, by_cond)
     npart = [p for a in agg.values() for p in a["particles"] if p]
     res_text = ("config %s; overrides: %s; %s particles"
@@ -616,7 +630,7 @@ def main(argv):
     compare = None
     if cmp_runner:
         cases = [("air", 0, k) for k in seeds]
-        cres = cmp_runner.run_all(cases, os.path.join(out, "runs_compare"), "Table 4 compare")
+        cres = cmp_runner.run_all(cases, runs_dir + "_compare", "Table 4 compare")
         compare = aggregate(cres, {("air", 0): cases})[("air", 0)]
     t4 = table4(out, agg[("air", 0)], compare, args)
 

@@ -6,7 +6,7 @@ Usage:
         [--config FILE] [--jobs J] [--threads T] [--bin PATH] [--force]
 
 Runs `pcc_lab biaxial --set sample.rmin=R --seed S` for every resolution and seed (the default config is the
-calibrated limestone), caches each run's JSON in DIR/runs/rmin_<R>mm_seed<S>.json (resumable: a cached
+calibrated limestone), caches each run's JSON in DIR/runs_resolution/rmin_<R>mm_seed<S>.json (studies/runs_resolution for docs/results) (resumable: a cached
 run made with another command or config file is rerun), then writes
   DIR/resolution_convergence.csv  columns rmin_mm,particles_mean,seeds,peak_mean_mpa,peak_std_mpa,
                                   e_mean_gpa,e_std_gpa,nu_mean,nu_std (+ confinement_error_max_mpa,
@@ -94,7 +94,11 @@ def main():
         return 2
     try:
         binary = find_binary(a.bin)
-        run_dir = os.path.join(a.out, "runs_resolution")
+        repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        # study outputs live outside docs/: the repository's docs/results keeps these runs in studies/
+        run_dir = (os.path.join(repo, "studies", "runs_resolution")
+                   if os.path.abspath(a.out) == os.path.join(repo, "docs", "results")
+                   else os.path.join(a.out, "runs_resolution"))
         os.makedirs(run_dir, exist_ok=True)
         cases = [(r, s) for r in rmins for s in range(1, a.seeds + 1)]
         results = {}

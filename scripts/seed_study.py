@@ -5,7 +5,7 @@ Each variant is a name and the biaxial arguments it adds; every (variant, seed) 
 OUT/runs/<variant>_seed<N>.json (a run already there is skipped, so an interrupted study resumes), and
 OUT/summary.csv gets one row per run plus OUT/means.csv the mean and sample std per variant.
 
-  python3 scripts/seed_study.py --pcc-lab BUILD/devel/lib/pcc_lab/pcc_lab --out docs/results/issue25/table4 \\
+  python3 scripts/seed_study.py --pcc-lab BUILD/devel/lib/pcc_lab/pcc_lab --out studies/issue25/table4 \\
       --seeds 1-5 --workers 2 --variant "air=" --variant "half_rate=--set test.axial_strain_rate=0.625"
 
 A variant's arguments are split on spaces (no shell is involved). Runs are niced (nice 19) and use one thread

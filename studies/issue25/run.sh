@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Issue 25 studies (benchmarks, not tests; resumable: finished runs are skipped). From the repository root:
-#   bash docs/results/issue25/run.sh [PCC_LAB]
+#   bash studies/issue25/run.sh [PCC_LAB]
 # 1. the calibrated limestone, seeds 1-5: Table 4 check, crack onset and its rate-halving change;
 # 2. pH3 60 d with the bond force scaled (the default) and kept, seeds 1-5;
 # 3. the soft rock of config/materials, uniaxial, seeds 1-10.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)
 bin=${1:-$(dirname "$repo")/$(basename "$repo")_build/devel/lib/pcc_lab/pcc_lab}
-out=$repo/docs/results/issue25
+out=$repo/studies/issue25
 python3 "$repo/scripts/seed_study.py" --pcc-lab "$bin" --out "$out/limestone" --seeds 1-5 --workers 2 \
   --variant "rate1.25=" --variant "rate0.625=--set test.axial_strain_rate=0.625" \
   --variant "pH3_60d_scale=--solution pH3 --days 60" \
