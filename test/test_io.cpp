@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -105,6 +106,52 @@ TEST(Schema, ResultTablesAreTheSchemasColumnsWithItsUnits) {
   EXPECT_EQ(data_schema().matrix("table7").betas_deg, (std::vector<double>{45, 75, 105}));
   EXPECT_EQ(data_schema().matrix("table7").default_confinement, 0.0);
   EXPECT_THROW(data_schema().matrix("table99"), InputError);
+}
+
+namespace {
+/// The field names of a record's descriptor (record.hpp), in order.
+template <class R>
+std::vector<std::string> descriptor_names() {
+  std::vector<std::string> n;
+  for_each_field<R>([&](const auto& fd) { n.push_back(fd.name); });
+  return n;
+}
+std::vector<std::string> schema_names(const char* table) {
+  std::vector<std::string> n;
+  for (const auto& c : data_schema().table(table))
+    if (c.source != "logger") n.push_back(c.name);
+  return n;
+}
+}  // namespace
+
+TEST(Schema, EachRecordIsDescribedOnceAndTheSchemaAgrees) {
+  // the record descriptors (CrackEvent::fields, StressStrainSample::fields) are the schema's columns, in order:
+  // the HDF5 writer and reader, the checkpoint and the Python side (schema.yaml) read the same description
+  EXPECT_EQ(descriptor_names<CrackEvent>(), schema_names("cracks"));
+  EXPECT_EQ(descriptor_names<StressStrainSample>(), schema_names("stress_strain"));
+  // and a result written and read back holds every field of every record, bit for bit
+  Config c = pcc_test::small_config(2);
+  c.test.stop_at_fraction_of_peak = 0.95;
+  BiaxialJob job;
+  job.config = c;
+  job.result_file = testing::TempDir() + "/pcc_records.h5";
+  const auto j = run_biaxial_job(job);
+  const StoredTest t = read_stored_test(job.result_file);
+  ASSERT_FALSE(t.cracks.empty());
+  ASSERT_FALSE(t.record.empty());
+  std::int64_t tensile = 0, shear = 0;
+  for (std::size_t k = t.first_loading_crack; k < t.cracks.size(); ++k) {
+    if (t.cracks[k].cause != CrackCause::load) continue;
+    tensile += t.cracks[k].mode == CrackMode::tensile;
+    shear += t.cracks[k].mode == CrackMode::shear;
+  }
+  EXPECT_EQ(tensile, j["tensile_cracks"].get<std::int64_t>());
+  EXPECT_EQ(shear, j["shear_cracks"].get<std::int64_t>());
+  EXPECT_EQ(t.record.back().tensile_cracks, tensile);
+  double peak = 0;
+  for (const auto& r : t.record) peak = std::max(peak, r.axial_stress);
+  EXPECT_DOUBLE_EQ(peak / 1e6, j["peak_axial_stress_mpa"].get<double>());
+  std::remove(job.result_file.c_str());
 }
 
 TEST(Schema, ABrokenSchemaFileIsAClearError) {

@@ -1,6 +1,7 @@
 // pcc_lab core: the state of a 2D bonded-particle model (structure of arrays).
 // Units: m, kg, s, N (forces per thickness t are not used: t is explicit, PFC2D convention t = 1 m).
 #pragma once
+#include "pcc_lab/base/record.hpp"
 #include <cstdint>
 #include <vector>
 
@@ -81,6 +82,16 @@ struct CrackEvent {
   CrackMode mode = CrackMode::none;
   std::int64_t bond = -1;     ///< bond index
   CrackCause cause = CrackCause::load;
+
+  /// The stored fields, in file order (record.hpp; the columns of config/schema.yaml's `cracks` table).
+  static constexpr auto fields() {
+    return std::make_tuple(field("step", &CrackEvent::step), field("time", &CrackEvent::time),
+                           field("axial_strain", &CrackEvent::axial_strain), field("axial_stress", &CrackEvent::axial_stress),
+                           field("x", &CrackEvent::x), field("y", &CrackEvent::y),
+                           field("orientation", &CrackEvent::orientation), field("size", &CrackEvent::size),
+                           field("mode", &CrackEvent::mode), field("bond_id", &CrackEvent::bond),
+                           field("cause", &CrackEvent::cause));
+  }
 };
 
 /// Rigid straight wall, axis-aligned. Particles live on the side the normal points to.

@@ -24,6 +24,16 @@ struct StressStrainSample {
   double lateral_stress = 0;     ///< [Pa]
   double deviatoric_stress = 0;  ///< axial - lateral [Pa]
   std::int64_t tensile_cracks = 0, shear_cracks = 0;  ///< cumulative, load-induced
+
+  /// The stored fields, in file order (record.hpp; the columns of config/schema.yaml's `stress_strain` table).
+  static constexpr auto fields() {
+    using S = StressStrainSample;
+    return std::make_tuple(field("step", &S::step), field("time", &S::time), field("axial_strain", &S::axial_strain),
+                           field("lateral_strain", &S::lateral_strain), field("volumetric_strain", &S::volumetric_strain),
+                           field("axial_stress", &S::axial_stress), field("lateral_stress", &S::lateral_stress),
+                           field("deviatoric_stress", &S::deviatoric_stress), field("tensile_cracks", &S::tensile_cracks),
+                           field("shear_cracks", &S::shear_cracks));
+  }
 };
 
 struct BiaxialSummary {

@@ -320,56 +320,60 @@ void check_schema_covered(const std::string& table, const std::vector<std::strin
     if (c.source != "logger" && std::find(written.begin(), written.end(), c.name) == written.end())
       throw std::logic_error("data schema: column " + table + "/" + c.name + " is not written by the C++ writer");
 }
-}  // namespace
 
-void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) {
-  w.group("/stress_strain");
-  std::vector<std::int64_t> step, tc, sc;
-  std::vector<double> t, ea, el, ev, sa, sl, sd;
-  for (const auto& r : rec) {
-    step.push_back(r.step); t.push_back(r.time); ea.push_back(r.axial_strain); el.push_back(r.lateral_strain);
-    ev.push_back(r.volumetric_strain); sa.push_back(r.axial_stress); sl.push_back(r.lateral_stress);
-    sd.push_back(r.deviatoric_stress); tc.push_back(r.tensile_cracks); sc.push_back(r.shear_cracks);
+/// How a field of type M is stored: integers as int64, enums and int as int32, the rest as double.
+template <class M>
+struct Stored {
+  using type = std::conditional_t<std::is_enum_v<M> || std::is_same_v<M, int>, std::int32_t,
+                                  std::conditional_t<std::is_integral_v<M>, std::int64_t, double>>;
+  static hid_t h5() {
+    if constexpr (std::is_same_v<type, std::int32_t>) return H5T_NATIVE_INT32;
+    else if constexpr (std::is_same_v<type, std::int64_t>) return H5T_NATIVE_INT64;
+    else return H5T_NATIVE_DOUBLE;
   }
-  const std::string T = "stress_strain";
-  schema_dataset(w, T, "step", step);
-  schema_dataset(w, T, "time", t);
-  schema_dataset(w, T, "axial_strain", ea);
-  schema_dataset(w, T, "lateral_strain", el);
-  schema_dataset(w, T, "volumetric_strain", ev);
-  schema_dataset(w, T, "axial_stress", sa);
-  schema_dataset(w, T, "lateral_stress", sl);
-  schema_dataset(w, T, "deviatoric_stress", sd);
-  schema_dataset(w, T, "tensile_cracks", tc);
-  schema_dataset(w, T, "shear_cracks", sc);
-  check_schema_covered(T, {"step", "time", "axial_strain", "lateral_strain", "volumetric_strain", "axial_stress",
-                           "lateral_stress", "deviatoric_stress", "tensile_cracks", "shear_cracks"});
+};
+
+/// The table /<table> of records R, one dataset per field of R::fields() (record.hpp), with the schema's
+/// units and descriptions; every schema column the C++ side writes must be a field (and back).
+template <class R>
+void write_table(H5Writer& w, const std::string& table, const std::vector<R>& rows) {
+  w.group("/" + table);
+  std::vector<std::string> written;
+  for_each_field<R>([&](const auto& fd) {
+    using S = typename Stored<typename std::decay_t<decltype(fd)>::type>::type;
+    std::vector<S> col;
+    col.reserve(rows.size());
+    for (const auto& r : rows) col.push_back(static_cast<S>(r.*(fd.member)));
+    schema_dataset(w, table, fd.name, col);
+    written.push_back(fd.name);
+  });
+  check_schema_covered(table, written);
 }
 
+/// The records of table /<table> (every field's dataset, of equal lengths).
+template <class R>
+std::vector<R> read_table(hid_t f, const std::string& table) {
+  std::vector<R> rows;
+  bool first = true;
+  for_each_field<R>([&](const auto& fd) {
+    using M = typename std::decay_t<decltype(fd)>::type;
+    using S = typename Stored<M>::type;
+    const auto col = read_ds<S>(f, "/" + table + "/" + fd.name, Stored<M>::h5());
+    if (first) rows.resize(col.size());
+    if (col.size() != rows.size())
+      throw InputError("/" + table + "/" + fd.name + ": " + std::to_string(col.size()) + " rows, the table has " +
+                       std::to_string(rows.size()));
+    first = false;
+    for (std::size_t k = 0; k < col.size(); ++k) rows[k].*(fd.member) = static_cast<M>(col[k]);
+  });
+  return rows;
+}
+}  // namespace
+
+void write_record(H5Writer& w, const std::vector<StressStrainSample>& rec) { write_table(w, "stress_strain", rec); }
+
 void write_cracks(H5Writer& w, const std::vector<CrackEvent>& cracks) {
-  w.group("/cracks");
-  std::vector<std::int64_t> step, bond;
-  std::vector<double> t, ea, sa, x, y, o, sz;
-  std::vector<std::int32_t> mode, cause;
-  for (const auto& c : cracks) {
-    step.push_back(c.step); bond.push_back(c.bond); t.push_back(c.time); ea.push_back(c.axial_strain);
-    sa.push_back(c.axial_stress); x.push_back(c.x); y.push_back(c.y); o.push_back(c.orientation);
-    sz.push_back(c.size); mode.push_back(static_cast<std::int32_t>(c.mode)); cause.push_back(static_cast<std::int32_t>(c.cause));
-  }
-  const std::string T = "cracks";
-  schema_dataset(w, T, "step", step);
-  schema_dataset(w, T, "time", t);
-  schema_dataset(w, T, "axial_strain", ea);
-  schema_dataset(w, T, "axial_stress", sa);
-  schema_dataset(w, T, "x", x);
-  schema_dataset(w, T, "y", y);
-  schema_dataset(w, T, "orientation", o);
-  schema_dataset(w, T, "size", sz);
-  schema_dataset(w, T, "mode", mode);
-  schema_dataset(w, T, "bond_id", bond);
-  schema_dataset(w, T, "cause", cause);
-  check_schema_covered(T, {"step", "time", "axial_strain", "axial_stress", "x", "y", "orientation", "size", "mode",
-                           "bond_id", "cause"});
+  write_table(w, "cracks", cracks);
   w.attr("/cracks", "mode_names", std::string("1: tensile, 2: shear"));
   w.attr("/cracks", "cause_names", std::string("0: load, 1: corrosion"));
 }
@@ -434,41 +438,8 @@ StoredTest read_stored_test(const std::string& path) {
   try {
     for (const char* g : {"/stress_strain", "/cracks", "/particles"})
       if (!exists(f, g)) throw InputError("no " + std::string(g) + " (not a biaxial result file)");
-    const auto step = read_ds<std::int64_t>(f, "/stress_strain/step", H5T_NATIVE_INT64);
-    const auto time = read_ds<double>(f, "/stress_strain/time", H5T_NATIVE_DOUBLE);
-    const auto ea = read_ds<double>(f, "/stress_strain/axial_strain", H5T_NATIVE_DOUBLE);
-    const auto el = read_ds<double>(f, "/stress_strain/lateral_strain", H5T_NATIVE_DOUBLE);
-    const auto ev = read_ds<double>(f, "/stress_strain/volumetric_strain", H5T_NATIVE_DOUBLE);
-    const auto sa = read_ds<double>(f, "/stress_strain/axial_stress", H5T_NATIVE_DOUBLE);
-    const auto sl = read_ds<double>(f, "/stress_strain/lateral_stress", H5T_NATIVE_DOUBLE);
-    const auto sd = read_ds<double>(f, "/stress_strain/deviatoric_stress", H5T_NATIVE_DOUBLE);
-    const auto tc = read_ds<std::int64_t>(f, "/stress_strain/tensile_cracks", H5T_NATIVE_INT64);
-    const auto sc = read_ds<std::int64_t>(f, "/stress_strain/shear_cracks", H5T_NATIVE_INT64);
-    for (std::size_t k = 0; k < step.size(); ++k) {
-      StressStrainSample r;
-      r.step = step[k]; r.time = time[k]; r.axial_strain = ea[k]; r.lateral_strain = el[k]; r.volumetric_strain = ev[k];
-      r.axial_stress = sa[k]; r.lateral_stress = sl[k]; r.deviatoric_stress = sd[k];
-      r.tensile_cracks = tc[k]; r.shear_cracks = sc[k];
-      t.record.push_back(r);
-    }
-    const auto cstep = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
-    const auto ctime = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
-    const auto cea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
-    const auto csa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
-    const auto cx = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
-    const auto cy = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
-    const auto co = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
-    const auto cs = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
-    const auto cm = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
-    const auto cb = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
-    const auto cc = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
-    for (std::size_t k = 0; k < cstep.size(); ++k) {
-      CrackEvent e;
-      e.step = cstep[k]; e.time = ctime[k]; e.axial_strain = cea[k]; e.axial_stress = csa[k]; e.x = cx[k]; e.y = cy[k];
-      e.orientation = co[k]; e.size = cs[k]; e.mode = static_cast<CrackMode>(cm[k]); e.bond = cb[k];
-      e.cause = static_cast<CrackCause>(cc[k]);
-      t.cracks.push_back(e);
-    }
+    t.record = read_table<StressStrainSample>(f, "stress_strain");
+    t.cracks = read_table<CrackEvent>(f, "cracks");
     // the first crack of the axial stage: stored since 2026-12; older files: the first crack at or after the
     // record's first step
     const std::int64_t flc = read_num_attr<std::int64_t>(f, "/cracks", "first_loading_crack", H5T_NATIVE_INT64, -1);
@@ -637,26 +608,7 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
       sim.pairs.fn = read_ds<double>(f, "/contacts/fn", H5T_NATIVE_DOUBLE);
     }
     sim.cracks.clear();
-    if (exists(f, "/cracks/step")) {
-      auto step = read_ds<std::int64_t>(f, "/cracks/step", H5T_NATIVE_INT64);
-      auto t = read_ds<double>(f, "/cracks/time", H5T_NATIVE_DOUBLE);
-      auto ea = read_ds<double>(f, "/cracks/axial_strain", H5T_NATIVE_DOUBLE);
-      auto sa = read_ds<double>(f, "/cracks/axial_stress", H5T_NATIVE_DOUBLE);
-      auto x = read_ds<double>(f, "/cracks/x", H5T_NATIVE_DOUBLE);
-      auto y = read_ds<double>(f, "/cracks/y", H5T_NATIVE_DOUBLE);
-      auto o = read_ds<double>(f, "/cracks/orientation", H5T_NATIVE_DOUBLE);
-      auto sz = read_ds<double>(f, "/cracks/size", H5T_NATIVE_DOUBLE);
-      auto mode = read_ds<std::int32_t>(f, "/cracks/mode", H5T_NATIVE_INT32);
-      auto bond = read_ds<std::int64_t>(f, "/cracks/bond_id", H5T_NATIVE_INT64);
-      auto cause = read_ds<std::int32_t>(f, "/cracks/cause", H5T_NATIVE_INT32);
-      for (std::size_t k = 0; k < step.size(); ++k) {
-        CrackEvent e;
-        e.step = step[k]; e.time = t[k]; e.axial_strain = ea[k]; e.axial_stress = sa[k]; e.x = x[k]; e.y = y[k];
-        e.orientation = o[k]; e.size = sz[k]; e.mode = static_cast<CrackMode>(mode[k]); e.bond = bond[k];
-        e.cause = static_cast<CrackCause>(cause[k]);
-        sim.cracks.push_back(e);
-      }
-    }
+    if (exists(f, "/cracks/step")) sim.cracks = read_table<CrackEvent>(f, "cracks");
     sim.genesis = GenesisQuality{};
     if (exists(f, "/genesis")) {
       sim.genesis.known = true;

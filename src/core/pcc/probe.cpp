@@ -152,7 +152,6 @@ double check_probe_inputs(const Simulation& sim, const ProbeConfig& cfg, double 
   const Bonds& B = sim.bonds;
   const std::size_t np = P.size();
   if (np == 0) fail("particles", "the sample is empty (no particles to measure)");
-  const double x0 = sim.walls[kLeft].pos, y0 = sim.walls[kBottom].pos;
   const double W = sim.width(), H = sim.height();
   if (!std::isfinite(W) || !std::isfinite(H) || W <= 0 || H <= 0)
     fail("walls", "the wall box must have positive width and height, got " + num(W) + " x " + num(H));
