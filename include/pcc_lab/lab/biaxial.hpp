@@ -95,21 +95,21 @@ class BiaxialTest : public Fix {
   /// Operator console (ROS load frame): hold the confinement once reached instead of starting the axial
   /// loading at once; release_hold() starts it. While held the sample is frozen (run() takes no cycle),
   /// so a test held and released gives exactly the numbers of one run straight through (the CLI).
-  void set_hold(bool hold) { hold_ = hold; }
-  void release_hold() { hold_ = false; }
-  bool holding() const { return phase_ == Phase::confining && confined_ && hold_; }
+  void set_hold(bool hold) { s_.hold = hold; }
+  void release_hold() { s_.hold = false; }
+  bool holding() const { return phase() == Phase::confining && s_.confined && s_.hold; }
   /// Loading parameters may change until loading starts (0 keeps a value).
   void set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain);
   const TestConfig& test_config() const { return tc_; }
-  double peak_axial_stress() const { return peak_axial_; }
+  double peak_axial_stress() const { return s_.peak_axial; }
 
-  Phase phase() const { return phase_; }
-  const std::vector<StressStrainSample>& record() const { return record_; }
+  Phase phase() const { return static_cast<Phase>(s_.phase); }
+  const std::vector<StressStrainSample>& record() const { return s_.record; }
   /// Current sample (not necessarily recorded).
   StressStrainSample current() const;
   BiaxialSummary summarize() const;
   /// Index of the first crack event that belongs to the loading phase.
-  std::size_t first_loading_crack() const { return first_crack_; }
+  std::size_t first_loading_crack() const { return first_crack(); }
 
   /// The test's state, and a test continued from one (the simulation restored to the same cycle).
   BiaxialTestState state() const;
@@ -120,6 +120,8 @@ class BiaxialTest : public Fix {
 
  private:
   void start_loading();
+  void set_phase(Phase p) { s_.phase = static_cast<int>(p); }
+  std::size_t first_crack() const { return static_cast<std::size_t>(s_.first_crack); }
   void finish_test();
   void end_confining_cycle();
   void end_loading_cycle();
@@ -129,18 +131,8 @@ class BiaxialTest : public Fix {
 
   Simulation& sim_;
   TestConfig tc_;
-  Phase phase_ = Phase::confining;
-  std::vector<StressStrainSample> record_;
-  std::int64_t start_step_ = 0, loading_start_step_ = 0;
-  std::int64_t sorts0_ = 0;
-  double H0_ = 0, W0_ = 0, next_record_ = 0;
-  double peak_axial_ = 0, confinement_error_max_ = 0, confinement_error_step_max_ = 0;
-  double servo_integral_[2] = {0, 0};  ///< integral terms of the left / right wall servo [m/s]
-  double release_from_ = 0;  ///< mean wall stress when the test started [Pa]
-  int held_ = 0;
-  bool hold_ = false, confined_ = false;
-  std::size_t first_crack_ = 0;
-  std::string stop_reason_, stop_request_;
+  BiaxialTestState s_;  ///< everything the test carries between cycles (its checkpoint)
+  std::string stop_request_;
 };
 
 /// Fit E and nu from a record (exposed for tests): least squares over pre-peak samples whose

@@ -16,12 +16,12 @@ BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_
   // the particles stay in spatial order through the test (re-sorted at a list rebuild once out of order;
   // the test holds no per-particle arrays, outputs name particles by id and bonds by their fixed index)
   sim_.keep_spatial_order = true;
-  sorts0_ = sim_.spatial_sorts();
-  start_step_ = sim_.step_count;
-  release_from_ = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
+  s_.spatial_sorts0 = sim_.spatial_sorts();
+  s_.start_step = sim_.step_count;
+  s_.release_from = 0.5 * (sim_.axial_stress() + sim_.lateral_stress());
   sim_.context_cause = CrackCause::load;
   sim_.context_axial_strain = 0;
-  first_crack_ = sim_.cracks.size();
+  s_.first_crack = static_cast<std::int64_t>(sim_.cracks.size());
 }
 
 double BiaxialTest::lateral_vmax() const {
@@ -29,7 +29,7 @@ double BiaxialTest::lateral_vmax() const {
   // blocks sliding) is several times the platen speed: their speed limit follows the loading rate and the
   // sample size (servo_speed_factor x rate x H), unless servo_max_velocity fixes it.
   if (tc_.servo_max_velocity > 0) return tc_.servo_max_velocity;
-  return std::max(0.05, tc_.servo_speed_factor * tc_.axial_strain_rate * std::max(H0_, sim_.height()));
+  return std::max(0.05, tc_.servo_speed_factor * tc_.axial_strain_rate * std::max(s_.H0, sim_.height()));
 }
 
 void BiaxialTest::servo_lateral() {
@@ -40,7 +40,7 @@ void BiaxialTest::servo_lateral() {
   const auto& P = sim_.particles;
   for (int w : {kLeft, kRight}) {
     const double p = sim_.servo_velocity(w, s * sim_.height() * t, 1e300);  // proportional term, unlimited
-    double& I = servo_integral_[w == kLeft ? 0 : 1];
+    double& I = s_.servo_integral[w == kLeft ? 0 : 1];
     I = std::max(-vmax, std::min(vmax, I + tc_.servo_integral * p));
     // feed-forward: the overlap-weighted mean x-velocity of the particles touching the wall
     const Wall& wl = sim_.walls[w];
@@ -61,15 +61,15 @@ StressStrainSample BiaxialTest::current() const {
   s.step = sim_.step_count;
   s.time = sim_.time;
   const double H = sim_.height(), W = sim_.width();
-  if (phase_ != Phase::confining) {
-    s.axial_strain = (H0_ - H) / H0_;
-    s.lateral_strain = (W0_ - W) / W0_;
-    s.volumetric_strain = 1.0 - (H * W) / (H0_ * W0_);
+  if (phase() != Phase::confining) {
+    s.axial_strain = (s_.H0 - H) / s_.H0;
+    s.lateral_strain = (s_.W0 - W) / s_.W0;
+    s.volumetric_strain = 1.0 - (H * W) / (s_.H0 * s_.W0);
   }
   s.axial_stress = sim_.axial_stress();
   s.lateral_stress = sim_.lateral_stress();
   s.deviatoric_stress = s.axial_stress - s.lateral_stress;
-  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+  for (std::size_t k = first_crack(); k < sim_.cracks.size(); ++k) {
     if (sim_.cracks[k].cause != CrackCause::load) continue;
     if (sim_.cracks[k].mode == CrackMode::tensile) ++s.tensile_cracks;
     else if (sim_.cracks[k].mode == CrackMode::shear) ++s.shear_cracks;
@@ -78,26 +78,26 @@ StressStrainSample BiaxialTest::current() const {
 }
 
 void BiaxialTest::take_sample() {
-  record_.push_back(current());
-  if (on_sample) on_sample(record_.back());
+  s_.record.push_back(current());
+  if (on_sample) on_sample(s_.record.back());
 }
 
 void BiaxialTest::start_loading() {
-  phase_ = Phase::loading;
-  H0_ = sim_.height();
-  W0_ = sim_.width();
-  loading_start_step_ = sim_.step_count;
-  first_crack_ = sim_.cracks.size();
-  const double v = 0.5 * tc_.axial_strain_rate * H0_;  // each platen moves at rate*H0/2
+  set_phase(Phase::loading);
+  s_.H0 = sim_.height();
+  s_.W0 = sim_.width();
+  s_.loading_start_step = sim_.step_count;
+  s_.first_crack = static_cast<std::int64_t>(sim_.cracks.size());
+  const double v = 0.5 * tc_.axial_strain_rate * s_.H0;  // each platen moves at rate*H0/2
   sim_.walls[kBottom].vel = +v;
   sim_.walls[kTop].vel = -v;
-  next_record_ = tc_.record_strain_interval;
-  if (on_phase) on_phase(phase_);
+  s_.next_record = tc_.record_strain_interval;
+  if (on_phase) on_phase(phase());
   take_sample();
 }
 
 void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
-  if (phase_ != Phase::confining) throw InputError("loading parameters can only change before loading starts");
+  if (phase() != Phase::confining) throw InputError("loading parameters can only change before loading starts");
   if (strain_rate < 0 || !(stop_peak_fraction >= 0 && stop_peak_fraction < 1) || max_axial_strain < 0 ||
       max_axial_strain >= 0.5)
     throw InputError("loading: strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
@@ -107,61 +107,61 @@ void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, dou
 }
 
 void BiaxialTest::finish_test() {
-  phase_ = Phase::done;
+  set_phase(Phase::done);
   for (auto& w : sim_.walls) w.vel = 0;
-  if (on_phase) on_phase(phase_);
+  if (on_phase) on_phase(phase());
 }
 
 bool BiaxialTest::proceed(Simulation&) {
-  if (phase_ == Phase::done) return false;
+  if (phase() == Phase::done) return false;
   if (!stop_request_.empty()) {  // an operator stop: no further cycle
-    stop_reason_ = stop_request_;
+    s_.stop_reason = stop_request_;
     finish_test();
     return false;
   }
-  if (phase_ == Phase::confining && confined_) {
-    if (hold_) return false;  // held at the confinement (the load frame's operator): frozen, no cycle
+  if (phase() == Phase::confining && s_.confined) {
+    if (s_.hold) return false;  // held at the confinement (the load frame's operator): frozen, no cycle
     start_loading();          // a released hold: loading starts now, exactly where the CLI's would have
   }
   return true;
 }
 
 void BiaxialTest::pre_cycle(Simulation&) {
-  if (phase_ == Phase::confining) {
+  if (phase() == Phase::confining) {
     // A confining stress below the stress the sample starts at (an unconfined test: 0) is reached along a
     // linear ramp over release_steps cycles, then held: the stress locked in by genesis is released
     // quasi-statically instead of by the walls jumping away. A higher one is servoed to directly.
     const double s = tc_.confining_stress;
-    const std::int64_t k = sim_.step_count - start_step_;
+    const std::int64_t k = sim_.step_count - s_.start_step;
     double target = s;
-    if (s < release_from_ && tc_.release_steps > 0 && k < tc_.release_steps)
-      target = release_from_ + (s - release_from_) * static_cast<double>(k + 1) / tc_.release_steps;
+    if (s < s_.release_from && tc_.release_steps > 0 && k < tc_.release_steps)
+      target = s_.release_from + (s - s_.release_from) * static_cast<double>(k + 1) / tc_.release_steps;
     sim_.servo_walls(target, target);
-  } else if (phase_ == Phase::loading) {
+  } else if (phase() == Phase::loading) {
     servo_lateral();
-    sim_.context_axial_strain = (H0_ - sim_.height()) / H0_;
+    sim_.context_axial_strain = (s_.H0 - sim_.height()) / s_.H0;
   }
 }
 
 void BiaxialTest::end_of_cycle(Simulation&) {
-  if (phase_ == Phase::confining) end_confining_cycle();
-  else if (phase_ == Phase::loading) end_loading_cycle();
+  if (phase() == Phase::confining) end_confining_cycle();
+  else if (phase() == Phase::loading) end_loading_cycle();
 }
 
 void BiaxialTest::end_confining_cycle() {
   const double s = tc_.confining_stress;
-  const std::int64_t k = sim_.step_count - start_step_;  // cycles of the confinement so far, this one included
-  const bool release = s < release_from_ && tc_.release_steps > 0;
+  const std::int64_t k = sim_.step_count - s_.start_step;  // cycles of the confinement so far, this one included
+  const bool release = s < s_.release_from && tc_.release_steps > 0;
   const double ea = std::fabs(sim_.axial_stress() - s), el = std::fabs(sim_.lateral_stress() - s);
   const double tol = tc_.confine_tolerance * std::max(s, 1e5);
-  held_ = (ea < tol && el < tol && (!release || k >= tc_.release_steps)) ? held_ + 1 : 0;
-  if (held_ >= 200) {
-    confined_ = true;
+  s_.held = (ea < tol && el < tol && (!release || k >= tc_.release_steps)) ? s_.held + 1 : 0;
+  if (s_.held >= 200) {
+    s_.confined = true;
   } else if (k >= tc_.confine_max_steps) {
     // out of its step limit: within the tolerance at that cycle counts as confined; otherwise the test
     // fails with the reason (never a loading from a confinement that was not reached)
-    if (held_ > 0) {
-      confined_ = true;
+    if (s_.held > 0) {
+      s_.confined = true;
     } else {
       std::ostringstream os;
       os << "confinement not reached within test.confine_max_steps = " << tc_.confine_max_steps << " cycles: axial "
@@ -170,43 +170,43 @@ void BiaxialTest::end_confining_cycle() {
       throw NumericalError(os.str());
     }
   }
-  if (confined_ && !hold_) start_loading();
+  if (s_.confined && !s_.hold) start_loading();
 }
 
 void BiaxialTest::end_loading_cycle() {
-  confinement_error_step_max_ = std::max(confinement_error_step_max_, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
-  const double ea = (H0_ - sim_.height()) / H0_;
-  if (ea >= next_record_) {
+  s_.confinement_error_step_max = std::max(s_.confinement_error_step_max, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
+  const double ea = (s_.H0 - sim_.height()) / s_.H0;
+  if (ea >= s_.next_record) {
     take_sample();
-    confinement_error_max_ = std::max(confinement_error_max_, std::fabs(record_.back().lateral_stress - tc_.confining_stress));
-    while (next_record_ <= ea) next_record_ += tc_.record_strain_interval;
-    const auto& last = record_.back();
-    peak_axial_ = std::max(peak_axial_, last.axial_stress);
+    s_.confinement_error_max = std::max(s_.confinement_error_max, std::fabs(s_.record.back().lateral_stress - tc_.confining_stress));
+    while (s_.next_record <= ea) s_.next_record += tc_.record_strain_interval;
+    const auto& last = s_.record.back();
+    s_.peak_axial = std::max(s_.peak_axial, last.axial_stress);
     // the post-peak stop is armed once the sample has cracked measurably (test.peak_min_cracks load cracks):
     // a stress drop before that is the platens' start-up transient or a soft sample's settling, not a failure
-    const bool cracked = sim_.cracks.size() >= first_crack_ + static_cast<std::size_t>(tc_.peak_min_cracks);
-    if (cracked && last.axial_stress < tc_.stop_at_fraction_of_peak * peak_axial_ && peak_axial_ > tc_.confining_stress) {
-      stop_reason_ = "post_peak";
+    const bool cracked = sim_.cracks.size() >= first_crack() + static_cast<std::size_t>(tc_.peak_min_cracks);
+    if (cracked && last.axial_stress < tc_.stop_at_fraction_of_peak * s_.peak_axial && s_.peak_axial > tc_.confining_stress) {
+      s_.stop_reason = "post_peak";
       finish_test();
       return;
     }
   }
   if (ea >= tc_.max_axial_strain) {
-    stop_reason_ = "strain_limit";
+    s_.stop_reason = "strain_limit";
     finish_test();
   }
 }
 
 double BiaxialTest::fraction() const {
-  if (phase_ == Phase::done) return 1.0;
-  if (phase_ == Phase::confining) return 0.0;
-  return std::min(1.0, (H0_ - sim_.height()) / H0_ / tc_.max_axial_strain);
+  if (phase() == Phase::done) return 1.0;
+  if (phase() == Phase::confining) return 0.0;
+  return std::min(1.0, (s_.H0 - sim_.height()) / s_.H0 / tc_.max_axial_strain);
 }
 
 std::string BiaxialTest::detail() const {
   const auto cur = current();
   std::ostringstream os;
-  if (phase_ == Phase::confining) {
+  if (phase() == Phase::confining) {
     os << "axial " << cur.axial_stress / 1e6 << " MPa, lateral " << cur.lateral_stress / 1e6 << " MPa";
   } else {
     os.setf(std::ios::fixed);
@@ -218,31 +218,12 @@ std::string BiaxialTest::detail() const {
 }
 
 std::string BiaxialTest::name() const {
-  return phase_ == Phase::confining ? "confining" : phase_ == Phase::loading ? "loading" : "done";
+  return phase() == Phase::confining ? "confining" : phase() == Phase::loading ? "loading" : "done";
 }
 
 BiaxialTestState BiaxialTest::state() const {
-  BiaxialTestState st;
-  st.phase = static_cast<int>(phase_);
-  st.record = record_;
-  st.start_step = start_step_;
-  st.loading_start_step = loading_start_step_;
-  st.spatial_sorts0 = sorts0_;
-  st.H0 = H0_;
-  st.W0 = W0_;
-  st.next_record = next_record_;
-  st.peak_axial = peak_axial_;
-  st.confinement_error_max = confinement_error_max_;
-  st.confinement_error_step_max = confinement_error_step_max_;
-  st.servo_integral[0] = servo_integral_[0];
-  st.servo_integral[1] = servo_integral_[1];
-  st.held = held_;
-  st.release_from = release_from_;
-  st.hold = hold_;
-  st.confined = confined_;
-  st.first_crack = static_cast<std::int64_t>(first_crack_);
-  st.stop_reason = stop_reason_;
-  st.axial_strain_rate = tc_.axial_strain_rate;
+  BiaxialTestState st = s_;
+  st.axial_strain_rate = tc_.axial_strain_rate;  // the loading parameters (set_loading may have changed them)
   st.stop_at_fraction_of_peak = tc_.stop_at_fraction_of_peak;
   st.max_axial_strain = tc_.max_axial_strain;
   return st;
@@ -251,25 +232,7 @@ BiaxialTestState BiaxialTest::state() const {
 void BiaxialTest::restore(const BiaxialTestState& st) {
   if (st.phase < 0 || st.phase > 2 || st.first_crack < 0 || static_cast<std::size_t>(st.first_crack) > sim_.cracks.size())
     throw InputError("checkpoint: test state out of range (phase or first crack)");
-  phase_ = static_cast<Phase>(st.phase);
-  record_ = st.record;
-  start_step_ = st.start_step;
-  loading_start_step_ = st.loading_start_step;
-  sorts0_ = st.spatial_sorts0;
-  H0_ = st.H0;
-  W0_ = st.W0;
-  next_record_ = st.next_record;
-  peak_axial_ = st.peak_axial;
-  confinement_error_max_ = st.confinement_error_max;
-  confinement_error_step_max_ = st.confinement_error_step_max;
-  servo_integral_[0] = st.servo_integral[0];
-  servo_integral_[1] = st.servo_integral[1];
-  held_ = st.held;
-  release_from_ = st.release_from;
-  hold_ = st.hold;
-  confined_ = st.confined;
-  first_crack_ = static_cast<std::size_t>(st.first_crack);
-  stop_reason_ = st.stop_reason;
+  s_ = st;
   tc_.axial_strain_rate = st.axial_strain_rate;
   tc_.stop_at_fraction_of_peak = st.stop_at_fraction_of_peak;
   tc_.max_axial_strain = st.max_axial_strain;
@@ -277,7 +240,7 @@ void BiaxialTest::restore(const BiaxialTestState& st) {
 
 bool BiaxialTest::run(const RunControl& ctl) {
   run_fix(sim_, *this, ctl);
-  return phase_ == Phase::done;
+  return phase() == Phase::done;
 }
 
 void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu) {
@@ -325,17 +288,17 @@ void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, do
 
 BiaxialSummary BiaxialTest::summarize() const {
   BiaxialSummary s;
-  for (const auto& r : record_) {
+  for (const auto& r : s_.record) {
     if (r.axial_stress > s.peak_axial_stress) s.peak_axial_stress = r.axial_stress;
     if (r.deviatoric_stress > s.peak_deviatoric_stress) {
       s.peak_deviatoric_stress = r.deviatoric_stress;
       s.strain_at_peak = r.axial_strain;
     }
   }
-  fit_elastic(record_, tc_.modulus_fraction, tc_.modulus_window, s.youngs_modulus, s.poisson_ratio);
+  fit_elastic(s_.record, tc_.modulus_fraction, tc_.modulus_window, s.youngs_modulus, s.poisson_ratio);
   s.first_bond_break_stress = std::numeric_limits<double>::quiet_NaN();
   std::vector<const CrackEvent*> load;
-  for (std::size_t k = first_crack_; k < sim_.cracks.size(); ++k) {
+  for (std::size_t k = first_crack(); k < sim_.cracks.size(); ++k) {
     const auto& c = sim_.cracks[k];
     if (c.cause != CrackCause::load) continue;
     load.push_back(&c);
@@ -345,17 +308,17 @@ BiaxialSummary BiaxialTest::summarize() const {
   }
   // the axial strain of the peak axial stress (the strain_at_peak above is the deviatoric peak's)
   double strain_peak_axial = 0, peak_axial = -1;
-  for (const auto& r : record_)
+  for (const auto& r : s_.record)
     if (r.axial_stress > peak_axial) { peak_axial = r.axial_stress; strain_peak_axial = r.axial_strain; }
   s.crack_initiation_stress = crack_onset_stress(load, strain_peak_axial, tc_.onset_crack_fraction);
   // residual strength: the mean axial stress of the rows in the last 2e-4 of axial strain before the stop
   // (at least the last row), after the peak
-  if (record_.size() > 1 && phase_ != Phase::confining) {
-    const double e_end = record_.back().axial_strain;
+  if (s_.record.size() > 1 && phase() != Phase::confining) {
+    const double e_end = s_.record.back().axial_strain;
     s.strain_at_stop = e_end;
     double sum = 0;
     int n = 0;
-    for (auto it = record_.rbegin(); it != record_.rend(); ++it) {
+    for (auto it = s_.record.rbegin(); it != s_.record.rend(); ++it) {
       if (it->axial_strain <= s.strain_at_peak || (n > 0 && it->axial_strain < e_end - 2e-4)) break;
       sum += it->axial_stress;
       ++n;
@@ -364,21 +327,21 @@ BiaxialSummary BiaxialTest::summarize() const {
   } else {
     s.residual_stress = std::numeric_limits<double>::quiet_NaN();
   }
-  s.confinement_error_max = confinement_error_max_;
-  s.confinement_error_step_max = confinement_error_step_max_;
-  s.loading_steps = phase_ == Phase::confining ? 0 : sim_.step_count - loading_start_step_;
-  s.spatial_sorts = sim_.spatial_sorts() - sorts0_;
-  s.confining_steps = (phase_ == Phase::confining ? sim_.step_count : loading_start_step_) - start_step_;
+  s.confinement_error_max = s_.confinement_error_max;
+  s.confinement_error_step_max = s_.confinement_error_step_max;
+  s.loading_steps = phase() == Phase::confining ? 0 : sim_.step_count - s_.loading_start_step;
+  s.spatial_sorts = sim_.spatial_sorts() - s_.spatial_sorts0;
+  s.confining_steps = (phase() == Phase::confining ? sim_.step_count : s_.loading_start_step) - s_.start_step;
   {
-    const std::int64_t end = phase_ == Phase::confining ? sim_.step_count + 1 : loading_start_step_;
+    const std::int64_t end = phase() == Phase::confining ? sim_.step_count + 1 : s_.loading_start_step;
     for (const auto& c : sim_.cracks)
-      if (c.cause == CrackCause::load && c.step >= start_step_ && c.step < end) ++s.cracks_before_loading;
+      if (c.cause == CrackCause::load && c.step >= s_.start_step && c.step < end) ++s.cracks_before_loading;
   }
-  s.stop_reason = stop_reason_;
-  if (phase_ == Phase::done && s.tensile_cracks + s.shear_cracks < tc_.peak_min_cracks) {
+  s.stop_reason = s_.stop_reason;
+  if (phase() == Phase::done && s.tensile_cracks + s.shear_cracks < tc_.peak_min_cracks) {
     std::ostringstream os;
     os << "only " << s.tensile_cracks + s.shear_cracks << " load-induced cracks (test.peak_min_cracks = "
-       << tc_.peak_min_cracks << ") up to the stop (" << stop_reason_
+       << tc_.peak_min_cracks << ") up to the stop (" << s_.stop_reason
        << "): the peak is not a failure strength (raise test.max_axial_strain, check the material)";
     s.warnings.push_back(os.str());
   }
