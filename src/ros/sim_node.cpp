@@ -346,8 +346,7 @@ class SimNode {
       if (lab_.phase() != LabPhase::loading) last_.axial_strain = strain;  // strains count from the loading
     }
     if (lab_.phase() == LabPhase::loading) {
-      const double peak = lab_.test().peak_axial_stress();
-      post_peak_ = peak > 0 && cur.axial_stress < 0.95 * peak;
+      post_peak_ = lab_.past_peak();  // the lab's one post-peak rule (Lab::kPostPeakDrop)
       status("axial " + std::to_string(cur.axial_stress / 1e6) + " MPa",
              lab_.loading_fraction(), false);
     } else if (lab_.phase() == LabPhase::confined) {

@@ -139,6 +139,12 @@ class Lab {
   /// [-] axial strain at the peak assumed by loading_fraction(): the calibrated limestone peaks at
   /// 0.0035-0.0045 (10 MPa, air and corroded; uniaxial flawed samples ~0.0035).
   static constexpr double kExpectedPeakStrain = 0.004;
+  /// The one post-peak rule of the lab's reports: the test is past its peak once the axial stress has fallen
+  /// kPostPeakDrop below the peak so far (loading_fraction(), the ROS phase post_peak). The test's own stop rule
+  /// is test.stop_at_fraction_of_peak.
+  static constexpr double kPostPeakDrop = 0.03;
+  /// True when the running test is past its peak by that rule.
+  bool past_peak() const;
 
   /// Progress of genesis, corrosion and the test (throttled by the caller).
   AppProgress progress;

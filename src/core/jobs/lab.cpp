@@ -448,7 +448,7 @@ double Lab::loading_fraction() {
   const double pre = 0.8 * std::min(0.99, cur.axial_strain / kExpectedPeakStrain);
   double f = pre;
   // past the peak once the stress has fallen 3 % below it: the drop towards the stop stress takes the rest
-  if (peak > tc.confining_stress && cur.axial_stress < 0.97 * peak) {
+  if (past_peak()) {
     if (fraction_at_peak_ < 0) fraction_at_peak_ = std::max(loading_fraction_, pre);
     const double drop = (peak - cur.axial_stress) / (peak * (1.0 - tc.stop_at_fraction_of_peak));
     f = fraction_at_peak_ + (1.0 - fraction_at_peak_) * std::clamp(drop, 0.0, 1.0);
@@ -456,6 +456,12 @@ double Lab::loading_fraction() {
   f = std::max(f, cur.axial_strain / tc.max_axial_strain);
   loading_fraction_ = std::clamp(std::max(loading_fraction_, f), 0.0, 0.999);
   return loading_fraction_;
+}
+
+bool Lab::past_peak() const {
+  if (!test_ || test_->phase() != BiaxialTest::Phase::loading) return false;
+  const double peak = test_->peak_axial_stress();
+  return peak > test_->test_config().confining_stress && sim_->axial_stress() < (1.0 - kPostPeakDrop) * peak;
 }
 
 void Lab::stop(const std::string& why) {
