@@ -6,8 +6,8 @@ days of immersion, each for seeds 1..N.
 --matrix table7: the flawed-sample study (paper Section 4): air, pH3, pH5, pH7, distilled_water (60 days;
 --days sets it) x bridge angle beta 45, 75, 105 deg (--betas), flaw layout two_flaw_beta<beta>, seeds 1..N;
 test names <solution>_<days>d_seed<seed>_two_flaw_beta<beta> (triaxial_test.launch's default with flaws).
-Besides summary.csv/md it writes <output-dir>/table8.csv (the columns of `pcc_lab campaign`:
-solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa) and table8.md, from the same
+Besides summary.csv/md it writes <output-dir>/table8.csv, table8.md and table8_details.csv through
+`pcc_lab campaign --summary-only --runs <output-dir>` (the one Table 8 writer; the CLI campaign's columns), from the same
 get_summary crack analysis as the CLI's. Every case is `roslaunch pcc_lab triaxial_test.launch solution:=.. days:=.. seed:=..
 test_name:=<solution>_<days>d_seed<seed> output_dir:=..`, run one after the other, each with its own
 ROS master on a free loopback port (ROS_MASTER_URI=http://localhost:PORT, roslaunch -p PORT), so a
@@ -446,55 +446,19 @@ def write_summary(outdir):
 
 
 def write_table8(outdir):
-    """table8.csv / table8.md (the columns of `pcc_lab campaign`) from every done flawed test in outdir."""
-    groups, order = {}, {s: k for k, s in enumerate(["air"] + SOLUTIONS)}
-    for fn in sorted(os.listdir(outdir)):
-        j = read_json(os.path.join(outdir, fn)) if fn.endswith(".json") else None
-        if not isinstance(j, dict) or j.get("result") != "done":
-            continue
-        layout = (j.get("flaws") or {}).get("layout", "") if isinstance(j.get("flaws"), dict) else ""
-        if not layout.startswith("two_flaw_beta"):
-            continue
-        try:
-            beta = int(float(layout[len("two_flaw_beta"):]))
-        except ValueError:
-            continue
-        sol = j.get("solution") or (j.get("protocol") or {}).get("solution", "?")
-        groups.setdefault((sol, beta), []).append(j)
-
-    def mean(v):
-        v = [x for x in v if isinstance(x, (int, float)) and not math.isnan(x)]
-        return sum(v) / len(v) if v else float("nan")
-
-    def sd(v):
-        v = [x for x in v if isinstance(x, (int, float)) and not math.isnan(x)]
-        if len(v) < 2:
-            return 0.0
-        m = sum(v) / len(v)
-        return math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
-
-    keys = sorted(groups, key=lambda k: (order.get(k[0], 99), k[0], k[1]))
-    with open(os.path.join(outdir, "table8.csv"), "w") as f:
-        f.write("solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa\n")
-        for k in keys:
-            g = groups[k]
-            pk = [x.get("peak_axial_stress_mpa") for x in g]
-            f.write("%s,%d,%d,%.2f,%.2f,%.2f,%.3f,%.2f\n" % (k[0], k[1], len(g), mean(pk), sd(pk),
-                                                           mean([x.get("crack_initiation_stress_mpa") for x in g]),
-                                                           mean([x.get("n1") for x in g]),
-                                                           mean([x.get("confining_stress_mpa") for x in g])))
-    with open(os.path.join(outdir, "table8.md"), "w") as f:
-        f.write("| solution | beta (deg) | runs | peak mean (MPa) | peak std (MPa) | sigma_i mean (MPa) | n1 mean "
-                "| bridge coalesced (pre-peak) |\n|---|---|---|---|---|---|---|---|\n")
-        for k in keys:
-            g = groups[k]
-            pk = [x.get("peak_axial_stress_mpa") for x in g]
-            co = sum(1 for x in g if x.get("coalescence"))
-            pre = sum(1 for x in g if x.get("coalescence") and x.get("coalescence_pre_peak"))
-            f.write("| %s | %d | %d | %.2f | %.2f | %.2f | %.3f | %d/%d (%d) |\n" % (
-                k[0], k[1], len(g), mean(pk), sd(pk), mean([x.get("crack_initiation_stress_mpa") for x in g]),
-                mean([x.get("n1") for x in g]), co, len(g), pre))
-    return sum(len(g) for g in groups.values())
+    """table8.csv / table8.md / table8_details.csv from every flawed test in outdir, written by the one Table 8
+    writer, `pcc_lab campaign --summary-only --runs OUTDIR` (the columns of the CLI campaign). Returns the
+    number of runs summarised."""
+    try:
+        from pcc_lab.paths import find_cli
+    except ImportError:
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+        from pcc_lab.paths import find_cli
+    out = subprocess.run([find_cli(), "campaign", "--summary-only", "--runs", outdir, "--out", outdir],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+    if out.returncode != 0:
+        raise RuntimeError("pcc_lab campaign --summary-only: " + out.stderr.strip())
+    return json.loads(out.stdout.strip().splitlines()[-1])["runs"]
 
 
 def main():

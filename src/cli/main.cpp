@@ -62,7 +62,8 @@ const char* kUsage =
     "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confinement PA] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
     "      per seed (DIR/samples/seed_N.h5); --confinement: confining stress in Pa (default 0: uniaxial, docs/model.md);\n"
-    "      --summary-only: the tables from the run JSONs already in DIR (a partial or running campaign), nothing run\n"
+    "      --summary-only [--runs RUNS]: the tables from the run JSONs already in DIR/runs (or RUNS: any folder of run\n"
+    "      JSONs, e.g. the ROS campaign's), nothing run\n"
     "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
     "                 [--touch-distance M] [--early-cracks N]\n"
     "      re-analyse a stored biaxial result: n1 (Eq. 11), wing cracks per tip, rock-bridge coalescence (JSON)\n"
@@ -107,6 +108,7 @@ struct Args {
   int threads = -1;
   long long steps = 20000;
   std::string result;                 // cracks: the result file
+  std::string runs;                   // campaign --summary-only: a folder of run JSONs
   pcc::CrackAnalysisParams crack;     // cracks: analysis distances [m] (0: defaults)
 };
 
@@ -175,6 +177,7 @@ const std::map<std::string, OptionSpec>& option_specs() {
       {"--matrix", {"--matrix", "campaign matrix: table7 (flawed samples) or table1", false}},
       {"--confinement", {"--confinement", "confining stress [Pa] (default: the matrix's, 0 for table7)", false}},
       {"--summary-only", {"--summary-only", "campaign: the tables from the run JSONs present, nothing run", true}},
+      {"--runs", {"--runs", "campaign --summary-only: a folder of run JSONs (default OUT/runs; the ROS campaign's output folder)", false}},
       {"--result", {"--result", "a stored biaxial result (pcc_lab biaxial --out, or a data logger file)", false}},
       {"--tip-distance", {"--tip-distance", "[m] crack-to-tip distance of a tip crack (0: 3 mean diameters)", false}},
       {"--link-distance", {"--link-distance", "[m] crack linking distance (0: 1.5 mean diameters)", false}},
@@ -261,6 +264,7 @@ void read_values(Args& a, const std::map<std::string, std::vector<std::string>>&
   if (given("--workers")) { a.workers = to_int_in("--workers", value("--workers"), 1, 1024); a.has_workers = true; }
   if (given("--days")) a.days = nonempty("--days", "a number of days");
   if (given("--result")) a.result = value("--result");
+  if (given("--runs")) a.runs = value("--runs");
   if (given("--tip-distance")) a.crack.tip_distance = to_double("--tip-distance", value("--tip-distance"));
   if (given("--link-distance")) a.crack.link_distance = to_double("--link-distance", value("--link-distance"));
   if (given("--bridge-halfwidth")) a.crack.bridge_halfwidth = to_double("--bridge-halfwidth", value("--bridge-halfwidth"));
@@ -456,6 +460,11 @@ Reply cmd_damage(const Args& a) { return json(pcc::run_damage_job(load_config(a)
 Reply cmd_campaign(const Args& a) {
   pcc::Config c = load_config(a);
   if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
+  if (!a.runs.empty() && !a.summary_only) throw pcc::InputError("--runs goes with --summary-only");
+  if (a.summary_only && !a.runs.empty()) {  // any folder of run JSONs (the ROS campaign's): every flawed run in it
+    const int n = pcc::write_table8_from_folder(a.runs, a.out);
+    return json({{"runs_dir", a.runs}, {"runs", n}, {"table8_csv", a.out + "/table8.csv"}, {"table8_md", a.out + "/table8.md"}});
+  }
   if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
     if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
     pcc::write_table8(a.out, pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed));
@@ -565,7 +574,7 @@ const std::vector<Command>& commands() {
       {"corrode", with_run({"--sample", "--solution", "--days", "--out"}), cmd_corrode},
       {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},
       {"inverse", with_run({"--targets", "--forward-check", "--seeds"}), cmd_inverse},
-      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confinement", "--summary-only"}), cmd_campaign},
+      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confinement", "--summary-only", "--runs"}), cmd_campaign},
       {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}, cmd_cracks},
       {"nmr", {"--targets"}, cmd_nmr},
       {"probe", {"--config", "--set", "--sample", "--targets"}, cmd_probe},

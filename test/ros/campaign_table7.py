@@ -44,9 +44,12 @@ def main():
         check("run_campaign.py --matrix table7 exits 0", p.returncode == 0, "rc %d" % p.returncode)
         with open(os.path.join(out, "table8.csv")) as f:
             lines = f.read().splitlines()
+        # the contract columns first (the CLI campaign's table, written by the same writer: pcc_lab campaign
+        # --summary-only --runs), then the columns added since (first-break measures)
         check("table8.csv header",
-              lines[0] == "solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa",
+              lines[0].startswith("solution,beta_deg,runs,peak_mean_mpa,peak_std_mpa,sigma_i_mean_mpa,n1_mean,confinement_mpa,"),
               lines[0])
+        check("table8_details.csv written by the same writer", os.path.exists(os.path.join(out, "table8_details.csv")))
         rows = list(csv.DictReader(lines))
         check("table8.csv rows: air 45 and air 105",
               [(r["solution"], r["beta_deg"], r["runs"]) for r in rows] == [("air", "45", "1"), ("air", "105", "1")], str(rows))

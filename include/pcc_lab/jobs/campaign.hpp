@@ -47,5 +47,8 @@ nlohmann::ordered_json campaign_json(const CampaignReport& r, const std::string&
 
 /// Only the summary (from the JSONs present), e.g. after a partial run.
 void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases);
+/// The same summary from every flawed run in a folder of JSONs: a campaign's runs/ or the ROS load frame's
+/// test files (scripts/run_campaign.py); written to out_dir. Returns the runs summarised (failed included).
+int write_table8_from_folder(const std::string& runs_dir, const std::string& out_dir);
 
 }  // namespace pcc

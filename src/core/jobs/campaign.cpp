@@ -2,6 +2,7 @@
 #include "pcc_lab/jobs/campaign.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <cstdio>
 #include <atomic>
 #include <chrono>
@@ -70,7 +71,97 @@ double finite_stdev(const std::vector<double>& v) {
 }
 }  // namespace
 
-void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases) {
+namespace {
+
+/// One run of a Table 8 summary: its case and its JSON, or the reason it failed (never averaged in).
+struct Table8Entry {
+  CampaignCase c;
+  std::string name;
+  nlohmann::json j;
+  std::string failed;
+};
+
+/// The runs of a `pcc_lab campaign` folder: OUT/runs/<case>.json (or <case>.failed.json), in matrix order.
+std::vector<Table8Entry> entries_from_cases(const std::string& out_dir, const std::vector<CampaignCase>& cases) {
+  std::vector<Table8Entry> out;
+  for (const auto& c : cases) {
+    Table8Entry e{c, c.name(), {}, {}};
+    std::ifstream f(out_dir + "/runs/" + c.name() + ".json");
+    if (!f) {
+      std::ifstream ff(out_dir + "/runs/" + c.name() + ".failed.json");
+      if (!ff) continue;
+      nlohmann::json fj;
+      try { ff >> fj; } catch (...) {}
+      e.failed = fj.value("reason", std::string("unknown"));
+    } else {
+      try { f >> e.j; } catch (...) { continue; }
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+/// Every flawed two-flaw run in a folder of JSONs: the campaign's runs (`case`, `beta_deg`) or the ROS load
+/// frame's test files (`result`, `flaws.layout` two_flaw_beta<deg>, `solution`; a result other than done is
+/// a failed run), ordered as the table7 matrix (solution, beta, seed).
+std::vector<Table8Entry> entries_from_folder(const std::string& dir) {
+  const auto& m = data_schema().matrix("table7");
+  std::vector<Table8Entry> out;
+  std::error_code ec;
+  for (const auto& de : fs::directory_iterator(dir, ec)) {
+    const std::string fn = de.path().filename().string();
+    if (de.path().extension() != ".json") continue;
+    const bool failed_file = fn.size() > 12 && fn.compare(fn.size() - 12, 12, ".failed.json") == 0;
+    nlohmann::json j;
+    try {
+      std::ifstream(de.path()) >> j;
+    } catch (...) {
+      continue;
+    }
+    if (!j.is_object()) continue;
+    Table8Entry e;
+    e.name = de.path().stem().string();
+    if (failed_file) {  // a campaign's failed case: <solution>_beta<deg>_seed<N>.failed.json
+      const std::string cname = j.value("case", std::string());
+      const auto b = cname.rfind("_beta"), sd = cname.rfind("_seed");
+      if (b == std::string::npos || sd == std::string::npos || sd < b) continue;
+      e.name = cname;
+      e.c.solution = cname.substr(0, b);
+      e.c.beta_deg = std::atof(cname.c_str() + b + 5);
+      e.c.seed = std::atoll(cname.c_str() + sd + 5);
+      e.failed = j.value("reason", std::string("unknown"));
+      out.push_back(std::move(e));
+      continue;
+    }
+    std::string layout = j.contains("flaws") && j["flaws"].is_object() ? j["flaws"].value("layout", std::string()) : std::string();
+    const std::string prefix = m.flaw_layout;
+    if (j.contains("beta_deg") && j["beta_deg"].is_number()) e.c.beta_deg = j["beta_deg"].get<double>();
+    else if (layout.rfind(prefix, 0) == 0) e.c.beta_deg = std::atof(layout.c_str() + prefix.size());
+    else continue;  // not a flawed two-flaw run
+    e.c.solution = j.value("solution", std::string());
+    if (e.c.solution.empty() && j.contains("protocol") && j["protocol"].is_object()) e.c.solution = j["protocol"].value("solution", std::string("?"));
+    e.c.seed = j.value("seed", std::int64_t{0});
+    if (j.contains("result") && j["result"].is_string() && j["result"] != "done")
+      e.failed = j.value("message", j["result"].get<std::string>());
+    else if (!j.contains("peak_axial_stress_mpa"))
+      continue;
+    e.j = std::move(j);
+    out.push_back(std::move(e));
+  }
+  auto rank = [&](const std::string& sol) {
+    const auto it = std::find(m.solutions.begin(), m.solutions.end(), sol);
+    return static_cast<int>(it - m.solutions.begin());
+  };
+  std::sort(out.begin(), out.end(), [&](const Table8Entry& x, const Table8Entry& y) {
+    return std::make_tuple(rank(x.c.solution), x.c.solution, std::lround(x.c.beta_deg), x.c.seed, x.name) <
+           std::make_tuple(rank(y.c.solution), y.c.solution, std::lround(y.c.beta_deg), y.c.seed, y.name);
+  });
+  return out;
+}
+
+/// table8.csv, table8.md and table8_details.csv of these runs (the one writer of Table 8: the CLI campaign and
+/// the ROS campaign, scripts/run_campaign.py, both call it).
+void write_table8_entries(const std::string& out_dir, const std::vector<Table8Entry>& entries) {
   const auto mean = finite_mean;
   const auto stdev = finite_stdev;
   struct Acc {
@@ -85,27 +176,16 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
          "first_tip_crack_stress_mpa,first_tip_crack_mode,tips_first_tensile,early_cracks_at_tips,early_tensile,"
          "early_shear,tensile_cracks,shear_cracks,bond_damage,first_bond_break_stress_mpa,n1_first_break\n";
   std::vector<std::string> failures;
-  for (const auto& c : cases) {
-    const std::string jp = out_dir + "/runs/" + c.name() + ".json";
+  for (const auto& e : entries) {
+    const auto& c = e.c;
     const auto key0 = std::make_pair(c.solution, static_cast<int>(std::lround(c.beta_deg)));
-    std::ifstream f(jp);
-    if (!f) {
-      std::ifstream ff(out_dir + "/runs/" + c.name() + ".failed.json");
-      if (ff) {  // reported, never averaged in
-        if (!acc.count(key0)) order.push_back(key0);
-        ++acc[key0].failed;
-        nlohmann::json fj;
-        try { ff >> fj; } catch (...) {}
-        failures.push_back(c.name() + ": " + fj.value("reason", std::string("unknown")));
-      }
+    if (!e.failed.empty()) {  // reported, never averaged in
+      if (!acc.count(key0)) order.push_back(key0);
+      ++acc[key0].failed;
+      failures.push_back(e.name + ": " + e.failed);
       continue;
     }
-    nlohmann::json j;
-    try {
-      f >> j;
-    } catch (...) {
-      continue;
-    }
+    const nlohmann::json& j = e.j;
     auto key = std::make_pair(c.solution, static_cast<int>(std::lround(c.beta_deg)));
     if (!acc.count(key)) order.push_back(key);
     Acc& a = acc[key];
@@ -140,7 +220,7 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
         a.tips_tensile += t["first_mode"] == "tensile";
         if (t["first_ratio"].is_number()) a.tip_ratio.push_back(t["first_ratio"].get<double>());
       }
-    det << c.name() << "," << c.solution << "," << key.second << "," << c.seed << "," << conf << ","
+    det << e.name << "," << c.solution << "," << key.second << "," << c.seed << "," << conf << ","
         << j.value("cracks_before_loading", 0) << "," << peak << "," << si << "," << n1 << ","
         << str("first_crack_mode") << "," << (co ? 1 : 0) << "," << num("coalescence_stress_mpa") << ","
         << num("coalescence_ratio") << "," << (pre ? 1 : 0) << "," << str("coalescence_stage") << ","
@@ -178,6 +258,19 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
     md << "\nFailed runs (not averaged in):\n";
     for (const auto& f : failures) md << "- " << f << "\n";
   }
+}
+
+}  // namespace
+
+void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& cases) {
+  write_table8_entries(out_dir, entries_from_cases(out_dir, cases));
+}
+
+int write_table8_from_folder(const std::string& runs_dir, const std::string& out_dir) {
+  if (!fs::is_directory(runs_dir)) throw InputError("campaign --summary-only: no folder " + runs_dir);
+  const auto entries = entries_from_folder(runs_dir);
+  write_table8_entries(out_dir, entries);
+  return static_cast<int>(entries.size());
 }
 
 namespace {
