@@ -1,12 +1,12 @@
 # pcc_lab limestone at the fine resolution: sample.rmin 0.15 mm (~33 000 disks; Table 3's "1.5e-2 mm" read
 # as 0.15 mm, docs/model.md section 4). Used by the fine-resolution flaw study (issue 11).
-# Micro parameters: the default limestone's (config/default.yaml, calibrated at 0.27 mm), as before issue 25,
-# when seeds 1-5 at 0.15 mm met Table 4 with them (peak 232.27 +- 22.30 MPa, +0.8 %; E 55.69 GPa, +0.4 %;
-# nu 0.227; docs/results/resolution_convergence.csv). 2026-12-21: the default limestone was recalibrated for
-# the genesis of issue 25 (docs/calibration_run.json) and this file follows it; the genesis keys are the
-# relative recipe (its cycle counts scale with the 250 mean diameters of this sample). Their check at 0.15 mm
-# (5 seeds, ~85 CPU-minutes) is pending:
-#   pcc_lab calibrate --config config/limestone_r015.yaml --seeds 5 --out config/limestone_r015.yaml
+# Micro parameters: the default limestone's (config/default.yaml, calibrated at 0.27 mm for the genesis of
+# issue 25, docs/calibration_run.json); the genesis keys are the relative recipe (its cycle counts scale with
+# the 250 mean diameters of this sample). Checked at 0.15 mm on 2026-12-22 (issue 25): seeds 1-5 give
+# peak 233.86 +- 5.30 MPa (+1.5 % of Table 4's 230.32), E 55.86 +- 0.86 GPa (+0.7 % of 55.45), nu 0.228
+# (-0.002): within the calibration tolerance (3 %, 3 %, 0.03), so the calibration converged on its first
+# iteration and the parameters stay (docs/results/calibration_r015.json):
+#   pcc_lab calibrate --config config/limestone_r015.yaml --seeds 5 --workers 1 --out limestone_r015.yaml
 # Regenerate the body with: pcc_lab config --set sample.rmin=0.00015
 seed: 1                            # [-] random seed (sample, bond strengths) (default 1)
 
