@@ -72,11 +72,10 @@ TEST(Biaxial, CurveHasPeakSofteningAndTensileCracking) {
   Config c = pcc_test::small_config();
   auto j = run_small(c);
   const double peak = j["peak_axial_stress_mpa"], E = j["youngs_modulus_gpa"], nu = j["poisson_ratio"];
+  // the values themselves are held by RegressionFiguresSeed1 (golden, 1e-9); here the shape of the curve
   EXPECT_EQ(j["stop_reason"], "post_peak");
-  EXPECT_GT(peak, 100);
-  EXPECT_LT(peak, 500);
-  EXPECT_GT(E, 20);
-  EXPECT_LT(E, 120);
+  EXPECT_LT(j["residual_stress_mpa"].get<double>(), peak);  // softening after the peak
+  EXPECT_GT(E * 1e3 * j["axial_strain_at_peak"].get<double>(), peak - j["confining_stress_mpa"].get<double>());  // pre-peak nonlinearity: the secant below the tangent
   EXPECT_GT(nu, 0.0);
   EXPECT_LT(nu, 0.5);
   EXPECT_GT(j["tensile_cracks"].get<int>(), j["shear_cracks"].get<int>() / 2);

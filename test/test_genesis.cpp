@@ -29,13 +29,14 @@ struct Built {
 TEST(Genesis, PorosityContactsAndBonds) {
   Built b(pcc_test::small_config());
   const auto& c = b.cfg;
-  EXPECT_GT(b.rep.particles, 600);
-  EXPECT_LT(b.rep.particles, 900);
-  EXPECT_GT(b.rep.porosity, 0.10);  // dense 2D polydisperse disks: ~0.15-0.18
-  EXPECT_LT(b.rep.porosity, 0.22);
-  const double bonds_per_particle = 2.0 * b.rep.bonds / b.rep.particles;
-  EXPECT_GT(bonds_per_particle, 3.5);
-  EXPECT_LT(bonds_per_particle, 5.5);
+  // golden values of this sample (seed 1; the same bits on every machine, thread count and backend: the CLI's
+  // `pcc_lab genesis --set sample.width=0.02 --set sample.height=0.04 --set sample.rmin=0.4e-3 --seed 1`
+  // gives them too); a change of the genesis or a law moves them (regenerate once and say so, as
+  // test/golden/biaxial_small_seed1.yaml)
+  EXPECT_EQ(b.rep.particles, 749);
+  EXPECT_EQ(b.rep.bonds, 1543);
+  EXPECT_NEAR(b.rep.porosity, 0.17258394570358715, 1e-12);  // dense 2D polydisperse disks
+  EXPECT_NEAR(b.rep.radius_scale, 0.9732021586957502, 1e-12);
   // radii within [Rmin, ratio*Rmin] (up to the isotropic-stress scaling of a few per cent)
   for (double R : b.sim.particles.r) {
     EXPECT_GT(R, 0.9 * c.sample.rmin);
