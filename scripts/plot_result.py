@@ -17,6 +17,7 @@ warning on stderr. A missing or non-HDF5 input file exits with code 2.
 Needs the Debian python3-h5py/-numpy/-matplotlib (run with /usr/bin/python3).
 """
 import argparse
+import json
 import os
 import sys
 
@@ -208,6 +209,9 @@ def main(argv=None):
     ap.add_argument("-o", "--output", required=True, help="output PNG")
     ap.add_argument("--label", action="append", default=[], help="legend name, once per file")
     ap.add_argument("--title", help="figure title")
+    ap.add_argument("--describe", metavar="JSON",
+                    help="also write what the figure draws (per panel: title, lines and their points, "
+                         "collections and their items by colour) as JSON, for tests and provenance")
     a = ap.parse_args(argv)
     for path in a.files:
         if not os.path.isfile(path):
@@ -249,8 +253,27 @@ def main(argv=None):
         fig.suptitle(a.title, fontsize=13)
     fig.tight_layout()
     fig.savefig(a.output, dpi=150)
+    if a.describe:
+        with open(a.describe, "w") as fh:
+            json.dump(describe_figure(fig), fh, indent=1)
     plt.close(fig)
     return 0
+
+
+def describe_figure(fig):
+    """What each panel draws: its title, its lines (points each) and its collections (items by colour)."""
+    from matplotlib.colors import to_hex
+    panels = []
+    for ax in fig.axes:
+        cols = []
+        for c in ax.collections:
+            n = len(c.get_segments()) if isinstance(c, LineCollection) else len(c.get_offsets())
+            fc = c.get_edgecolor() if isinstance(c, LineCollection) else c.get_facecolor()
+            cols.append({"type": type(c).__name__, "items": int(n),
+                         "color": to_hex(fc[0]) if len(fc) else None})
+        panels.append({"title": ax.get_title(), "xlabel": ax.get_xlabel(), "ylabel": ax.get_ylabel(),
+                       "lines": [int(len(l.get_xdata())) for l in ax.get_lines()], "collections": cols})
+    return {"panels": panels}
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ KEEP_DIR, which is then kept so the PNGs can be inspected), runs the script on t
 subprocess and checks exit codes, PNG output and the stdout summary. Last line printed:
 "N passed, N failed"; exit status 0 only if nothing failed.
 """
+import json
 import os
 import subprocess
 import sys
@@ -124,6 +125,21 @@ def tests(d):
     check("summary has peak and counts",
           "60.00 MPa" in so and "14 tensile" in so and "8 shear" in so, so)
     check("summary uses root label", so.startswith("intact limestone:"), so)
+    # what the figure draws, not only that a PNG exists: the curves have the 120 rows, the map the 200 disks,
+    # the 14 tensile (red) and 8 shear (black) cracks and the flaw
+    desc = os.path.join(d, "full.json")
+    rc, so, se = run(full, "-o", out, "--describe", desc)
+    check("--describe: exit 0", rc == 0, se)
+    panels = json.load(open(desc))["panels"] if rc == 0 else []
+    curves = [p for p in panels if p["title"] == "(a) stress-strain"]
+    check("stress-strain panel: deviatoric and axial curves of 120 points and the peak marker",
+          bool(curves) and curves[0]["lines"][:3] == [120, 120, 1], str(curves))
+    maps = [p for p in panels if p["title"].startswith("(b)")]
+    cols = {(c["type"], c["color"]): c["items"] for c in maps[0]["collections"]} if maps else {}
+    check("crack map: 200 disks", cols.get(("EllipseCollection", "#e0e0e0")) == 200, str(cols))
+    check("crack map: 14 tensile cracks in red", cols.get(("LineCollection", "#ff0000")) == 14, str(cols))
+    check("crack map: 8 shear cracks in black", cols.get(("LineCollection", "#000000")) == 8, str(cols))
+    check("crack map: the flaw in blue", cols.get(("LineCollection", "#1f77b4")) == 1, str(cols))
 
     # two files, --label, second without /summary, with empty /cracks, no flaws
     second = os.path.join(d, "corroded.h5")
