@@ -67,10 +67,46 @@ def main():
         for m in re.finditer(r"(/work/|/home/|\.\./shared/)[^\s`'\")]*", text):
             if not m.group(0).startswith(BENCH_CASE):
                 bad.append("%s: points outside the repository: %s" % (rel, m.group(0)))
+    bad += source_pointers(repo)
     for b in sorted(set(bad)):
         print("STALE " + b)
     print("%d file(s) checked, %d stale pointer(s)" % (len(files), len(set(bad))))
     return 0 if not bad else 1
+
+
+# Comments in the sources name repository files too (e.g. the engine backends under src/core/engine): each
+# such path (globs allowed) must match a file. Only comment text is read: // and /// in C++, # in Python,
+# shell, CMake and YAML.
+SOURCE_DIRS = ("src", "include", "test", "scripts", "nodes", "config", "launch", "cmake")
+SOURCE_EXT = (".cpp", ".hpp", ".h", ".py", ".sh", ".yaml", ".launch", ".cmake", ".txt")
+REPO_PATH = re.compile(r"(?<![\w./-])((?:src|include|test|scripts|nodes|config|docs|launch|data|msg|srv|cmake)/"
+                       r"[\w./*-]*[\w*])")
+
+
+def source_pointers(repo):
+    import glob
+    bad = []
+    files = [os.path.join(repo, "CMakeLists.txt")]
+    for d in SOURCE_DIRS:
+        for root, _, names in os.walk(os.path.join(repo, d)):
+            files += [os.path.join(root, n) for n in names if n.endswith(SOURCE_EXT) or "." not in n]
+    for f in sorted(files):
+        try:
+            lines = open(f, encoding="utf-8").read().splitlines()
+        except (UnicodeDecodeError, OSError):
+            continue
+        rel = os.path.relpath(f, repo)
+        for line in lines:
+            k = line.find("//") if f.endswith((".cpp", ".hpp", ".h")) else line.find("#")
+            if k < 0:
+                continue
+            for m in REPO_PATH.finditer(line[k:]):
+                p = m.group(1).rstrip(".")
+                if PLACEHOLDER.search(p.replace("*", "")) or p.endswith("/"):
+                    continue
+                if not glob.glob(os.path.join(repo, p)) and not glob.glob(os.path.join(repo, p + "*")):
+                    bad.append("%s: comment names a missing path: %s" % (rel, p))
+    return bad
 
 
 if __name__ == "__main__":

@@ -92,10 +92,11 @@ TEST(Energy, DampedSystemComesToRest) {
   EXPECT_LT(s.kinetic_energy(), 1e-6 * k0);
 }
 
-// The engine's force loop (the AVX-512 link loop on this build, else the scalar kernels) against the cited
+// The engine's force loop (the widest backend this CPU runs; Backends.* hold the others equal to it) against the cited
 // kernels of contact_law.hpp: one cycle of a bonded, overlapping, moving and spinning pair; the bond
-// forces, the contact forces and the resultants of both particles agree to rounding (the SIMD loop
-// fuses multiply-adds). Guards every copy of the laws the engine runs.
+// forces, the contact forces and the resultants of both particles are the same bits (the laws fix the order
+// of every operation and the build contracts no multiply-add, -ffp-contract=off). Guards every copy of the
+// laws the engine runs.
 TEST(Law, EngineCycleEqualsTheCitedKernels) {
   Config c = quiet_config(1);
   Simulation s(engine_params(c));
@@ -132,21 +133,21 @@ TEST(Law, EngineCycleEqualsTheCitedKernels) {
   const double Fn = fnc + fnb, Fs = fsc + fsb;
   const double fxj = Fn * kin.nx - Fs * kin.ny, fyj = Fn * kin.ny + Fs * kin.nx;
   s.step();
-  auto near = [](double a, double b) { return std::fabs(a - b) <= 1e-12 * std::max(std::fabs(b), 1e-300); };
-  EXPECT_PRED2(near, s.bonds.fn[0], fnb);
-  EXPECT_PRED2(near, s.bonds.fs[0], fsb);
-  EXPECT_PRED2(near, s.bonds.mom[0], mb);
+  auto same = [](double a, double b) { return a == b; };  // bitwise
+  EXPECT_PRED2(same, s.bonds.fn[0], fnb);
+  EXPECT_PRED2(same, s.bonds.fs[0], fsb);
+  EXPECT_PRED2(same, s.bonds.mom[0], mb);
   ASSERT_EQ(s.pairs.size(), 1u);
-  EXPECT_PRED2(near, s.pairs.fn[0], fnc);
-  EXPECT_PRED2(near, s.pairs.fs[0], fsc);
-  EXPECT_PRED2(near, s.particles.fx[1], fxj);
-  EXPECT_PRED2(near, s.particles.fy[1], fyj);
-  EXPECT_PRED2(near, s.particles.fx[0], -fxj);
-  EXPECT_PRED2(near, s.particles.fy[0], -fyj);
-  EXPECT_PRED2(near, s.particles.mz[1], mb - kin.rj * Fs);
-  EXPECT_PRED2(near, s.particles.mz[0], -kin.ri * Fs - mb);
+  EXPECT_PRED2(same, s.pairs.fn[0], fnc);
+  EXPECT_PRED2(same, s.pairs.fs[0], fsc);
+  EXPECT_PRED2(same, s.particles.fx[1], fxj);
+  EXPECT_PRED2(same, s.particles.fy[1], fyj);
+  EXPECT_PRED2(same, s.particles.fx[0], -fxj);
+  EXPECT_PRED2(same, s.particles.fy[0], -fyj);
+  EXPECT_PRED2(same, s.particles.mz[1], mb - kin.rj * Fs);
+  EXPECT_PRED2(same, s.particles.mz[0], -kin.ri * Fs - mb);
   // and the test sees a wrong law: 1 % on the bond's normal stiffness is far outside the tolerance
-  EXPECT_FALSE(near(s.bonds.fn[0], 3.0 - 1.01 * knb * s.bonds.area[0] * kin.vn * s.dt));
+  EXPECT_FALSE(same(s.bonds.fn[0], 3.0 - 1.01 * knb * s.bonds.area[0] * kin.vn * s.dt));
 }
 
 TEST(Determinism, SameResultForAnyThreadCountAndRun) {

@@ -1,5 +1,5 @@
 // pcc_lab core: the data schema (config/schema.yaml), read once: the HDF5 tables' columns (names, units,
-// descriptions) and the campaign matrices. The Python side reads the same file (nodes/pcc_schema.py).
+// descriptions) and the campaign matrices. The Python side reads the same file (src/pcc_lab/schema.py).
 #pragma once
 #include <string>
 #include <vector>

@@ -11,7 +11,7 @@
 
 #include "pcc_lab/engine/model.hpp"
 
-// The engine compiles these kernels into one translation unit per instruction set (src/core/backend_*.cpp).
+// The engine compiles these kernels into one translation unit per instruction set (src/core/engine/backend_*.cpp).
 // An inline namespace named after the instruction set keeps each copy apart (no copy compiled for AVX-512
 // can stand in for the baseline one at link time); callers write pcc::linear_contact as usual.
 #if defined(__AVX512F__)
@@ -26,7 +26,7 @@ namespace pcc {
 inline namespace PCC_ISA_NAMESPACE {
 
 // Every law below is written once, as a template over the value type V: `double` (one pair: the scalar
-// engine backend, the tests, the walls) or a SIMD pack of pairs (src/core/simd_*.hpp: the AVX2 and
+// engine backend, the tests, the walls) or a SIMD pack of pairs (the V4 and V8 packs of src/core/engine/backend_avx2.cpp and backend_avx512.cpp: the AVX2 and
 // AVX-512 backends). V needs + - * / and unary -, and the free functions vabs, vsqrt, vmax, vcopysign,
 // vgt, vge, vle and vselect (below for double; beside each pack type for the packs). The templates use
 // no fused multiply-add and fix the order of every operation, so each backend does the same IEEE

@@ -14,7 +14,7 @@
 // sums its forces in the same order on 1 or N threads: a seed gives bit-identical results for any
 // thread count (test: ThreadCount.* in test_engine.cpp).
 // Backends: stages 2-5 run on the engine backend chosen at run time (simulation.backend: scalar, avx2,
-// avx512; src/core/backend_*.cpp), each an instantiation of the one set of laws in contact_law.hpp over
+// avx512; src/core/engine/backend_*.cpp), each an instantiation of the one set of laws in contact_law.hpp over
 // the same chunks of links: every backend gives the same bits (test: Backends.* in test_engine.cpp).
 // Every process (genesis, corrosion, the tests) is a fix (fix.hpp) run by run_fixes, the one loop around step().
 #pragma once
