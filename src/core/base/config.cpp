@@ -207,7 +207,7 @@ void Config::set(const std::string& key, const std::string& value) { find(trim(k
 void Config::set(const std::string& assignment) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError("--set expects key=value, got '" + assignment + "'");
+    throw InputError("a config override expects key=value, got '" + assignment + "'");
   set(assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 
@@ -435,7 +435,7 @@ void Config::validate() const {
     os << "the sample (sample.width " << sample.width << " m x sample.height " << sample.height << " m at sample.rmin "
        << sample.rmin << " m) would hold about " << estimated_particles(*this) << " particles, about "
        << estimated_memory(*this) / 1e9 << " GB, above simulation.max_memory = " << simulation.max_memory / 1e9
-       << " GB: refused (raise simulation.max_memory, or --force)";
+       << " GB: refused (raise simulation.max_memory; 0: no limit)";
     throw InputError(os.str());
   }
 }

@@ -747,7 +747,7 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
     H5Fclose(f);
   }
   if (kind != "checkpoint")
-    throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint; write one with --checkpoint)");
+    throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint: a test writes one every checkpoint_every cycles when asked)");
   cp.config = load_state_file(path, sim, "checkpoint");
   const StoredTest st = read_stored_test(path);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

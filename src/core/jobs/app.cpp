@@ -82,7 +82,7 @@ nlohmann::ordered_json run_corrode_job(const Config& cfg, const std::string& sam
 nlohmann::ordered_json run_cracks_job(const std::string& result_file, const CrackAnalysisParams& params) {
   if (params.tip_distance < 0 || params.link_distance < 0 || params.bridge_halfwidth < 0 || params.touch_distance < 0)
     throw InputError("cracks: distances must be >= 0 (0: the default)");
-  if (params.early_cracks < 0) throw InputError("cracks: --early-cracks must be >= 0");
+  if (params.early_cracks < 0) throw InputError("cracks: early_cracks must be >= 0");
   const StoredTest t = read_stored_test(result_file);
   const double d = mean_diameter(t.radii);
   auto ca = analyse_cracks(t.cracks, t.first_loading_crack, t.record, t.flaws, d, params);

@@ -39,7 +39,7 @@ struct PeerCase {
 /// file, the line and the field.
 PeerCase read_peer_case(const std::string& dir) {
   std::ifstream fp(dir + "/packing.txt"), fb(dir + "/bonds.txt"), fw(dir + "/walls.in");
-  if (!fp || !fb || !fw) throw InputError("bench --case '" + dir + "': needs packing.txt, bonds.txt and walls.in");
+  if (!fp || !fb || !fw) throw InputError("bench case folder '" + dir + "': needs packing.txt, bonds.txt and walls.in");
   std::stringstream ws;
   ws << fw.rdbuf();
   PeerCase pc;
@@ -163,7 +163,7 @@ void build_peer_sample(Simulation& sim, const PeerCase& pc, int tile, const std:
 BenchResult run_peer_bench(const std::string& dir, int threads, std::int64_t steps, int tile,
                            const std::string& backend, const std::string& order) {
   if (order != "rows" && order != "hilbert") throw InputError("bench order must be rows or hilbert, got '" + order + "'");
-  if (tile < 1 || tile > 64) throw InputError("bench --tile must be in [1, 64], got " + std::to_string(tile));
+  if (tile < 1 || tile > 64) throw InputError("bench tile (copies per side) must be in [1, 64], got " + std::to_string(tile));
   const double kn = 1e5, mu = 0.5, dt = 2e-4, erate = 2.5e-3;
   const PeerCase pc = read_peer_case(dir);
   const double ybot = pc.ybot, H0 = pc.H0, H = pc.ytop - pc.ybot;

@@ -344,7 +344,7 @@ nlohmann::ordered_json calibration_json(const CalibrationResult& r, const Calibr
 
 void write_calibrated_config(const std::string& path, const Config& cfg, int seeds, int iterations, const std::string& state) {
   std::ofstream f(path);
-  if (!f) throw InputError("cannot write --out '" + path + "'");
+  if (!f) throw InputError("calibrate: cannot write '" + path + "'");
   f << "# pcc_lab calibrated micro parameters (pcc_lab calibrate, " << seeds << " seeds, " << iterations << " iterations, "
     << state << ")\n"
     << "# targets: Table 4 lab values at 10 MPa: peak 230.32 MPa, E 55.45 GPa, nu 0.23\n";

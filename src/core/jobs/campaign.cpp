@@ -35,7 +35,7 @@ double campaign_default_confinement(const std::string& matrix) {
 
 std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed) {
   if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
-  if (seeds < 1) throw InputError("campaign: --seeds must be >= 1");
+  if (seeds < 1) throw InputError("campaign: seeds must be >= 1");
   const SchemaMatrix& m = data_schema().matrix(matrix);  // the matrix of config/schema.yaml
   if (m.days.size() != 1) throw InputError("data schema: matrix " + matrix + " needs one immersion time");
   std::vector<CampaignCase> out;
@@ -267,7 +267,7 @@ void write_table8(const std::string& out_dir, const std::vector<CampaignCase>& c
 }
 
 int write_table8_from_folder(const std::string& runs_dir, const std::string& out_dir) {
-  if (!fs::is_directory(runs_dir)) throw InputError("campaign --summary-only: no folder " + runs_dir);
+  if (!fs::is_directory(runs_dir)) throw InputError("campaign summary: no folder " + runs_dir);
   const auto entries = entries_from_folder(runs_dir);
   write_table8_entries(out_dir, entries);
   return static_cast<int>(entries.size());

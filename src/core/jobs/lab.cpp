@@ -373,7 +373,7 @@ void Lab::confine(double confining_stress) {
     os << "set_confinement: the test would take about " << estimated_cycles_ << " cycles (test.max_axial_strain "
        << tc.max_axial_strain << " at test.axial_strain_rate " << tc.axial_strain_rate << " /s with a time step of "
        << sim_->dt << " s), above simulation.max_cycles = " << limit
-       << ": refused (a faster rate, a smaller strain limit, raise simulation.max_cycles, or --force)";
+       << ": refused (a faster rate, a smaller strain limit, or raise simulation.max_cycles; 0: no limit)";
     throw InputError(os.str());
   }
   make_test(cfg_.test);
