@@ -1,5 +1,7 @@
-# Phase and progress of the simulation node.
+# Phase and progress of the simulation node. The constants are the core's phase names (pcc::LabPhase,
+# phase_name in src/core/jobs/lab.cpp): one vocabulary for the core, this topic and every message.
 string IDLE=idle
+string GENESIS=genesis
 string SAMPLE_READY=sample_ready
 string CORRODING=corroding
 string CONFINING=confining

@@ -375,9 +375,9 @@ class DataLogger(object):
             self.finished_ids = set(self.batch_skip)
         self.last_status_test_id = int(m.test_id)
         if phase != prev:
-            new_sample = phase == LabStatus.IDLE or (
+            new_sample = phase in (LabStatus.IDLE, LabStatus.GENESIS) or (
                 phase == LabStatus.SAMPLE_READY and prev not in (None, LabStatus.CORRODING, LabStatus.SAMPLE_READY,
-                                                                 LabStatus.IDLE))
+                                                                 LabStatus.IDLE, LabStatus.GENESIS))
             if new_sample:
                 if self.log is not None:
                     self.close("sample_changed" if self.closing_at is None else self.close_reason)

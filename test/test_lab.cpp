@@ -34,7 +34,7 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
   const Config cfg = pcc_test::small_config(1);
   Lab lab(cfg);
   // ---- no sample yet
-  EXPECT_EQ(lab.phase(), LabPhase::empty);
+  EXPECT_EQ(lab.phase(), LabPhase::idle);
   expect_input_error([&] { lab.start_loading(); }, {"start_loading", "set_confinement"});
   expect_input_error([&] { lab.confine(10e6); }, {"set_confinement", "no sample"});
   expect_input_error([&] { lab.corrode(corrosion("pH3", 60)); }, {"corrode", "no sample"});
@@ -50,12 +50,12 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
     bad.sample.rmin = -1e-4;
     expect_input_error([&] { lab.generate(bad); }, {"sample.rmin"});
   }
-  EXPECT_EQ(lab.phase(), LabPhase::empty);
+  EXPECT_EQ(lab.phase(), LabPhase::idle);
   EXPECT_FALSE(lab.has_sample());
 
   // ---- with a sample
   lab.generate(cfg);
-  EXPECT_EQ(lab.phase(), LabPhase::sampled);
+  EXPECT_EQ(lab.phase(), LabPhase::sample_ready);
   const std::size_t n = lab.sim().particles.size(), nb = lab.sim().bonds.count_intact();
   expect_input_error([&] { lab.corrode(corrosion("pH4", 20)); }, {"pH4"});
   expect_input_error([&] { lab.corrode(corrosion("pH3", -5)); }, {"days"});
@@ -75,7 +75,7 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
   expect_input_error([&] { lab.confine(std::nan("")); }, {"pressure"});
   expect_input_error([&] { lab.start_loading(); }, {"set_confinement"});
   // the refused calls left the sample untouched
-  EXPECT_EQ(lab.phase(), LabPhase::sampled);
+  EXPECT_EQ(lab.phase(), LabPhase::sample_ready);
   EXPECT_EQ(lab.sim().particles.size(), n);
   EXPECT_EQ(lab.sim().bonds.count_intact(), nb);
   EXPECT_EQ(lab.record().solution, "air");
@@ -84,13 +84,13 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
 
   // corroding twice is refused; the first treatment stays
   lab.corrode(corrosion("pH5", 10, 1));
-  EXPECT_EQ(lab.phase(), LabPhase::corroded);
+  EXPECT_EQ(lab.phase(), LabPhase::sample_ready);
   EXPECT_GT(lab.record().bond_damage, 0.0);
   expect_input_error([&] { lab.corrode(corrosion("pH3", 20)); }, {"already corroded", "pH5"});
   EXPECT_EQ(lab.record().solution, "pH5");
   // the same flaws twice overlap
   lab.cut_flaws("two_flaw_beta45");
-  EXPECT_EQ(lab.phase(), LabPhase::flawed);
+  EXPECT_EQ(lab.phase(), LabPhase::sample_ready);
   expect_input_error([&] { lab.cut_flaws("two_flaw_beta45"); }, {"already cut"});
   EXPECT_EQ(lab.record().flaws.size(), 2u);
 
@@ -132,7 +132,7 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
   expect_input_error([&] { lab.stop(); }, {"no test running"});
   // reset forgets everything
   lab.reset();
-  EXPECT_EQ(lab.phase(), LabPhase::empty);
+  EXPECT_EQ(lab.phase(), LabPhase::idle);
   expect_input_error([&] { lab.summary(); }, {"no finished test"});
 }
 
@@ -172,7 +172,7 @@ TEST(Lab, SavedCorrodedSampleKeepsItsIdentity) {
   Config other = pcc_test::small_config(1);  // another seed in the lab's config: the sample's own counts
   Lab lab2(other);
   lab2.load(tmp("pH5.h5"));
-  EXPECT_EQ(lab2.phase(), LabPhase::corroded);
+  EXPECT_EQ(lab2.phase(), LabPhase::sample_ready);
   EXPECT_EQ(lab2.config().seed, 7);
   EXPECT_EQ(lab2.record().solution, "pH5");
   EXPECT_DOUBLE_EQ(lab2.record().days, 40.0);
@@ -190,18 +190,18 @@ TEST(Lab, CancelStopsAGenesisAndKeepsThePreviousState) {
     if (++calls == 3) lab.cancel();  // as the ROS node's reset does from a service thread
   };
   expect_input_error([&] { lab.generate(cfg); }, {"generate_sample cancelled"});
-  EXPECT_EQ(lab.phase(), LabPhase::empty);
+  EXPECT_EQ(lab.phase(), LabPhase::idle);
   EXPECT_FALSE(lab.has_sample());
   lab.interrupt = nullptr;
   lab.generate(cfg);  // a cancel does not linger
-  EXPECT_EQ(lab.phase(), LabPhase::sampled);
+  EXPECT_EQ(lab.phase(), LabPhase::sample_ready);
 }
 
 TEST(Lab, PreconditionsAreAFunctionOfThePhase) {
   // every action is allowed in some phase and refused in another (a table, readable from any thread)
-  const LabPhase all[] = {LabPhase::empty, LabPhase::genesis, LabPhase::sampled, LabPhase::flawed,
-                          LabPhase::corroding, LabPhase::corroded, LabPhase::confining, LabPhase::confined,
-                          LabPhase::loading, LabPhase::done, LabPhase::failed};
+  const LabPhase all[] = {LabPhase::idle,       LabPhase::genesis,  LabPhase::sample_ready,
+                          LabPhase::corroding,  LabPhase::confining, LabPhase::confined,
+                          LabPhase::loading,    LabPhase::done,      LabPhase::error};
   const LabAction actions[] = {LabAction::generate, LabAction::load, LabAction::cut_flaws, LabAction::corrode,
                                LabAction::measure_porosity, LabAction::save, LabAction::confine,
                                LabAction::start_loading, LabAction::stop, LabAction::summary};

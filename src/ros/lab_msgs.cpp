@@ -164,21 +164,7 @@ pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord
   return o;
 }
 
-std::string status_phase(pcc::LabPhase p, bool post_peak) {
-  using S = pcc_lab::LabStatus;
-  using P = pcc::LabPhase;
-  switch (p) {
-    case P::empty: case P::genesis: return S::IDLE;
-    case P::sampled: case P::flawed: case P::corroded: return S::SAMPLE_READY;
-    case P::corroding: return S::CORRODING;
-    case P::confining: return S::CONFINING;
-    case P::confined: return S::CONFINED;
-    case P::loading: return post_peak ? S::POST_PEAK : S::LOADING;
-    case P::done: return S::DONE;
-    case P::failed: return S::ERROR;
-  }
-  return S::ERROR;
-}
+std::string status_phase(pcc::LabPhase p, bool post_peak) { return pcc::phase_name(p, post_peak); }
 
 pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample::Request& rq,
                           const std::vector<std::string>& read_dirs) {

@@ -17,6 +17,7 @@ sys.dont_write_bytecode = True
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
+from pcc_lab.msg import LabStatus
 from pcc_lab.srv import GenerateSample, GenerateSampleRequest, GetSummary  # noqa: E402
 
 
@@ -47,6 +48,8 @@ class ResponsiveLab(unittest.TestCase):
         th = threading.Thread(target=long_call)
         th.start()
         status.wait(lambda m: "genesis" in m.message, 20.0, "genesis under way on lab_status")
+        # the core's phase on the topic: genesis, not idle (one vocabulary, pcc::phase_name)
+        status.wait(lambda m: m.phase == LabStatus.GENESIS, 5.0, "phase genesis on lab_status while genesis runs")
         n0 = status.count
         for name, typ in (("get_summary", GetSummary), ("stop_loading", H.Trigger)):
             rs, dt = self.timed(name, typ)

@@ -28,11 +28,14 @@
 
 namespace pcc {
 
-enum class LabPhase { empty, genesis, sampled, flawed, corroding, corroded, confining, confined, loading, done, failed };
+/// The lab's phases: one vocabulary for the core, the ROS topic lab_status (its constants are these names) and
+/// every message. A sample with flaws or corroded is still sample_ready (the record says what was done to it).
+enum class LabPhase { idle, genesis, sample_ready, corroding, confining, confined, loading, done, error };
 /// The lab's actions, for its preconditions (Lab::require).
 enum class LabAction { generate, load, cut_flaws, corrode, measure_porosity, save, confine, start_loading, stop, summary };
-/// "empty", "genesis", "sampled", ... (the enum's names).
-const char* phase_name(LabPhase p);
+/// "idle", "genesis", "sample_ready", ... (the enum's names, = pcc_lab/LabStatus's constants); a loading past
+/// its peak (Lab::past_peak) is "post_peak".
+const char* phase_name(LabPhase p, bool past_peak = false);
 
 /// What the sample has been through before its test (treatment, flaws, NMR probe readings): the test's
 /// provenance. It goes into the summary and travels with a checkpoint (as JSON).
@@ -172,7 +175,7 @@ class Lab {
   double estimated_cycles_ = 0;
   double loading_fraction_ = 0, fraction_at_peak_ = -1;  // loading_fraction()'s state
   std::vector<std::string> test_warnings_;  // the test's own (loading rate), beside the record's
-  std::atomic<LabPhase> phase_{LabPhase::empty};
+  std::atomic<LabPhase> phase_{LabPhase::idle};
   std::atomic<bool> cancel_{false};
   std::chrono::steady_clock::time_point t0_;
 };

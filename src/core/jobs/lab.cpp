@@ -11,21 +11,19 @@
 
 namespace pcc {
 
-const char* phase_name(LabPhase p) {
+const char* phase_name(LabPhase p, bool past_peak) {
   switch (p) {
-    case LabPhase::empty: return "empty";
+    case LabPhase::idle: return "idle";
     case LabPhase::genesis: return "genesis";
-    case LabPhase::sampled: return "sampled";
-    case LabPhase::flawed: return "flawed";
+    case LabPhase::sample_ready: return "sample_ready";
     case LabPhase::corroding: return "corroding";
-    case LabPhase::corroded: return "corroded";
     case LabPhase::confining: return "confining";
     case LabPhase::confined: return "confined";
-    case LabPhase::loading: return "loading";
+    case LabPhase::loading: return past_peak ? "post_peak" : "loading";
     case LabPhase::done: return "done";
-    case LabPhase::failed: return "failed";
+    case LabPhase::error: return "error";
   }
-  return "?";
+  return "error";
 }
 
 namespace {
@@ -110,17 +108,17 @@ void Lab::require(LabAction a, LabPhase p) {
     case LabAction::cut_flaws:
     case LabAction::corrode:
     case LabAction::confine:
-      if (p == LabPhase::empty) refuse("no sample (generate_sample or load_sample first)");
+      if (p == LabPhase::idle) refuse("no sample (generate_sample or load_sample first)");
       if (busy || testing) refuse(running);
       if (p == LabPhase::done) refuse("the sample is already tested: generate or load a new one");
-      if (p == LabPhase::failed) refuse("the sample's test failed: generate or load a new one");
+      if (p == LabPhase::error) refuse("the sample's test failed: generate or load a new one");
       return;
     case LabAction::measure_porosity:
-      if (p == LabPhase::empty) refuse("no sample");
+      if (p == LabPhase::idle) refuse("no sample");
       if (busy) refuse(running);
       return;
     case LabAction::save:
-      if (p == LabPhase::empty) refuse("no sample");
+      if (p == LabPhase::idle) refuse("no sample");
       if (busy || testing) refuse(running);
       return;
     case LabAction::start_loading:
@@ -158,7 +156,7 @@ const BiaxialTest& Lab::test() const {
   return *test_;
 }
 const nlohmann::ordered_json& Lab::summary() const {
-  if (summary_.is_null()) require(LabAction::summary, phase() == LabPhase::done ? LabPhase::empty : phase());
+  if (summary_.is_null()) require(LabAction::summary, phase() == LabPhase::done ? LabPhase::idle : phase());
   return summary_;
 }
 
@@ -175,7 +173,7 @@ void Lab::adopt(std::unique_ptr<Simulation> sim, const Config& cfg) {
   } catch (const std::exception&) {
     reference_porosity_ = std::nan("");
   }
-  set_phase(LabPhase::sampled);
+  set_phase(LabPhase::sample_ready);
 }
 
 const GenesisReport& Lab::generate(const Config& cfg) {
@@ -228,7 +226,7 @@ void Lab::load(const std::string& path) {
     record_.corrosion_cracks = t.corrosion_cracks;
     cfg_.corrosion.solution = t.solution;
     cfg_.corrosion.days = t.days;
-    set_phase(LabPhase::corroded);
+    set_phase(LabPhase::sample_ready);
   }
   report("genesis", 1.0, "sample loaded from " + path, true);
 }
@@ -241,7 +239,7 @@ std::size_t Lab::cut_flaws(const std::string& layout, const std::vector<Flaw>& e
   if (f.empty()) throw InputError("create_flaws: give segments or a layout name");
   const std::size_t removed = create_flaws(*sim_, f, record_.flaws);  // also against the flaws already cut
   record_.flaws.insert(record_.flaws.end(), f.begin(), f.end());
-  set_phase(LabPhase::flawed);
+  set_phase(LabPhase::sample_ready);
   report("genesis", 1.0, std::to_string(f.size()) + " flaw(s): " + std::to_string(removed) + " particles removed", true);
   return removed;
 }
@@ -291,7 +289,7 @@ const CorrosionReport& Lab::corrode(const CorrosionConfig& cc) {
   record_.bond_damage = corrosion_.bond_damage;
   record_.corrosion_cracks = corrosion_.corrosion_cracks;
   record_.warnings = corrosion_.warnings;
-  set_phase(LabPhase::corroded);
+  set_phase(LabPhase::sample_ready);
   return corrosion_;
 }
 
@@ -325,7 +323,7 @@ void Lab::reset() {
   corrosion_ = CorrosionReport{};
   summary_ = nullptr;
   reference_porosity_ = std::nan("");
-  set_phase(LabPhase::empty);
+  set_phase(LabPhase::idle);
 }
 
 // ------------------------------------------------------------------ the test
@@ -430,7 +428,7 @@ bool Lab::advance(const RunControl& ctl) {
       }
     } catch (...) {  // a blow-up: the sample is in no state to test again
       test_.reset();
-      set_phase(LabPhase::failed);
+      set_phase(LabPhase::error);
       throw;
     }
   }
