@@ -1,6 +1,6 @@
 # pcc_lab load-frame test protocol (read by nodes/load_frame_node.py, parameter ~protocol).
 # Every key, its unit and its default. SI units (Pa, m, 1/s) except days. Any key can be overridden by a
-# private parameter of load_frame_node with the same name (e.g. _confining_pressure:=5e6, or
+# private parameter of load_frame_node with the same name (e.g. _confining_stress:=5e6, or
 # <param name="solution" value="pH3"/> in a launch file). 0 / '' means "keep pcc_sim_node's config value"
 # (pcc_sim_node's ~config YAML and ~overrides) where noted.
 #
@@ -24,13 +24,13 @@ solution: air                # [-] air (no corrosion), pH3, pH5, pH7, distilled_
 days: 0.0                    # [d] immersion time; 0 = no corrosion (default 0)
 corrosion_increments: 0      # [-] damage increments (<= 0: sim config corrosion.increments, 10) (default 0)
 corrode_under_load: false    # [-] hold the walls at corrosion_stress during corrosion (false: stress-free immersion, as in the paper) (default false)
-corrosion_stress: 0.0        # [Pa] wall stress during corrosion when corrode_under_load (0: confining_pressure) (default 0)
+corrosion_stress: 0.0        # [Pa] wall stress during corrosion when corrode_under_load (0: confining_stress) (default 0)
 corrosion_b1: 0.0            # [1/d^2] Eq. 9 coefficient b1, for solution: custom only (default 0)
 corrosion_b2: 0.0            # [1/d] Eq. 9 coefficient b2, for solution: custom only (default 0)
 corrosion_c: 0.0             # [-] Eq. 9 coefficient c, for solution: custom only (default 0)
 
 # ---- biaxial compression test
-confining_pressure: 1.0e+7   # [Pa] confining (lateral) stress; all four walls are servoed to it first (default 1e7 = 10 MPa)
+confining_stress: 1.0e+7     # [Pa] confining (lateral) stress; all four walls are servoed to it first (the former key confining_pressure is a deprecated alias) (default 1e7 = 10 MPa)
 axial_strain_rate: 0.0       # [1/s] platen strain rate (0: sim config test.axial_strain_rate, 5) (default 0)
 stop_peak_fraction: 0.0      # [-] stop when the axial stress drops below this fraction of the peak, in [0, 1) (0: sim config, test.stop_at_fraction_of_peak = 0.5) (default 0)
 max_axial_strain: 0.0        # [-] stop at this axial strain, in [0, 0.5) (0: sim config test.max_axial_strain, 0.02) (default 0)

@@ -13,7 +13,8 @@
   <arg name="flaws" default="" doc="flaw layout name, e.g. two_flaw_beta45 ('' = intact sample)"/>
   <arg name="seed" default="1" doc="random seed of the sample (genesis)"/>
   <arg name="resolution" default="0" doc="[m] minimum particle radius rmin (0 = config sample.rmin, 0.27 mm)"/>
-  <arg name="confinement" default="10e6" doc="[Pa] confining pressure"/>
+  <arg name="confinement" default="10e6" doc="[Pa] deprecated alias of confining_stress (kept for one release)"/>
+  <arg name="confining_stress" default="$(arg confinement)" doc="[Pa] confining stress (test.confining_stress; 0: uniaxial)"/>
   <arg name="strain_rate" default="0" doc="[1/s] axial strain rate (0 = config test.axial_strain_rate)"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results" doc="folder of the result files (created if missing)"/>
   <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws if flaws else ''))"
@@ -58,7 +59,7 @@
     <param name="flaws_layout" type="str" value="$(arg flaws)"/>
     <param name="seed" type="int" value="$(arg seed)"/>
     <param name="rmin" type="double" value="$(arg resolution)"/>
-    <param name="confining_pressure" type="double" value="$(arg confinement)"/>
+    <param name="confining_stress" type="double" value="$(arg confining_stress)"/>
     <param name="axial_strain_rate" type="double" value="$(arg strain_rate)"/>
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>

@@ -7,7 +7,7 @@ failure and the test summary, and (by default) shuts itself down when done, so t
 required="true" on this node ends by itself.
 
 Protocol: the YAML file ~protocol (default: config/protocol_default.yaml of the pcc_lab package), each
-key overridable by a private parameter of the same name (~confining_pressure, ~solution, ...). Every key,
+key overridable by a private parameter of the same name (~confining_stress, ~solution, ...). Every key,
 its unit and its default are documented in config/protocol_default.yaml and docs/ros.md.
 
 Run settings (private parameters, not protocol keys):
@@ -74,13 +74,17 @@ PROTOCOL_KEYS = {
     "corrosion_b2": (0.0, float),
     "corrosion_c": (0.0, float),
     # biaxial test
-    "confining_pressure": (10e6, float),
+    "confining_stress": (10e6, float),
     "axial_strain_rate": (0.0, float),
     "stop_peak_fraction": (0.0, float),
     "max_axial_strain": (0.0, float),
 }
 
 from pcc_lab.phases import OVER, RUNNING  # noqa: E402,F401
+
+# Deprecated protocol keys and private parameters (kept for one release): the old name -> the key it now is.
+# One name for each quantity: the confining stress is `confining_stress` (the config's test.confining_stress).
+DEPRECATED_KEYS = {"confining_pressure": "confining_stress"}
 
 
 class ProtocolError(Exception):
@@ -146,6 +150,15 @@ def load_protocol():
             raise ProtocolError("cannot read protocol %s: %s" % (path, e))
         if not isinstance(data, dict):
             raise ProtocolError("protocol %s: expected a mapping of keys" % path)
+    for old, new in DEPRECATED_KEYS.items():
+        if old in data:
+            rospy.logwarn("load_frame: protocol %s: key '%s' is deprecated, use '%s'", path, old, new)
+            v = data.pop(old)
+            data.setdefault(new, v)
+        if rospy.has_param("~" + old):
+            rospy.logwarn("load_frame: parameter ~%s is deprecated, use ~%s", old, new)
+            if not rospy.has_param("~" + new):
+                data[new] = rospy.get_param("~" + old)
     for k in data:
         if k not in PROTOCOL_KEYS:
             rospy.logwarn("load_frame: protocol %s: unknown key '%s' ignored", path, k)
@@ -160,8 +173,8 @@ def load_protocol():
 
 def validate(p):
     bad = []
-    if not p["confining_pressure"] >= 0 or p["confining_pressure"] > 1e9:
-        bad.append("confining_pressure must be in [0, 1e9] Pa")
+    if not p["confining_stress"] >= 0 or p["confining_stress"] > 1e9:
+        bad.append("confining_stress must be in [0, 1e9] Pa")
     if p["axial_strain_rate"] < 0:
         bad.append("axial_strain_rate must be >= 0 (0 = sim config)")
     if not 0 <= p["stop_peak_fraction"] < 1:
@@ -330,7 +343,7 @@ class LoadFrame:
             self.set_phase("corroding")
             stress = p["corrosion_stress"]
             if p["corrode_under_load"] and stress == 0:
-                stress = p["confining_pressure"]
+                stress = p["confining_stress"]
             rq = CorrodeRequest(solution=sol, b1=p["corrosion_b1"], b2=p["corrosion_b2"], c=p["corrosion_c"],
                                 days=p["days"], increments=p["corrosion_increments"],
                                 under_load=p["corrode_under_load"], stress=stress if p["corrode_under_load"] else 0.0)
@@ -350,7 +363,7 @@ class LoadFrame:
             prev_id = self.status.test_id if self.status is not None else 0
         self.set_phase("confining")
         t_test = time.monotonic()
-        self.call("set_confinement", SetConfinement, p["confining_pressure"])
+        self.call("set_confinement", SetConfinement, p["confining_stress"])
         try:
             self.call("start_loading", StartLoading,
                       StartLoadingRequest(strain_rate=p["axial_strain_rate"],
@@ -370,7 +383,7 @@ class LoadFrame:
         except ValueError as e:
             raise TestFailed("get_summary: JSON does not parse: %s" % e)
         # the pressure this test ran at (the summary's confining_stress_mpa reports the same, from pcc::Lab)
-        self.record["applied_confining_stress_mpa"] = p["confining_pressure"] / 1e6
+        self.record["applied_confining_stress_mpa"] = p["confining_stress"] / 1e6
         self.record["test_seconds"] = round(time.monotonic() - t_test, 3)
         self.record["lab_seconds"] = round(time.monotonic() - t0, 3)
         if timed_out:

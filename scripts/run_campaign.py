@@ -137,7 +137,7 @@ def launch_command(a, solution, days, seed, name, port, logger, nmr, flaws=""):
     cmd = ([loopback] if os.path.exists(loopback) else []) + ["roslaunch", "-p", str(port), "pcc_lab", "triaxial_test.launch",
            "solution:=%s" % solution, "days:=%s" % fmt_days(days), "seed:=%d" % seed, "test_name:=%s" % name,
            "output_dir:=%s" % a.output_dir, "logger:=%s" % str(logger).lower(), "nmr:=%s" % str(nmr).lower(),
-           "threads:=%d" % a.threads, "confinement:=%r" % a.confinement]
+           "threads:=%d" % a.threads, "confining_stress:=%r" % a.confinement]
     if a.resolution:
         cmd.append("resolution:=%r" % a.resolution)
     if a.overrides:
@@ -190,7 +190,7 @@ def pool_command(a, ns, solution, days, seed, name, flaws):
     lab's services and writes <output_dir>/<name>.json here (an argument list, no shell)."""
     cmd = ["rosrun", "pcc_lab", "load_frame_node.py", "__ns:=/" + ns, "__name:=load_frame",
            "_solution:=%s" % solution, "_days:=%r" % float(days), "_seed:=%d" % seed, "_test_name:=%s" % name,
-           "_output_dir:=%s" % a.output_dir, "_confining_pressure:=%r" % float(a.confinement),
+           "_output_dir:=%s" % a.output_dir, "_confining_stress:=%r" % float(a.confinement),
            "_shutdown_on_done:=true", "_plot:=false", "_wait_for_logger:=false", "_wait_for_nmr:=false",
            "_max_test_seconds:=%r" % float(a.timeout)]
     if flaws or a.flaws:
@@ -481,9 +481,9 @@ def main():
     ap.add_argument("--resolution", type=float, default=0.0, help="rmin [m] (0 = config, 0.27 mm)")
     ap.add_argument("--overrides", default="", help="pcc_sim_node config overrides 'key=value key=value'")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads per test (0 = all cores)")
-    ap.add_argument("--confinement", type=float, default=None,
-                    help="confining pressure [Pa] (default: 0, uniaxial, for --matrix table7 as `pcc_lab campaign`; "
-                         "10e6 for table1)")
+    ap.add_argument("--confining-stress", "--confinement", dest="confinement", type=float, default=None,
+                    help="confining stress [Pa] (default: 0, uniaxial, for --matrix table7 as `pcc_lab campaign`; "
+                         "10e6 for table1; --confinement: deprecated alias)")
     ap.add_argument("--flaws", default="", help="flaw layout for every case (e.g. two_flaw_beta45; default none)")
     ap.add_argument("--record", action="store_true", help="rosbag record every test (<test_name>.bag)")
     lg = ap.add_mutually_exclusive_group()

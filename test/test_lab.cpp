@@ -70,9 +70,9 @@ TEST(Lab, RefusesEveryActionOutOfOrderWithAMessage) {
   expect_input_error([&] { lab.cut_flaws(""); }, {"segments or a layout"});
   expect_input_error([&] { lab.cut_flaws("", {Flaw::from_segment(0.005, 0.02, 0.008, 0.02, -1e-3)}); }, {"aperture"});
   expect_input_error([&] { lab.summary(); }, {"no finished test"});
-  expect_input_error([&] { lab.confine(-1e6); }, {"pressure"});
-  expect_input_error([&] { lab.confine(2e9); }, {"pressure"});
-  expect_input_error([&] { lab.confine(std::nan("")); }, {"pressure"});
+  expect_input_error([&] { lab.confine(-1e6); }, {"confining stress"});
+  expect_input_error([&] { lab.confine(2e9); }, {"confining stress"});
+  expect_input_error([&] { lab.confine(std::nan("")); }, {"confining stress"});
   expect_input_error([&] { lab.start_loading(); }, {"set_confinement"});
   // the refused calls left the sample untouched
   EXPECT_EQ(lab.phase(), LabPhase::sample_ready);

@@ -59,9 +59,9 @@ const char* kUsage =
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
-    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confinement PA] [--config FILE] [--set ...]\n"
+    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confining-stress PA] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
-    "      per seed (DIR/samples/seed_N.h5); --confinement: confining stress in Pa (default 0: uniaxial, docs/model.md);\n"
+    "      per seed (DIR/samples/seed_N.h5); --confining-stress: in Pa (default 0: uniaxial, docs/model.md; --confinement: deprecated alias);\n"
     "      --summary-only [--runs RUNS]: the tables from the run JSONs already in DIR/runs (or RUNS: any folder of run\n"
     "      JSONs, e.g. the ROS campaign's), nothing run\n"
     "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
@@ -175,7 +175,8 @@ const std::map<std::string, OptionSpec>& option_specs() {
       {"--targets", {"--targets", "targets file (inverse: CSV solution,days,peak_mpa; nmr: Table 2 CSV; probe: reference sample)", false}},
       {"--forward-check", {"--forward-check", "inverse: targets made by the forward model itself (round trip)", true}},
       {"--matrix", {"--matrix", "campaign matrix: table7 (flawed samples) or table1", false}},
-      {"--confinement", {"--confinement", "confining stress [Pa] (default: the matrix's, 0 for table7)", false}},
+      {"--confining-stress", {"--confining-stress", "confining stress [Pa] (default: the matrix's, 0 for table7)", false}},
+      {"--confinement", {"--confinement", "deprecated alias of --confining-stress (kept for one release)", false}},
       {"--summary-only", {"--summary-only", "campaign: the tables from the run JSONs present, nothing run", true}},
       {"--runs", {"--runs", "campaign --summary-only: a folder of run JSONs (default OUT/runs; the ROS campaign's output folder)", false}},
       {"--result", {"--result", "a stored biaxial result (pcc_lab biaxial --out, or a data logger file)", false}},
@@ -260,7 +261,15 @@ void read_values(Args& a, const std::map<std::string, std::vector<std::string>>&
   if (given("--targets")) a.targets = value("--targets");
   if (given("--flaws")) a.flaws = nonempty("--flaws", "a layout name (two_flaw_beta45, three_flaw_beta75, ...)");
   if (given("--matrix")) a.matrix = value("--matrix");
-  if (given("--confinement")) { a.confinement = to_double("--confinement", value("--confinement")); a.has_confinement = true; }
+  if (given("--confinement")) {  // the deprecated alias (one name for each quantity: the confining stress)
+    std::fprintf(stderr, "[pcc_lab] warning: --confinement is deprecated, use --confining-stress\n");
+    a.confinement = to_double("--confinement", value("--confinement"));
+    a.has_confinement = true;
+  }
+  if (given("--confining-stress")) {
+    a.confinement = to_double("--confining-stress", value("--confining-stress"));
+    a.has_confinement = true;
+  }
   if (given("--workers")) { a.workers = to_int_in("--workers", value("--workers"), 1, 1024); a.has_workers = true; }
   if (given("--days")) a.days = nonempty("--days", "a number of days");
   if (given("--result")) a.result = value("--result");
@@ -471,7 +480,7 @@ Reply cmd_campaign(const Args& a) {
     return json({{"matrix", a.matrix}, {"table8_csv", a.out + "/table8.csv"}, {"table8_md", a.out + "/table8.md"}});
   }
   if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
-    throw pcc::InputError("--confinement must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
+    throw pcc::InputError("--confining-stress must be a confining stress in Pa in [0, 1e9], got " + std::to_string(a.confinement));
   c.test.confining_stress = a.has_confinement ? a.confinement : pcc::campaign_default_confinement(a.matrix);
   const bool quiet = !c.output.progress;
   const auto r = pcc::run_campaign(c, a.matrix, a.out, a.has_seeds ? a.seeds : 5, a.workers, [&](const std::string& m) {
@@ -574,7 +583,7 @@ const std::vector<Command>& commands() {
       {"corrode", with_run({"--sample", "--solution", "--days", "--out"}), cmd_corrode},
       {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},
       {"inverse", with_run({"--targets", "--forward-check", "--seeds"}), cmd_inverse},
-      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confinement", "--summary-only", "--runs"}), cmd_campaign},
+      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confining-stress", "--confinement", "--summary-only", "--runs"}), cmd_campaign},
       {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}, cmd_cracks},
       {"nmr", {"--targets"}, cmd_nmr},
       {"probe", {"--config", "--set", "--sample", "--targets"}, cmd_probe},

@@ -116,14 +116,17 @@ class SimNode {
   /// The test services: set_confinement, start_loading, stop_loading, measure_porosity, save_sample.
   void serve_test_services() {
     serve<pcc_lab::SetConfinement>("set_confinement", LabAction::confine, [this](auto& rq, auto&) {
-      lab_.confine(rq.pressure);
+      // the request's one field is the confining stress [Pa] (named `pressure` in the service since round 1: a
+      // second, renamed field would break every positional call)
+      const double stress = rq.pressure;
+      lab_.confine(stress);
       ss_seq_ = 0;
       crack_seq_ = 0;
       counts_sent_ = false;
       first_test_crack_ = published_cracks_ = lab_.sim().cracks.size();
       ++test_id_;
       publish_info();
-      return status("confining to " + std::to_string(rq.pressure) + " Pa");
+      return status("confining to " + std::to_string(stress) + " Pa");
     });
     serve<pcc_lab::StartLoading>("start_loading", LabAction::start_loading, [this](auto& rq, auto&) {
       const bool held = lab_.holding();

@@ -137,8 +137,8 @@ class BadServiceCalls(unittest.TestCase):
         self.bad("measure_porosity pixel larger than the grains", "measure_porosity", MeasurePorosity,
                  MeasurePorosityRequest(pixel_size=10.0), r"pixel_size.*larger than the smallest particle")
         self.bad("get_summary before any test (with a sample)", "get_summary", GetSummary, None, r"no finished test")
-        self.bad("set_confinement negative pressure", "set_confinement", SetConfinement, -1e6, r"pressure")
-        self.bad("set_confinement above 1e9 Pa", "set_confinement", SetConfinement, 2e9, r"pressure")
+        self.bad("set_confinement negative pressure", "set_confinement", SetConfinement, -1e6, r"confining stress")
+        self.bad("set_confinement above 1e9 Pa", "set_confinement", SetConfinement, 2e9, r"confining stress")
         self.bad("start_loading while not confining", "start_loading", StartLoading, StartLoadingRequest(),
                  r"set_confinement|confine")
         # the refused calls left the sample untouched

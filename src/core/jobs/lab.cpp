@@ -346,7 +346,7 @@ void Lab::make_test(const TestConfig& tc) {
 void Lab::confine(double confining_stress) {
   require(LabAction::confine);
   if (!(confining_stress >= 0) || confining_stress > 1e9)
-    throw InputError("set_confinement: pressure must be in [0, 1e9] Pa (got " + std::to_string(confining_stress) + ")");
+    throw InputError("set_confinement: confining stress must be in [0, 1e9] Pa (got " + std::to_string(confining_stress) + ")");
   cfg_.test.confining_stress = confining_stress;
   // the virtual NMR probe at the start of the test, and Eq. 1's damage against the reading before corrosion
   try {
