@@ -148,6 +148,10 @@ class Lab {
   static constexpr double kPostPeakDrop = 0.03;
   /// True when the running test is past its peak by that rule.
   bool past_peak() const;
+  /// The cycles a test takes (loading to max_strain at `rate` on the sample's time step, plus extra_cycles);
+  /// throws InputError naming `action` and the keys when they exceed simulation.max_cycles.
+  double check_test_cost(const char* action, const char* rate_name, double rate, const char* strain_name, double max_strain,
+                         double extra_cycles) const;
 
   /// Progress of genesis, corrosion and the test (throttled by the caller).
   AppProgress progress;

@@ -135,6 +135,10 @@ class BiaxialTest : public Fix {
   std::string stop_request_;
 };
 
+/// The loading arguments' ranges (the one check: Lab::start_loading and BiaxialTest::set_loading); throws
+/// InputError naming `what`.
+void check_loading_arguments(const std::string& what, double strain_rate, double stop_peak_fraction, double max_axial_strain);
+
 /// Fit E and nu from a record (exposed for tests): least squares over pre-peak samples whose
 /// deviatoric stress lies in [(f - w), (f + w)] * peak.
 void fit_elastic(const std::vector<StressStrainSample>& rec, double fraction, double window, double& E, double& nu);

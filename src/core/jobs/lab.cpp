@@ -364,27 +364,32 @@ void Lab::confine(double confining_stress) {
   // the test's cost before it starts: loading to the strain limit at this time step (plus the release
   // ramp of an unconfined test); refused past simulation.max_cycles, with both numbers
   const auto& tc = cfg_.test;
-  estimated_cycles_ = tc.max_axial_strain / (tc.axial_strain_rate * sim_->dt) + (confining_stress < 1e-9 ? tc.release_steps : 0);
-  const double limit = cfg_.simulation.max_cycles;
-  if (limit > 0 && !(estimated_cycles_ <= limit)) {
-    std::ostringstream os;
-    os << "set_confinement: the test would take about " << estimated_cycles_ << " cycles (test.max_axial_strain "
-       << tc.max_axial_strain << " at test.axial_strain_rate " << tc.axial_strain_rate << " /s with a time step of "
-       << sim_->dt << " s), above simulation.max_cycles = " << limit
-       << ": refused (a faster rate, a smaller strain limit, or raise simulation.max_cycles; 0: no limit)";
-    throw InputError(os.str());
-  }
+  estimated_cycles_ = check_test_cost("set_confinement", "test.axial_strain_rate", tc.axial_strain_rate, "test.max_axial_strain",
+                                      tc.max_axial_strain, confining_stress < 1e-9 ? tc.release_steps : 0);
   make_test(cfg_.test);
   summary_ = nullptr;
   set_phase(LabPhase::confining);
 }
 
+double Lab::check_test_cost(const char* action, const char* rate_name, double rate, const char* strain_name,
+                            double max_strain, double extra_cycles) const {
+  // the one cycle-cost estimate: loading to the strain limit at the sample's time step, plus the release ramp
+  const double est = max_strain / (rate * sim_->dt) + extra_cycles;
+  const double limit = cfg_.simulation.max_cycles;
+  if (limit > 0 && !(est <= limit)) {
+    std::ostringstream os;
+    os << action << ": the test would take about " << est << " cycles (" << strain_name << " " << max_strain << " at "
+       << rate_name << " " << rate << " /s with a time step of " << sim_->dt << " s), above simulation.max_cycles = " << limit
+       << ": refused (a faster rate, a smaller strain limit, or raise simulation.max_cycles; 0: no limit)";
+    throw InputError(os.str());
+  }
+  return est;
+}
+
 void Lab::start_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
   require(LabAction::start_loading);
   if (test_->phase() != BiaxialTest::Phase::confining) throw InputError("start_loading: loading already started");
-  if (!(strain_rate >= 0) || !(stop_peak_fraction >= 0) || stop_peak_fraction >= 1 || !(max_axial_strain >= 0) ||
-      max_axial_strain >= 0.5)
-    throw InputError("start_loading: strain_rate >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  check_loading_arguments("start_loading", strain_rate, stop_peak_fraction, max_axial_strain);
   const double rate = strain_rate > 0 ? strain_rate : cfg_.test.axial_strain_rate;
   // quasi-static loading (base/config.hpp): refused far from it, a warning in the summary near it
   if (strain_per_wave_transit(cfg_, rate) > kQuasiStaticMax)
@@ -396,18 +401,10 @@ void Lab::start_loading(double strain_rate, double stop_peak_fraction, double ma
                                                                 strain_rate > 0 ? "strain_rate" : "test.axial_strain_rate") +
                              ": inertia raises the peak and distorts E, nu and the crack-initiation stress "
                              "(halve the rate to check)");
-  if (strain_rate > 0 || max_axial_strain > 0) {  // a loading other than the config's: its cost again
-    const double emax = max_axial_strain > 0 ? max_axial_strain : cfg_.test.max_axial_strain;
-    const double est = emax / (rate * sim_->dt);
-    const double limit = cfg_.simulation.max_cycles;
-    if (limit > 0 && !(est <= limit)) {
-      std::ostringstream os;
-      os << "start_loading: the loading would take about " << est << " cycles (max_axial_strain " << emax
-         << " at strain_rate " << rate << " /s, time step " << sim_->dt << " s), above simulation.max_cycles = " << limit;
-      throw InputError(os.str());
-    }
-    estimated_cycles_ = est;
-  }
+  if (strain_rate > 0 || max_axial_strain > 0)  // a loading other than the config's: its cost again
+    estimated_cycles_ = check_test_cost("start_loading", strain_rate > 0 ? "strain_rate" : "test.axial_strain_rate", rate,
+                                        max_axial_strain > 0 ? "max_axial_strain" : "test.max_axial_strain",
+                                        max_axial_strain > 0 ? max_axial_strain : cfg_.test.max_axial_strain, 0);
   test_->set_loading(strain_rate, stop_peak_fraction, max_axial_strain);
   test_->release_hold();
 }

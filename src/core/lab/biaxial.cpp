@@ -96,11 +96,16 @@ void BiaxialTest::start_loading() {
   take_sample();
 }
 
+void check_loading_arguments(const std::string& what, double strain_rate, double stop_peak_fraction, double max_axial_strain) {
+  if (!(strain_rate >= 0) || !(stop_peak_fraction >= 0 && stop_peak_fraction < 1) || !(max_axial_strain >= 0) ||
+      max_axial_strain >= 0.5)
+    throw InputError(what + ": strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5) (0 keeps "
+                            "the config's)");
+}
+
 void BiaxialTest::set_loading(double strain_rate, double stop_peak_fraction, double max_axial_strain) {
   if (phase() != Phase::confining) throw InputError("loading parameters can only change before loading starts");
-  if (strain_rate < 0 || !(stop_peak_fraction >= 0 && stop_peak_fraction < 1) || max_axial_strain < 0 ||
-      max_axial_strain >= 0.5)
-    throw InputError("loading: strain_rate must be >= 0, stop_peak_fraction in [0, 1), max_axial_strain in [0, 0.5)");
+  check_loading_arguments("loading", strain_rate, stop_peak_fraction, max_axial_strain);
   if (strain_rate > 0) tc_.axial_strain_rate = strain_rate;
   if (stop_peak_fraction > 0) tc_.stop_at_fraction_of_peak = stop_peak_fraction;
   if (max_axial_strain > 0) tc_.max_axial_strain = max_axial_strain;
