@@ -21,6 +21,26 @@ constexpr Field<R, M> field(const char* name, M R::*member) {
   return {name, member};
 }
 
+/// One stored per-item array of a structure of arrays R (Particles, Bonds): its dataset name, the member
+/// (a std::vector), its units and description (the HDF5 attributes).
+template <class R, class V>
+struct Column {
+  const char* name;
+  V R::*member;
+  const char* units;
+  const char* description;
+  using type = V;
+};
+template <class R, class V>
+constexpr Column<R, V> column(const char* name, V R::*member, const char* units, const char* description) {
+  return {name, member, units, description};
+}
+/// f(column) for every stored array of R (R::stored(), a tuple of Column), in order.
+template <class R, class F>
+void for_each_column(F&& f) {
+  std::apply([&](const auto&... c) { (f(c), ...); }, R::stored());
+}
+
 /// f(field) for every field of the record type R (R::fields(), a tuple of Field), in order.
 template <class R, class F>
 void for_each_field(F&& f) {

@@ -3,6 +3,7 @@
 #pragma once
 #include "pcc_lab/base/record.hpp"
 #include <cstdint>
+#include <tuple>
 #include <vector>
 
 namespace pcc {
@@ -31,6 +32,18 @@ struct Particles {
   template <class F>
   void for_each_array(F&& f) const {
     f(x); f(y); f(vx); f(vy); f(w); f(theta); f(r); f(m); f(I); f(fx); f(fy); f(mz); f(id);
+  }
+  /// The arrays a sample file stores (/particles), in file order (record.hpp; fx, fy, mz are not stored: they
+  /// are rebuilt by the next cycle).
+  static auto stored() {
+    using P = Particles;
+    return std::make_tuple(column("id", &P::id, "-", "stable particle id"), column("x", &P::x, "m", "centre x"),
+                           column("y", &P::y, "m", "centre y"), column("radius", &P::r, "m", "radius"),
+                           column("vx", &P::vx, "m/s", "velocity x (half step)"),
+                           column("vy", &P::vy, "m/s", "velocity y (half step)"),
+                           column("omega", &P::w, "rad/s", "angular velocity"), column("theta", &P::theta, "rad", "rotation"),
+                           column("mass", &P::m, "kg", "mass (density-scaled if enabled)"),
+                           column("inertia", &P::I, "kg m^2", "rotational inertia"));
   }
 };
 
@@ -67,6 +80,21 @@ struct Bonds {
   void for_each_array(F&& f) const {
     f(i); f(j); f(rbar0); f(damage); f(rbar); f(area); f(inertia); f(kn); f(ks); f(fn); f(fs); f(mom);
     f(sigma_c); f(tau_c); f(intact); f(mode);
+  }
+  /// The arrays a sample file stores (/bonds), in file order (record.hpp; area and inertia are derived from
+  /// radius and the thickness, update_geometry).
+  static auto stored() {
+    using B = Bonds;
+    return std::make_tuple(
+        column("i", &B::i, "-", "first particle index (row in /particles)"), column("j", &B::j, "-", "second particle index"),
+        column("radius0", &B::rbar0, "m", "intact parallel-bond radius lambda*min(Ri,Rj)"),
+        column("damage", &B::damage, "-", "corrosion damage ratio D_p (paper Eq. 7)"),
+        column("radius", &B::rbar, "m", "current bond radius (1-D_p)*radius0"),
+        column("kn", &B::kn, "Pa/m", "normal stiffness per area kbar_n"), column("ks", &B::ks, "Pa/m", "shear stiffness per area kbar_s"),
+        column("fn", &B::fn, "N", "normal force (compression +)"), column("fs", &B::fs, "N", "shear force"),
+        column("moment", &B::mom, "N m", "bending moment"), column("sigma_c", &B::sigma_c, "Pa", "tensile strength"),
+        column("tau_c", &B::tau_c, "Pa", "shear strength"), column("intact", &B::intact, "-", "1 intact, 0 broken"),
+        column("mode", &B::mode, "-", "crack mode of a broken bond: 1 tensile, 2 shear"));
   }
 };
 

@@ -245,40 +245,61 @@ void write_header(H5Writer& w, const Config& cfg, const std::map<std::string, st
   for (const auto& kv : extra) w.attr("/", kv.first, kv.second);
 }
 
+namespace {
+/// How a value of type M is stored: enums and integers of up to 32 bits as int32, wider integers as int64, the
+/// rest as double.
+template <class M>
+struct Stored {
+  using type = std::conditional_t<std::is_enum_v<M> || (std::is_integral_v<M> && sizeof(M) <= 4), std::int32_t,
+                                  std::conditional_t<std::is_integral_v<M>, std::int64_t, double>>;
+  static hid_t h5() {
+    if constexpr (std::is_same_v<type, std::int32_t>) return H5T_NATIVE_INT32;
+    else if constexpr (std::is_same_v<type, std::int64_t>) return H5T_NATIVE_INT64;
+    else return H5T_NATIVE_DOUBLE;
+  }
+};
+
+/// The stored arrays of a structure of arrays R (R::stored(), record.hpp) as datasets <group>/<name>.
+template <class R>
+void write_columns(H5Writer& w, const std::string& group, const R& soa) {
+  for_each_column<R>([&](const auto& c) {
+    using V = typename std::decay_t<decltype(c)>::type;
+    using S = typename Stored<typename V::value_type>::type;
+    const V& v = soa.*(c.member);
+    if constexpr (std::is_same_v<typename V::value_type, S>) w.dataset(group + "/" + c.name, v, c.units, c.description);
+    else w.dataset(group + "/" + c.name, std::vector<S>(v.begin(), v.end()), c.units, c.description);
+  });
+}
+
+/// The stored arrays of R from <group>/<name>; every one of the first's length, or an error naming it.
+template <class R>
+void read_columns(hid_t f, const std::string& group, R& soa) {
+  std::size_t n = 0;
+  bool first = true;
+  for_each_column<R>([&](const auto& c) {
+    using V = typename std::decay_t<decltype(c)>::type;
+    using E = typename V::value_type;
+    const auto col = read_ds<typename Stored<E>::type>(f, group + "/" + c.name, Stored<E>::h5());
+    if (first) n = col.size();
+    first = false;
+    if (col.size() != n)
+      throw InputError(group + "/" + c.name + ": " + std::to_string(col.size()) + " rows, " + group + " has " + std::to_string(n));
+    soa.*(c.member) = V(col.begin(), col.end());
+  });
+}
+}  // namespace
+
 void write_state(H5Writer& w, const Simulation& sim) {
   const auto& P = sim.particles;
   w.attr("/", "backend", sim.backend());  // engine backend that ran (results do not depend on it)
   w.group("/particles");
   w.attr("/particles", "count", static_cast<std::int64_t>(P.size()));
-  w.dataset("/particles/id", P.id, "-", "stable particle id");
-  w.dataset("/particles/x", P.x, "m", "centre x");
-  w.dataset("/particles/y", P.y, "m", "centre y");
-  w.dataset("/particles/radius", P.r, "m", "radius");
-  w.dataset("/particles/vx", P.vx, "m/s", "velocity x (half step)");
-  w.dataset("/particles/vy", P.vy, "m/s", "velocity y (half step)");
-  w.dataset("/particles/omega", P.w, "rad/s", "angular velocity");
-  w.dataset("/particles/theta", P.theta, "rad", "rotation");
-  w.dataset("/particles/mass", P.m, "kg", "mass (density-scaled if enabled)");
-  w.dataset("/particles/inertia", P.I, "kg m^2", "rotational inertia");
+  write_columns(w, "/particles", P);
   const auto& B = sim.bonds;
   w.group("/bonds");
   w.attr("/bonds", "count", static_cast<std::int64_t>(B.size()));
   w.attr("/bonds", "intact", static_cast<std::int64_t>(B.count_intact()));
-  w.dataset("/bonds/i", B.i, "-", "first particle index (row in /particles)");
-  w.dataset("/bonds/j", B.j, "-", "second particle index");
-  w.dataset("/bonds/radius0", B.rbar0, "m", "intact parallel-bond radius lambda*min(Ri,Rj)");
-  w.dataset("/bonds/damage", B.damage, "-", "corrosion damage ratio D_p (paper Eq. 7)");
-  w.dataset("/bonds/radius", B.rbar, "m", "current bond radius (1-D_p)*radius0");
-  w.dataset("/bonds/kn", B.kn, "Pa/m", "normal stiffness per area kbar_n");
-  w.dataset("/bonds/ks", B.ks, "Pa/m", "shear stiffness per area kbar_s");
-  w.dataset("/bonds/fn", B.fn, "N", "normal force (compression +)");
-  w.dataset("/bonds/fs", B.fs, "N", "shear force");
-  w.dataset("/bonds/moment", B.mom, "N m", "bending moment");
-  w.dataset("/bonds/sigma_c", B.sigma_c, "Pa", "tensile strength");
-  w.dataset("/bonds/tau_c", B.tau_c, "Pa", "shear strength");
-  std::vector<std::int32_t> intact(B.intact.begin(), B.intact.end());
-  w.dataset("/bonds/intact", intact, "-", "1 intact, 0 broken");
-  w.dataset("/bonds/mode", B.mode, "-", "crack mode of a broken bond: 1 tensile, 2 shear");
+  write_columns(w, "/bonds", B);
   w.group("/walls");
   std::vector<double> pos, vel, force;
   std::vector<std::int32_t> active;
@@ -320,18 +341,6 @@ void check_schema_covered(const std::string& table, const std::vector<std::strin
     if (c.source != "logger" && std::find(written.begin(), written.end(), c.name) == written.end())
       throw std::logic_error("data schema: column " + table + "/" + c.name + " is not written by the C++ writer");
 }
-
-/// How a field of type M is stored: integers as int64, enums and int as int32, the rest as double.
-template <class M>
-struct Stored {
-  using type = std::conditional_t<std::is_enum_v<M> || std::is_same_v<M, int>, std::int32_t,
-                                  std::conditional_t<std::is_integral_v<M>, std::int64_t, double>>;
-  static hid_t h5() {
-    if constexpr (std::is_same_v<type, std::int32_t>) return H5T_NATIVE_INT32;
-    else if constexpr (std::is_same_v<type, std::int64_t>) return H5T_NATIVE_INT64;
-    else return H5T_NATIVE_DOUBLE;
-  }
-};
 
 /// The table /<table> of records R, one dataset per field of R::fields() (record.hpp), with the schema's
 /// units and descriptions; every schema column the C++ side writes must be a field (and back).
@@ -556,35 +565,12 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
     Config stored = Config::from_yaml_string(read_str_attr(f, "/", "config"), path + ":/config");
     auto& P = sim.particles;
     P = Particles{};
-    P.id = read_ds<std::int64_t>(f, "/particles/id", H5T_NATIVE_INT64);
-    P.x = read_ds<double>(f, "/particles/x", H5T_NATIVE_DOUBLE);
-    P.y = read_ds<double>(f, "/particles/y", H5T_NATIVE_DOUBLE);
-    P.r = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
-    P.vx = read_ds<double>(f, "/particles/vx", H5T_NATIVE_DOUBLE);
-    P.vy = read_ds<double>(f, "/particles/vy", H5T_NATIVE_DOUBLE);
-    P.w = read_ds<double>(f, "/particles/omega", H5T_NATIVE_DOUBLE);
-    P.theta = read_ds<double>(f, "/particles/theta", H5T_NATIVE_DOUBLE);
-    P.m = read_ds<double>(f, "/particles/mass", H5T_NATIVE_DOUBLE);
-    P.I = read_ds<double>(f, "/particles/inertia", H5T_NATIVE_DOUBLE);
+    read_columns(f, "/particles", P);
     const std::size_t n = P.x.size();
     P.fx.assign(n, 0); P.fy.assign(n, 0); P.mz.assign(n, 0);
     auto& B = sim.bonds;
     B = Bonds{};
-    B.i = read_ds<std::int32_t>(f, "/bonds/i", H5T_NATIVE_INT32);
-    B.j = read_ds<std::int32_t>(f, "/bonds/j", H5T_NATIVE_INT32);
-    B.rbar0 = read_ds<double>(f, "/bonds/radius0", H5T_NATIVE_DOUBLE);
-    B.damage = read_ds<double>(f, "/bonds/damage", H5T_NATIVE_DOUBLE);
-    B.rbar = read_ds<double>(f, "/bonds/radius", H5T_NATIVE_DOUBLE);
-    B.kn = read_ds<double>(f, "/bonds/kn", H5T_NATIVE_DOUBLE);
-    B.ks = read_ds<double>(f, "/bonds/ks", H5T_NATIVE_DOUBLE);
-    B.fn = read_ds<double>(f, "/bonds/fn", H5T_NATIVE_DOUBLE);
-    B.fs = read_ds<double>(f, "/bonds/fs", H5T_NATIVE_DOUBLE);
-    B.mom = read_ds<double>(f, "/bonds/moment", H5T_NATIVE_DOUBLE);
-    B.sigma_c = read_ds<double>(f, "/bonds/sigma_c", H5T_NATIVE_DOUBLE);
-    B.tau_c = read_ds<double>(f, "/bonds/tau_c", H5T_NATIVE_DOUBLE);
-    auto intact = read_ds<std::int32_t>(f, "/bonds/intact", H5T_NATIVE_INT32);
-    B.intact.assign(intact.begin(), intact.end());
-    B.mode = read_ds<std::int32_t>(f, "/bonds/mode", H5T_NATIVE_INT32);
+    read_columns(f, "/bonds", B);
     B.area.resize(B.size());
     B.inertia.resize(B.size());
     for (std::size_t k = 0; k < B.size(); ++k) {
