@@ -41,6 +41,11 @@ import numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+try:
+    from pcc_lab.figures import save_figure
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+    from pcc_lab.figures import save_figure
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -334,7 +339,7 @@ def figure2(binary, out):
              "solution", ha="center", fontsize=8, color="0.3")
     fig.tight_layout(rect=(0, 0.04, 1, 0.93))
     png = os.path.join(out, "fig2_nmr_damage.png")
-    fig.savefig(png)
+    save_figure(fig, png)
     plt.close(fig)
     for s in sols:
         fa, fb = fits.get((s, "change_rate")), fits.get((s, "damage_eq1"))
@@ -400,7 +405,7 @@ def figure7(binary, out, fig6=None):
     ax.legend(loc="upper left")
     fig.tight_layout()
     png = os.path.join(out, "fig7_damage_vs_days.png")
-    fig.savefig(png)
+    save_figure(fig, png)
     plt.close(fig)
     path = os.path.join(out, "fig7_damage_vs_days.csv")
     write_csv(path, ["solution", "days", "bond_damage", "eq9_unclamped"], csv_rows,
@@ -485,7 +490,7 @@ def figure6(agg, out, seeds_text, res_text):
     fig.text(0.5, 0.005, res_text + "; corroded points offset by up to 1.2 d for legibility",
              ha="center", fontsize=7.5, color="0.35")
     png = os.path.join(out, "fig6_peak_vs_days.png")
-    fig.savefig(png)
+    save_figure(fig, png)
     plt.close(fig)
     return {"png": png, "csv": path}
 

@@ -28,6 +28,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+
+try:
+    from pcc_lab.figures import describe_figure, save_figure  # noqa: E402
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+    from pcc_lab.figures import describe_figure, save_figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 MAX_MAPS = 2
@@ -252,28 +258,13 @@ def main(argv=None):
     if a.title:
         fig.suptitle(a.title, fontsize=13)
     fig.tight_layout()
-    fig.savefig(a.output, dpi=150)
+    save_figure(fig, a.output, dpi=150)
     if a.describe:
         with open(a.describe, "w") as fh:
             json.dump(describe_figure(fig), fh, indent=1)
     plt.close(fig)
     return 0
 
-
-def describe_figure(fig):
-    """What each panel draws: its title, its lines (points each) and its collections (items by colour)."""
-    from matplotlib.colors import to_hex
-    panels = []
-    for ax in fig.axes:
-        cols = []
-        for c in ax.collections:
-            n = len(c.get_segments()) if isinstance(c, LineCollection) else len(c.get_offsets())
-            fc = c.get_edgecolor() if isinstance(c, LineCollection) else c.get_facecolor()
-            cols.append({"type": type(c).__name__, "items": int(n),
-                         "color": to_hex(fc[0]) if len(fc) else None})
-        panels.append({"title": ax.get_title(), "xlabel": ax.get_xlabel(), "ylabel": ax.get_ylabel(),
-                       "lines": [int(len(l.get_xdata())) for l in ax.get_lines()], "collections": cols})
-    return {"panels": panels}
 
 
 if __name__ == "__main__":

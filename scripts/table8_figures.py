@@ -19,6 +19,11 @@ import numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+try:
+    from pcc_lab.figures import save_figure
+except ImportError:  # run from the source tree without the workspace sourced
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+    from pcc_lab.figures import save_figure
 import h5py
 
 SOL = ["air", "pH3", "pH5", "pH7", "distilled_water"]
@@ -70,7 +75,7 @@ def main():
     if conf and conf != [""]:
         fig.suptitle("confinement %s MPa" % ", ".join(conf), fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig11_peak_n1_vs_beta%s.png" % sfx), dpi=130)
+    save_figure(fig, os.path.join(out, "fig11_peak_n1_vs_beta%s.png" % sfx), dpi=130)
     plt.close(fig)
     print("wrote", os.path.join(out, "fig11_peak_n1_vs_beta%s.png" % sfx))
     if det:
@@ -146,7 +151,7 @@ def main():
             axk.set_xlabel("x (mm)")
         fig.tight_layout()
         p = os.path.join(out, "fig12_stages_%s%s.png" % (c, sfx))
-        fig.savefig(p, dpi=110)
+        save_figure(fig, p, dpi=110)
         plt.close(fig)
         print("wrote", p)
 
@@ -257,7 +262,7 @@ def first_crack_figure(dirn, path, seed, ncracks=20):
             drawn += 1
     fig.suptitle("first %d load cracks near the flaws (tensile red, shear black, flaws blue), seed %d" % (ncracks, seed), fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     print("wrote", path, "(%d of 6 panels)" % drawn)
 

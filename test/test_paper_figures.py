@@ -31,6 +31,9 @@ EXPECTED_CONDS = [("air", 0)] + [(s, d) for s in SOLUTIONS for d in (20, 40, 60)
 
 
 
+# every figure script writes <png>.json beside each PNG: what it draws (src/pcc_lab/figures.py), checked below
+os.environ["PCC_FIGURE_DESCRIBE"] = "1"
+
 def run(args, timeout=300):
     t0 = time.time()
     p = subprocess.run([PY, SCRIPT] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -90,6 +93,18 @@ def main():
         check("first run simulated 13", "reused 0 runs, ran 13 new" in p.stdout, p.stdout[-300:])
         for png in ("fig2_nmr_damage.png", "fig6_peak_vs_days.png", "fig7_damage_vs_days.png"):
             check(png + " is a non-trivial PNG", is_png(os.path.join(out, png)))
+        # what the figures draw (<png>.json, src/pcc_lab/figures.py), not only that a PNG exists
+        def panels(png):
+            path = os.path.join(out, png + ".json")
+            return json.load(open(path))["panels"] if os.path.isfile(path) else []
+        f2, f6, f7 = panels("fig2_nmr_damage.png"), panels("fig6_peak_vs_days.png"), panels("fig7_damage_vs_days.png")
+        check("Fig. 2: two panels, each 4 solutions' Eq. 2 fit (121 points) and 3 Table 2 points",
+              len(f2) == 2 and all(p["lines"].count(121) == 4 and p["lines"].count(3) == 4 for p in f2), str(f2)[:400])
+        check("Fig. 6: two panels (peak, E), each 4 solutions over 0 + 3 periods with error bars",
+              len(f6) == 2 and all(p["lines"].count(4) >= 4 and
+                                   sum(1 for c in p["collections"] if c["items"] == 4) == 4 for p in f6), str(f6)[:400])
+        check("Fig. 7: D_p(t) of the 4 solutions (91 points each)",
+              len(f7) >= 1 and f7[0]["lines"].count(91) >= 4, str(f7)[:400])
         for name in ("fig2_nmr_damage.csv", "fig6_peak_vs_days.csv", "fig7_damage_vs_days.csv",
                      "table4_comparison.csv", "table4_comparison.md", "figures.json"):
             path = os.path.join(out, name)

@@ -26,6 +26,9 @@ TINY = ["sample.width=0.016", "sample.height=0.032", "sample.rmin=0.0004", "test
 
 
 
+# every figure script writes <png>.json beside each PNG: what it draws (src/pcc_lab/figures.py), checked below
+os.environ["PCC_FIGURE_DESCRIBE"] = "1"
+
 def is_png(path, min_bytes=20000):
     try:
         with open(path, "rb") as f:
@@ -99,6 +102,21 @@ def main():
         for n in ("fig11_peak_n1_vs_beta.png", "fig12_stages_air_beta45_seed1.png", "fig12_stages_pH3_beta105_seed2.png",
                   "fig10_first_cracks.png"):
             check(n, is_png(os.path.join(fig, n)))
+        # what the figures draw (<png>.json, src/pcc_lab/figures.py)
+        if os.environ.get("PCC_KEEP_DESCRIBE"):
+            shutil.copytree(fig, os.environ["PCC_KEEP_DESCRIBE"], dirs_exist_ok=True)
+        d11 = json.load(open(os.path.join(fig, "fig11_peak_n1_vs_beta.png.json")))["panels"]
+        check("Fig. 11: peak and n1 panels, each 5 solutions over the 3 bridge angles",
+              len(d11) >= 2 and all(p["lines"].count(3) >= 5 for p in d11[:2]), str(d11)[:500])
+        d12 = json.load(open(os.path.join(fig, "fig12_stages_air_beta45_seed1.png.json")))["panels"]
+        stage_ok = []
+        for p in d12:  # "initiation: 0 T / 3 S": at least that many cracks (2-point segments) drawn in the panel
+            t = p["title"].split(":")
+            if len(t) == 2 and t[0] in ("initiation", "secondary", "failure"):
+                nt, ns = int(t[1].split("T")[0]), int(t[1].split("/")[1].split("S")[0])
+                stage_ok.append(p["lines"].count(2) >= nt + ns)
+        check("Fig. 12: three stage panels, each drawing its T + S cracks", len(stage_ok) == 3 and all(stage_ok),
+              str([(p["title"], p["lines"].count(2)) for p in d12]))
         cd = list(csv.DictReader(open(os.path.join(fig, "table8_details.csv"))))
         check("table8_details.csv (per case): 15 cases with 95 % confidence intervals",
               len(cd) == 15 and all(k in cd[0] for k in ("peak_ci95_mpa", "n1_ci95", "first_tip_crack_mean_mpa",
