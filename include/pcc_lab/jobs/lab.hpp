@@ -52,6 +52,15 @@ struct LabRecord {
   double probe_damage_eq1 = std::numeric_limits<double>::quiet_NaN();
   std::string sample_file;  ///< the saved sample the lab started from ('' after genesis)
   bool treated() const { return solution != "air" && days > 0; }
+  /// The scalar fields of the record's JSON, in order (record.hpp); the flaws follow as a list.
+  static constexpr auto fields() {
+    using R = LabRecord;
+    return std::make_tuple(field("solution", &R::solution), field("days", &R::days), field("bond_damage", &R::bond_damage),
+                           field("corrosion_cracks", &R::corrosion_cracks), field("warnings", &R::warnings),
+                           field("probe_porosity_before", &R::probe_porosity_before),
+                           field("probe_porosity_after", &R::probe_porosity_after),
+                           field("probe_damage_eq1", &R::probe_damage_eq1));
+  }
   nlohmann::ordered_json to_json() const;
   static LabRecord from_json(const nlohmann::ordered_json& j);  ///< throws InputError on a malformed record
 };

@@ -32,14 +32,7 @@ double num_or_nan(const nlohmann::ordered_json& v) { return v.is_number() ? v.ge
 
 nlohmann::ordered_json LabRecord::to_json() const {
   nlohmann::ordered_json j;
-  j["solution"] = solution;
-  j["days"] = days;
-  j["bond_damage"] = bond_damage;
-  j["corrosion_cracks"] = corrosion_cracks;
-  j["warnings"] = warnings;
-  j["probe_porosity_before"] = probe_porosity_before;  // NaN -> null
-  j["probe_porosity_after"] = probe_porosity_after;
-  j["probe_damage_eq1"] = probe_damage_eq1;
+  for_each_field<LabRecord>([&](const auto& fd) { j[fd.name] = this->*(fd.member); });  // NaN -> null
   j["flaws"] = nlohmann::ordered_json::array();
   for (const auto& f : flaws)
     j["flaws"].push_back({{"cx", f.cx}, {"cy", f.cy}, {"length", f.length}, {"aperture", f.aperture}, {"angle", f.angle}});
@@ -50,14 +43,14 @@ nlohmann::ordered_json LabRecord::to_json() const {
 LabRecord LabRecord::from_json(const nlohmann::ordered_json& j) {
   LabRecord r;
   try {
-    r.solution = j.at("solution").get<std::string>();
-    r.days = j.at("days").get<double>();
-    r.bond_damage = j.at("bond_damage").get<double>();
-    r.corrosion_cracks = j.at("corrosion_cracks").get<std::int64_t>();
-    r.warnings = j.value("warnings", std::vector<std::string>{});
-    r.probe_porosity_before = num_or_nan(j.value("probe_porosity_before", nlohmann::ordered_json()));
-    r.probe_porosity_after = num_or_nan(j.value("probe_porosity_after", nlohmann::ordered_json()));
-    r.probe_damage_eq1 = num_or_nan(j.value("probe_damage_eq1", nlohmann::ordered_json()));
+    for (const char* k : {"solution", "days", "bond_damage", "corrosion_cracks"})  // the treatment: required
+      if (!j.contains(k)) throw InputError(std::string("lab record: no '") + k + "'");
+    for_each_field<LabRecord>([&](const auto& fd) {
+      using M = typename std::decay_t<decltype(fd)>::type;
+      if (!j.contains(fd.name)) return;  // the others keep their defaults
+      if constexpr (std::is_same_v<M, double>) r.*(fd.member) = num_or_nan(j.at(fd.name));  // null -> NaN
+      else r.*(fd.member) = j.at(fd.name).template get<M>();
+    });
     for (const auto& f : j.value("flaws", nlohmann::ordered_json::array())) {
       Flaw fl;
       fl.cx = f.at("cx").get<double>();
