@@ -23,12 +23,17 @@ mutations=(
   "genesis_stress_servo_mean|src/core/lab/genesis.cpp|s/      const double sm = 0.5 \* (sa + sl);/      const double sm = 0.505 * (sa + sl);/"
 )
 echo "mutation,applied,failed_tests" > "$work/mutations.csv"
+# the unmutated baseline first: every listed test must pass, or the table means nothing
+cmake --build "$build" -j"$(nproc)" >"$work/baseline.build.log" 2>&1
+(cd "$build" && ctest -j"$(nproc)" -LE "heavy|slow|ros" -E "genesis_seeds|genesis_zoo|install_space|paper_figures|table8_figures" >"$work/baseline.ctest.log" 2>&1) || true
+base_failed=$(grep -E '^\s+[0-9]+ - ' "$work/baseline.ctest.log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ' ')
+echo "baseline (no mutation),-,${base_failed:-NONE}" >> "$work/mutations.csv"
 for m in "${mutations[@]}"; do
   IFS='|' read -r name file expr <<< "$m"
   f="$work/src/$file"
   cp "$f" "$f.orig"
   sed -i "$expr" "$f"
-  if cmp -s "$f" "$f.orig"; then echo "$name,no,(the pattern did not match)" >> "$work/mutations.csv"; mv "$f.orig" "$f"; continue; fi
+  if cmp -s "$f" "$f.orig"; then echo "$name,no,(the pattern did not match)" >> "$work/mutations.csv"; mv "$f.orig" "$f"; touch "$f"; continue; fi
   echo "[mutation] $name" >&2
   if ! cmake --build "$build" -j"$(nproc)" >"$work/$name.build.log" 2>&1; then
     echo "$name,yes,(build failed)" >> "$work/mutations.csv"
@@ -38,6 +43,7 @@ for m in "${mutations[@]}"; do
     echo "$name,yes,${failed:-NONE}" >> "$work/mutations.csv"
   fi
   mv "$f.orig" "$f"
+  touch "$f"  # newer than the objects built from the mutation: the next build restores the original
 done
 cmake --build "$build" -j"$(nproc)" >/dev/null 2>&1 || true
 cat "$work/mutations.csv"
