@@ -26,7 +26,7 @@ echo "mutation,applied,failed_tests" > "$work/mutations.csv"
 # the unmutated baseline first: every listed test must pass, or the table means nothing
 cmake --build "$build" -j"$(nproc)" >"$work/baseline.build.log" 2>&1
 (cd "$build" && ctest -j"$(nproc)" -LE "heavy|slow|ros" -E "genesis_seeds|genesis_zoo|install_space|paper_figures|table8_figures" >"$work/baseline.ctest.log" 2>&1) || true
-base_failed=$(grep -E '^\s+[0-9]+ - ' "$work/baseline.ctest.log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ' ')
+base_failed=$(grep -E '^\s+[0-9]+ - ' "$work/baseline.ctest.log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ' ' || true)
 echo "baseline (no mutation),-,${base_failed:-NONE}" >> "$work/mutations.csv"
 for m in "${mutations[@]}"; do
   IFS='|' read -r name file expr <<< "$m"
@@ -39,7 +39,7 @@ for m in "${mutations[@]}"; do
     echo "$name,yes,(build failed)" >> "$work/mutations.csv"
   else
     (cd "$build" && ctest -j"$(nproc)" -LE "heavy|slow|ros" -E "genesis_seeds|genesis_zoo|install_space|paper_figures|table8_figures" >"$work/$name.ctest.log" 2>&1) || true
-    failed=$(grep -E '^\s+[0-9]+ - ' "$work/$name.ctest.log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ' ')
+    failed=$(grep -E '^\s+[0-9]+ - ' "$work/$name.ctest.log" | sed -E 's/^\s+[0-9]+ - ([^ ]+).*/\1/' | tr '\n' ' ' || true)
     echo "$name,yes,${failed:-NONE}" >> "$work/mutations.csv"
   fi
   mv "$f.orig" "$f"
