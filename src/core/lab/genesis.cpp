@@ -155,12 +155,9 @@ struct GenesisRun {
       ctl.report = [&](const Fix& f, const Simulation&) { progress("genesis", f0 + (f1 - f0) * f.fraction(), f.detail()); };
     steps += run_fix(sim, st, ctl);
   }
-  /// n cycles with an optional action before each.
-  void settle(std::int64_t n, std::function<void(std::int64_t)> act = {}) {
-    Stage st;
-    st.go = [n](std::int64_t k) { return k < n; };
-    st.act = std::move(act);
-    st.planned = n;
+  /// n cycles with an optional action before each (the engine's CycleFix).
+  void settle(std::int64_t n, std::function<void(Simulation&)> act = {}) {
+    CycleFix st("genesis", n, std::move(act));
     steps += run_fix(sim, st);
   }
 
@@ -386,7 +383,7 @@ struct GenesisRun {
         install_bonds(sim, cfg.material, cfg.genesis.bond_gap * cfg.sample.rmin, mix_seed(cfg.seed, 1)));
     if (progress) progress("genesis", 0.75, "bonds installed");
     sim.update_timestep();
-    settle(recipe.relax_steps, [&](std::int64_t) { sim.servo_walls(recipe.relax_stress, recipe.relax_stress); });
+    settle(recipe.relax_steps, [&](Simulation& s) { s.servo_walls(recipe.relax_stress, recipe.relax_stress); });
     for (auto& w : sim.walls) w.vel = 0;
   }
 
