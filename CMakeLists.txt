@@ -148,6 +148,12 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     target_include_directories(test_${t} PRIVATE ${HDF5_INCLUDE_DIRS})  # test_io reads files with the C API
     add_test(NAME unit_${t} COMMAND test_${t})
   endforeach()
+  # the ROS messages carry every record field by name (src/ros/record_msg.hpp)
+  add_executable(test_lab_msgs test/test_lab_msgs.cpp src/ros/lab_msgs.cpp)
+  target_include_directories(test_lab_msgs PRIVATE ${catkin_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/src/ros)
+  target_link_libraries(test_lab_msgs pcc_core ${catkin_LIBRARIES} GTest::gtest GTest::gtest_main)
+  add_dependencies(test_lab_msgs ${PROJECT_NAME}_generate_messages_cpp)
+  add_test(NAME unit_lab_msgs COMMAND test_lab_msgs)
   set_tests_properties(unit_biaxial PROPERTIES LABELS "regression")
   # the quasi-static check runs as its own (slower) test
   set_tests_properties(unit_biaxial PROPERTIES ENVIRONMENT "GTEST_FILTER=-BiaxialSlow.*")

@@ -3,17 +3,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
-
-#include <limits>
-#include <algorithm>
-#include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <thread>
 #include <filesystem>
 #include <sstream>
 
 #include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/jobs/app.hpp"
+#include "record_msg.hpp"
 
 namespace pcc_ros {
 
@@ -69,16 +67,7 @@ pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq
   m.header.stamp = ros::Time::now();
   m.header.frame_id = frame;
   m.seq_no = seq;
-  m.step = s.step;
-  m.time = s.time;
-  m.axial_strain = s.axial_strain;
-  m.lateral_strain = s.lateral_strain;
-  m.volumetric_strain = s.volumetric_strain;
-  m.axial_stress = s.axial_stress;
-  m.lateral_stress = s.lateral_stress;
-  m.deviatoric_stress = s.deviatoric_stress;
-  m.tensile_cracks = s.tensile_cracks;
-  m.shear_cracks = s.shear_cracks;
+  fill_from_record(s, m);  // every descriptor field, by name (record_msg.hpp)
   return m;
 }
 
@@ -132,17 +121,7 @@ pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const st
   m.header.stamp = ros::Time::now();
   m.header.frame_id = frame;
   m.seq_no = seq;
-  m.step = e.step;
-  m.time = e.time;
-  m.axial_strain = e.axial_strain;
-  m.axial_stress = e.axial_stress;
-  m.x = e.x;
-  m.y = e.y;
-  m.orientation = e.orientation;
-  m.size = e.size;
-  m.mode = static_cast<uint8_t>(e.mode);
-  m.cause = static_cast<uint8_t>(e.cause);
-  m.bond_id = e.bond;
+  fill_from_record(e, m);  // every descriptor field, by name (record_msg.hpp)
   return m;
 }
 

@@ -5,7 +5,8 @@
 // {x, y, vx, vy, w, r, 0, 0} (one cache line); resultants a record of 4 doubles {fx, fy, mz, scratch}.
 // The helpers turn 8 pairs of records into rows (one value per lane) and 8 lanes' results back into
 // per-particle records, added lane by lane in link order. The laws are the templates of contact_law.hpp
-// on V8 (no FMA: the arithmetic equals the scalar backend's bit for bit); only the data movement and a
+// on V8 (no FMA: the arithmetic equals the scalar backend's bit for bit), applied by the one link driver
+// (link_driver.hpp); only the data movement (Move512, the pipelined loads and the scatter) and a
 // conservative skip of the exact breakage check are this file's own.
 #include <immintrin.h>
 
@@ -13,7 +14,7 @@
 
 #include "engine_lists.hpp"
 #include "integrate_kernel.hpp"
-#include "pcc_lab/engine/contact_law.hpp"
+#include "link_driver.hpp"
 
 // GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(): false -Wmaybe-uninitialized alarms
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -51,6 +52,8 @@ inline M8 operator!(M8 a) { return {static_cast<__mmask8>(~a.m)}; }
 inline V8 vselect(M8 m, V8 a, V8 b) { return V8(_mm512_mask_blend_pd(m.m, b.v, a.v)); }
 inline unsigned mbits(M8 m) { return m.m; }
 inline M8 mk(unsigned b) { return {static_cast<__mmask8>(b)}; }
+inline unsigned vbits(M8 m) { return m.m; }  // the link driver's mask names (link_driver.hpp)
+inline M8 vmask(V8, unsigned b) { return mk(b); }
 
 // ---------------------------------------------------------------- data movement
 /// Rows of 8 item pairs (a, b): differences b - a of x, y, vx, vy, and the two ends' w and r.
@@ -198,48 +201,56 @@ inline __attribute__((always_inline)) unsigned intact_lanes(const LinkChunk& C, 
   return lb;
 }
 
-/// The parallel bonds of the intact lanes lb (P&C 2004 Eq. 3-6 through contact_law.hpp): force increments,
-/// the breakage check (exact only where a lane passes the chunk's limits), the stored state, the breaks, and
-/// the link totals fnt, fst, mom. Returns the lanes whose bond holds.
-inline __attribute__((always_inline)) unsigned bond_lanes(const LinkChunk& C, const LinkCold& K, const PairKinematicsT<V8>& k,
-                                                          unsigned lb, const V8& h, double* __restrict bfn,
-                                                          double* __restrict bfs, double* __restrict bmom, V8& fnt, V8& fst,
-                                                          V8& mom, std::vector<BondBreak>& broken) {
-  const unsigned bm = C.bmask;
-  const V8 zero(0.0);
-  const V8 fn0(load_state(bfn, bm, C.kb0, C.bcompact, K.kb));
-  const V8 fs0(load_state(bfs, bm, C.kb0, C.bcompact, K.kb));
-  const V8 m0(load_state(bmom, bm, C.kb0, C.bcompact, K.kb));
-  V8 fn = fn0, fs = fs0, mo = m0;
-  parallel_bond_increment(k.vn, k.vs, k.dw, h, V8(_mm512_load_pd(C.knA)), V8(_mm512_load_pd(C.ksA)),
-                          V8(_mm512_load_pd(C.knI)), fn, fs, mo);
-  // Eq. 6. Lanes within the chunk's limits cannot break; the exact check runs only where one is reached.
-  __mmask8 safe = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), _mm512_abs_pd(mo.v),
-                                          _mm512_set1_pd(C.mom_lim), _CMP_LE_OQ);
-  safe = _mm512_mask_cmp_pd_mask(safe, fn.v, _mm512_set1_pd(C.fn_lim), _CMP_GE_OQ);
-  safe = _mm512_mask_cmp_pd_mask(safe, _mm512_abs_pd(fs.v), _mm512_set1_pd(C.fs_lim), _CMP_LE_OQ);
-  const unsigned cand = lb & ~static_cast<unsigned>(safe);
-  unsigned ten = 0, brk = 0;
-  if (__builtin_expect(cand != 0, 0)) {
-    V8 sig, tau;
-    bond_stresses_law(fn, fs, mo, V8(_mm512_load_pd(K.ia)), V8(_mm512_load_pd(K.roi)), sig, tau);
-    ten = lb & mbits(bond_breaks_tensile(sig, V8(_mm512_load_pd(K.sc))));
-    brk = ten | (lb & mbits(bond_breaks_shear(tau, V8(_mm512_load_pd(K.tc)))));
+/// The data movement of one chunk for the link driver (link_driver.hpp): packed loads and stores of the
+/// pair and bond state (contiguous or gathered), and a conservative skip of the exact breakage check.
+struct Move512 {
+  const LinkChunk& C;
+  const LinkCold& K;
+  double* __restrict pfs;
+  double* __restrict pfn;
+  double* __restrict bfn;
+  double* __restrict bfs;
+  double* __restrict bmom;
+  std::vector<BondBreak>& broken;
+  V8 kn() const { return V8(_mm512_load_pd(C.kn)); }
+  V8 ks() const { return V8(_mm512_load_pd(C.ks)); }
+  V8 knA() const { return V8(_mm512_load_pd(C.knA)); }
+  V8 ksA() const { return V8(_mm512_load_pd(C.ksA)); }
+  V8 knI() const { return V8(_mm512_load_pd(C.knI)); }
+  V8 ia() const { return V8(_mm512_load_pd(K.ia)); }
+  V8 roi() const { return V8(_mm512_load_pd(K.roi)); }
+  V8 sc() const { return V8(_mm512_load_pd(K.sc)); }
+  V8 tc() const { return V8(_mm512_load_pd(K.tc)); }
+  V8 pair_fs() const { return V8(load_state(pfs, C.pmask, C.kp0, C.pcompact, K.kp)); }
+  void store_pair(const V8& fs, const V8& fn) const {
+    store_state(pfs, C.pmask, C.kp0, C.pcompact, K.kp, fs.v);
+    store_state(pfn, C.pmask, C.kp0, C.pcompact, K.kp, fn.v);
   }
-  const unsigned keep = lb & ~brk;
-  const M8 kk = mk(keep);
-  store_state(bfn, bm, C.kb0, C.bcompact, K.kb, vselect(kk, fn, fn0).v);
-  store_state(bfs, bm, C.kb0, C.bcompact, K.kb, vselect(kk, fs, fs0).v);
-  store_state(bmom, bm, C.kb0, C.bcompact, K.kb, vselect(kk, mo, m0).v);
-  if (__builtin_expect(brk != 0, 0)) {
-    for (int l = 0; l < 8; ++l)
-      if ((brk >> l) & 1u) add_break(broken, lane_bond(C, K, l), ((ten >> l) & 1u) ? CrackMode::tensile : CrackMode::shear);
+  void bond_state(V8& fn, V8& fs, V8& mo) const {
+    fn = V8(load_state(bfn, C.bmask, C.kb0, C.bcompact, K.kb));
+    fs = V8(load_state(bfs, C.bmask, C.kb0, C.bcompact, K.kb));
+    mo = V8(load_state(bmom, C.bmask, C.kb0, C.bcompact, K.kb));
   }
-  fnt = vselect(kk, fnt + fn, fnt);
-  fst = vselect(kk, fst + fs, fst);
-  mom = vselect(kk, mo, zero);
-  return keep;
-}
+  /// Eq. 6: lanes within the chunk's limits cannot break; the exact check runs only where one is reached.
+  unsigned break_candidates(unsigned lb, const V8& fn, const V8& fs, const V8& mo) const {
+    __mmask8 safe = _mm512_mask_cmp_pd_mask(static_cast<__mmask8>(lb), _mm512_abs_pd(mo.v),
+                                            _mm512_set1_pd(C.mom_lim), _CMP_LE_OQ);
+    safe = _mm512_mask_cmp_pd_mask(safe, fn.v, _mm512_set1_pd(C.fn_lim), _CMP_GE_OQ);
+    safe = _mm512_mask_cmp_pd_mask(safe, _mm512_abs_pd(fs.v), _mm512_set1_pd(C.fs_lim), _CMP_LE_OQ);
+    return lb & ~static_cast<unsigned>(safe);
+  }
+  void store_bond(unsigned keep, unsigned brk, unsigned ten, const V8& fn, const V8& fs, const V8& mo, const V8& fn0,
+                  const V8& fs0, const V8& m0) {
+    const M8 kk = mk(keep);
+    store_state(bfn, C.bmask, C.kb0, C.bcompact, K.kb, vselect(kk, fn, fn0).v);
+    store_state(bfs, C.bmask, C.kb0, C.bcompact, K.kb, vselect(kk, fs, fs0).v);
+    store_state(bmom, C.bmask, C.kb0, C.bcompact, K.kb, vselect(kk, mo, m0).v);
+    if (__builtin_expect(brk != 0, 0)) {
+      for (int l = 0; l < 8; ++l)
+        if ((brk >> l) & 1u) add_break(broken, lane_bond(C, K, l), ((ten >> l) & 1u) ? CrackMode::tensile : CrackMode::shear);
+    }
+  }
+};
 
 }  // namespace
 
@@ -289,23 +300,10 @@ void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector
       }
       return;
     }
-    const PairKinematicsT<V8>& k = f.k;
-    V8 fnt = zero, fst = zero, mom = zero;  // link totals: normal force, shear force, bond moment
-    unsigned on = 0;
-    if (pm) {
-      on = touch & mbits(in_contact(k.overlap));
-      V8 fn, fs(load_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp));
-      linear_contact_law(mk(on), k.overlap, k.vs, h, V8(_mm512_load_pd(C.kn)), V8(_mm512_load_pd(C.ks)), mu, fn, fs);
-      store_state(pfs, pm, C.kp0, C.pcompact, cold[c].kp, fs.v);
-      store_state(pfn, pm, C.kp0, C.pcompact, cold[c].kp, fn.v);
-      fnt = fn;
-      fst = fs;
-    }
-    const unsigned keep = lb ? bond_lanes(C, cold[c], k, lb, h, bfn, bfs, bmom, fnt, fst, mom, broken) : 0u;
-    const unsigned act = on | keep;
-    if (!act) return;
+    Move512 mv{C, cold[c], pfs, pfn, bfn, bfs, bmom, broken};
     V8 fx, fy, ma, mb;
-    link_resultant(fnt, fst, mom, k, fx, fy, ma, mb);
+    const unsigned act = link_group(mv, f.k, pm, touch, lb, h, mu, fx, fy, ma, mb);
+    if (!act) return;
     // idle lanes add exact zeros (no branch per lane)
     const M8 ka = mk(act);
     lane_records(vselect(ka, fx, zero).v, vselect(ka, fy, zero).v, vselect(ka, ma, zero).v, vselect(ka, mb, zero).v,

@@ -1,7 +1,8 @@
 // pcc_lab core: the link kernel written once over a pack type V of W lanes (W = 1: V = double, the scalar
 // backend; W = 4: simd::V4, the AVX2 backend). Private to the engine. The laws are the templates of
-// contact_law.hpp; this file only moves data: it reads each group of W lanes of a chunk into packs,
-// applies the laws and adds the resultants to the particles lane by lane, in link order.
+// contact_law.hpp, applied by the one link driver (link_driver.hpp); this file only moves data: it reads
+// each group of W lanes of a chunk into packs and adds the resultants to the particles lane by lane, in
+// link order.
 //
 // V needs, beside the arithmetic of contact_law.hpp: static V::load(const double*) (aligned, W lanes) and
 // V::lanes(const double*) (W values just stored),
@@ -10,7 +11,7 @@
 #include <vector>
 
 #include "engine_lists.hpp"
-#include "pcc_lab/engine/contact_law.hpp"
+#include "link_driver.hpp"
 
 namespace pcc {
 namespace detail {
@@ -34,9 +35,65 @@ template <>
 inline double vlanes_as<double>(const double* p) {
   return *p;
 }
-inline void vstore(double* p, double v) { *p = v; }
-inline unsigned vbits(bool m) { return m ? 1u : 0u; }
-inline bool vmask(double, unsigned bits) { return (bits & 1u) != 0; }
+
+/// The data movement of one group of W lanes for the link driver (link_driver.hpp): lane by lane gathers
+/// and scatters through the chunk's item indices.
+template <class V, int W>
+struct GenericMove {
+  const LinkArgs& a;
+  const LinkChunk& C;
+  const LinkCold& K;
+  int g;
+  unsigned pm, bm;
+  const std::int32_t* kp;
+  const std::int32_t* kb;
+  std::vector<BondBreak>& broken;
+  alignas(64) double s0[W], s1[W], s2[W];
+  V kn() const { return vload_as<V>(C.kn + g); }
+  V ks() const { return vload_as<V>(C.ks + g); }
+  V knA() const { return vload_as<V>(C.knA + g); }
+  V ksA() const { return vload_as<V>(C.ksA + g); }
+  V knI() const { return vload_as<V>(C.knI + g); }
+  V ia() const { return vload_as<V>(K.ia + g); }
+  V roi() const { return vload_as<V>(K.roi + g); }
+  V sc() const { return vload_as<V>(K.sc + g); }
+  V tc() const { return vload_as<V>(K.tc + g); }
+  V pair_fs() {
+    for (int q = 0; q < W; ++q) s0[q] = ((pm >> q) & 1u) ? a.pair_fs[kp[q]] : 0.0;
+    return vlanes_as<V>(s0);
+  }
+  void store_pair(const V& fs, const V& fn) {
+    vstore(s0, fs);
+    vstore(s1, fn);
+    for (int q = 0; q < W; ++q)
+      if ((pm >> q) & 1u) { a.pair_fs[kp[q]] = s0[q]; a.pair_fn[kp[q]] = s1[q]; }
+  }
+  void bond_state(V& fn, V& fs, V& mo) {
+    for (int q = 0; q < W; ++q) {
+      const bool in = (bm >> q) & 1u;
+      s0[q] = in ? a.bond_fn[kb[q]] : 0.0;
+      s1[q] = in ? a.bond_fs[kb[q]] : 0.0;
+      s2[q] = in ? a.bond_mom[kb[q]] : 0.0;
+    }
+    fn = vlanes_as<V>(s0);
+    fs = vlanes_as<V>(s1);
+    mo = vlanes_as<V>(s2);
+  }
+  unsigned break_candidates(unsigned lb, const V&, const V&, const V&) const { return lb; }  // the exact check always
+  void store_bond(unsigned keep, unsigned brk, unsigned ten, const V& fn, const V& fs, const V& mo, const V&, const V&,
+                  const V&) {
+    vstore(s0, fn);
+    vstore(s1, fs);
+    vstore(s2, mo);
+    for (int q = 0; q < W; ++q) {
+      if ((keep >> q) & 1u) {
+        a.bond_fn[kb[q]] = s0[q]; a.bond_fs[kb[q]] = s1[q]; a.bond_mom[kb[q]] = s2[q];
+      } else if ((brk >> q) & 1u) {
+        add_break(broken, kb[q], ((ten >> q) & 1u) ? CrackMode::tensile : CrackMode::shear);
+      }
+    }
+  }
+};
 
 template <class V, int W>
 void links_generic(const LinkArgs& a, std::size_t c0, std::size_t c1, std::vector<BondBreak>& broken) {
@@ -44,7 +101,7 @@ void links_generic(const LinkArgs& a, std::size_t c0, std::size_t c1, std::vecto
   constexpr unsigned kAll = (1u << W) - 1;
   const double* P = a.P;
   double* F = a.F;
-  const V h(a.dt), mu(a.mu), zero(0.0);
+  const V h(a.dt), mu(a.mu);
   for (std::size_t c = c0; c < c1; ++c) {
     const LinkChunk& C = a.chunks[c];
     const LinkCold& K = a.cold[c];
@@ -79,56 +136,10 @@ void links_generic(const LinkArgs& a, std::size_t c0, std::size_t c1, std::vecto
       const V d = pair_distance(d2);
       const PairKinematicsT<V> kin = pair_kinematics(dx, dy, d, Ra, Rb, vlanes_as<V>(vxb) - vlanes_as<V>(vxa),
                                                      vlanes_as<V>(vyb) - vlanes_as<V>(vya), vlanes_as<V>(wa), vlanes_as<V>(wb));
-      V fnt = zero, fst = zero, mom = zero;  // link totals: normal force, shear force, bond moment
-      unsigned on = 0;
-      alignas(64) double s0[W], s1[W], s2[W];
-      if (pm) {
-        on = touch & vbits(in_contact(kin.overlap));
-        for (int q = 0; q < W; ++q) s0[q] = ((pm >> q) & 1u) ? a.pair_fs[kp[q]] : 0.0;
-        V fn, fs = vlanes_as<V>(s0);
-        linear_contact_law(vmask(zero, on), kin.overlap, kin.vs, h, vload_as<V>(C.kn + g), vload_as<V>(C.ks + g), mu, fn, fs);
-        vstore(s0, fs);
-        vstore(s1, fn);
-        for (int q = 0; q < W; ++q)
-          if ((pm >> q) & 1u) { a.pair_fs[kp[q]] = s0[q]; a.pair_fn[kp[q]] = s1[q]; }
-        fnt = fn;
-        fst = fs;
-      }
-      unsigned keep = 0;
-      if (lb) {
-        for (int q = 0; q < W; ++q) {
-          const bool in = (bm >> q) & 1u;
-          s0[q] = in ? a.bond_fn[kb[q]] : 0.0;
-          s1[q] = in ? a.bond_fs[kb[q]] : 0.0;
-          s2[q] = in ? a.bond_mom[kb[q]] : 0.0;
-        }
-        V fn = vlanes_as<V>(s0), fs = vlanes_as<V>(s1), mo = vlanes_as<V>(s2);
-        parallel_bond_increment(kin.vn, kin.vs, kin.dw, h, vload_as<V>(C.knA + g), vload_as<V>(C.ksA + g), vload_as<V>(C.knI + g),
-                                fn, fs, mo);
-        V sig, tau;
-        bond_stresses_law(fn, fs, mo, vload_as<V>(K.ia + g), vload_as<V>(K.roi + g), sig, tau);
-        const unsigned ten = lb & vbits(bond_breaks_tensile(sig, vload_as<V>(K.sc + g)));
-        const unsigned brk = ten | (lb & vbits(bond_breaks_shear(tau, vload_as<V>(K.tc + g))));
-        keep = lb & ~brk;
-        vstore(s0, fn);
-        vstore(s1, fs);
-        vstore(s2, mo);
-        for (int q = 0; q < W; ++q) {
-          if ((keep >> q) & 1u) {
-            a.bond_fn[kb[q]] = s0[q]; a.bond_fs[kb[q]] = s1[q]; a.bond_mom[kb[q]] = s2[q];
-          } else if ((brk >> q) & 1u) {
-            add_break(broken, kb[q], ((ten >> q) & 1u) ? CrackMode::tensile : CrackMode::shear);
-          }
-        }
-        const auto kk = vmask(zero, keep);
-        fnt = vselect(kk, fnt + fn, fnt);
-        fst = vselect(kk, fst + fs, fst);
-        mom = vselect(kk, mo, zero);
-      }
-      const unsigned act = on | keep;
-      if (!act) continue;
+      GenericMove<V, W> mv{a, C, K, g, pm, bm, kp, kb, broken, {}, {}, {}};
       V fx, fy, ma, mb;
-      link_resultant(fnt, fst, mom, kin, fx, fy, ma, mb);
+      const unsigned act = link_group(mv, kin, pm, touch, lb, h, mu, fx, fy, ma, mb);
+      if (!act) continue;
       alignas(64) double ofx[W], ofy[W], oma[W], omb[W];
       vstore(ofx, fx); vstore(ofy, fy); vstore(oma, ma); vstore(omb, mb);
       for (int q = 0; q < W; ++q) {
