@@ -55,6 +55,7 @@ add_library(pcc_core
   src/core/engine/model.cpp
   src/core/engine/neighbor.cpp
   src/core/engine/simulation.cpp
+  src/core/engine/servo.cpp
   src/core/engine/fix.cpp
   src/core/engine/backend_scalar.cpp
   src/core/pcc/corrosion.cpp

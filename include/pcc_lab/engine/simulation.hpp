@@ -15,7 +15,8 @@
 // thread count (test: ThreadCount.* in test_engine.cpp).
 // Backends: stages 2-5 run on the engine backend chosen at run time (simulation.backend: scalar, avx2,
 // avx512; src/core/engine/backend_*.cpp), each an instantiation of the one set of laws in contact_law.hpp over
-// the same chunks of links: every backend gives the same bits (test: Backends.* in test_engine.cpp).
+// the same chunks of links through the one link driver (link_driver.hpp): every backend gives the same bits
+// (test: Backends.* in test_engine.cpp). The wall servo is not a stage: fixes call it (servo.hpp).
 // Every process (genesis, corrosion, the tests) is a fix (fix.hpp) run by run_fixes, the one loop around step().
 #pragma once
 #include <array>
@@ -144,24 +145,33 @@ class EngineListsPtr {
 };
 }  // namespace detail
 
-class Simulation {
- public:
-  explicit Simulation(const EngineParams& p);
-
-  // ---- state ----
+/// The state of a sample between two cycles: what a checkpoint holds, the arrays the fixes act on, and
+/// the cycle's context. Every stored array has one field table (model.hpp: Particles::stored(),
+/// Bonds::stored(); CrackEvent::fields()). The cycle that advances it is Simulation.
+struct SimState {
   Particles particles;
   Bonds bonds;
   std::array<Wall, 4> walls;
   PairList pairs;
   std::vector<CrackEvent> cracks;
-  EngineParams params;
-
   std::int64_t step_count = 0;
   double time = 0;   ///< [s]
   double dt = 0;     ///< [s]
-  // context stamped on new crack events (set by the running protocol)
+  // context stamped on new crack events (set by the running fix)
   double context_axial_strain = 0;
   CrackCause context_cause = CrackCause::load;
+  /// Quality record of the sample (set by genesis, kept through save/load).
+  GenesisQuality genesis;
+};
+
+/// The cycle over a SimState: the stage list of the header (step), the fixes it calls, the engine's derived
+/// loop structures (neighbour lists, blocks, link chunks) and the measurements. A Simulation is its state
+/// (sim.particles, sim.walls, ...) plus these.
+class Simulation : public SimState {
+ public:
+  explicit Simulation(const EngineParams& p);
+
+  EngineParams params;
 
   // ---- setup ----
   void set_threads(int n);
@@ -209,9 +219,6 @@ class Simulation {
   /// Set masses and inertias from radius and density (m = rho*pi*R^2*t, I = m*R^2/2).
   void set_masses_from_radii();
 
-  /// Quality record of the sample (set by genesis, kept through save/load).
-  GenesisQuality genesis;
-
   // ---- checkpoint ----
   /// Engine state beyond particles, bonds, pairs, walls and cracks that a run needs to continue bit for
   /// bit: the Verlet reference state, the rebuild triggers, the cycle context.
@@ -255,13 +262,6 @@ class Simulation {
   std::int64_t neighbor_builds() const { return search_.builds(); }
   /// Area fraction of voids inside the walls: 1 - sum(pi R^2)/(W*H).
   double porosity() const;
-
-  // ---- wall servo (confinement) ----
-  /// Velocity that drives wall w toward the target normal force (the PFC numerical servo, Potyondy & Cundall 2004 Sec. 3.1:
-  /// v = G*(F_target - F), G = alpha_s/(K_wall*dt)), limited to servo_max_velocity.
-  double servo_velocity(int w, double target_force, double vmax = -1) const;
-  /// Set the velocities of all four walls so they hold the given axial (platens) and lateral stresses [Pa].
-  void servo_walls(double axial_stress, double lateral_stress, double vmax = -1);
 
  private:
   // The cycle: lists (serial), then inside one parallel region: per block (one thread each), tile by

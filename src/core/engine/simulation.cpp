@@ -1028,24 +1028,4 @@ double Simulation::porosity() const {
   return 1.0 - a / (width() * height());
 }
 
-void Simulation::servo_walls(double axial_stress, double lateral_stress, double vmax) {
-  const double t = params.thickness;
-  walls[kBottom].vel = servo_velocity(kBottom, axial_stress * width() * t, vmax);
-  walls[kTop].vel = servo_velocity(kTop, axial_stress * width() * t, vmax);
-  walls[kLeft].vel = servo_velocity(kLeft, lateral_stress * height() * t, vmax);
-  walls[kRight].vel = servo_velocity(kRight, lateral_stress * height() * t, vmax);
-}
-
-double Simulation::servo_velocity(int w, double target_force, double vmax_in) const {
-  const Wall& wl = walls[w];
-  const double K = wl.stiffness > 0 ? wl.stiffness : wall_kn(params.thickness, params.wall_modulus);
-  const double G = params.servo_gain / (K * dt);
-  // positive error (too little force) moves the wall into the sample, along its normal
-  double v = wl.normal * G * (target_force - wl.force);
-  // default limit (confinement, corrosion, relaxation): test.servo_max_velocity, 0.5 m/s when automatic
-  // (the loading's lateral servo passes its own, rate-proportional limit: BiaxialTest::lateral_vmax)
-  const double vmax = vmax_in > 0 ? vmax_in : (params.servo_max_velocity > 0 ? params.servo_max_velocity : 0.5);
-  return std::max(-vmax, std::min(vmax, v));
-}
-
 }  // namespace pcc

@@ -2,6 +2,7 @@
 #include <Eigen/Dense>
 
 #include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/engine/servo.hpp"
 #include "pcc_lab/lab/crack_analysis.hpp"
 
 #include <sstream>
@@ -39,7 +40,7 @@ void BiaxialTest::servo_lateral() {
   const double t = sim_.params.thickness, s = tc_.confining_stress, vmax = lateral_vmax();
   const auto& P = sim_.particles;
   for (int w : {kLeft, kRight}) {
-    const double p = sim_.servo_velocity(w, s * sim_.height() * t, 1e300);  // proportional term, unlimited
+    const double p = servo_velocity(sim_, w, s * sim_.height() * t, 1e300);  // proportional term, unlimited
     double& I = s_.servo_integral[w == kLeft ? 0 : 1];
     I = std::max(-vmax, std::min(vmax, I + tc_.servo_integral * p));
     // feed-forward: the overlap-weighted mean x-velocity of the particles touching the wall
@@ -141,7 +142,7 @@ void BiaxialTest::pre_cycle(Simulation&) {
     double target = s;
     if (s < s_.release_from && tc_.release_steps > 0 && k < tc_.release_steps)
       target = s_.release_from + (s - s_.release_from) * static_cast<double>(k + 1) / tc_.release_steps;
-    sim_.servo_walls(target, target);
+    servo_walls(sim_, target, target);
   } else if (phase() == Phase::loading) {
     servo_lateral();
     sim_.context_axial_strain = (s_.H0 - sim_.height()) / s_.H0;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "pcc_lab/engine/contact_law.hpp"
+#include "pcc_lab/engine/servo.hpp"
 #include "pcc_lab/base/rng.hpp"
 
 namespace pcc {
@@ -282,7 +283,7 @@ struct GenesisRun {
       // the walls only even out the anisotropy (each pair servoes to the mean wall stress); the magnitude is the
       // radius servo's: the box stays the nominal one (walls servoing to the target decompress the packing
       // by moving out, 2.4 % of the width on a small sample)
-      sim.servo_walls(sm, sm, recipe.wall_velocity);
+      servo_walls(sim, sm, sm, recipe.wall_velocity);
     };
     servo.what = [&] {
       std::ostringstream os;
@@ -383,7 +384,7 @@ struct GenesisRun {
         install_bonds(sim, cfg.material, cfg.genesis.bond_gap * cfg.sample.rmin, mix_seed(cfg.seed, 1)));
     if (progress) progress("genesis", 0.75, "bonds installed");
     sim.update_timestep();
-    settle(recipe.relax_steps, [&](Simulation& s) { s.servo_walls(recipe.relax_stress, recipe.relax_stress); });
+    settle(recipe.relax_steps, [&](Simulation& s) { servo_walls(s, recipe.relax_stress, recipe.relax_stress); });
     for (auto& w : sim.walls) w.vel = 0;
   }
 

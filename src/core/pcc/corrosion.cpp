@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include "pcc_lab/engine/servo.hpp"
+
 namespace pcc {
 
 std::vector<std::string> solution_names() { return {"air", "pH3", "pH5", "pH7", "distilled_water", "custom"}; }
@@ -118,7 +120,7 @@ void CorrosionFix::pre_cycle(Simulation& sim) {
   // of each increment
   if (cycle_ == 0) apply_bond_damage(sim, damage_at(done_ + 1), rule_);
   // stress-free: walls follow the sample at zero stress; under load: held at corrosion.confining_stress
-  sim.servo_walls(stress_, stress_);
+  servo_walls(sim, stress_, stress_);
 }
 
 void CorrosionFix::end_of_cycle(Simulation&) {
