@@ -64,6 +64,7 @@ add_library(pcc_core
   src/core/lab/genesis.cpp
   src/core/lab/biaxial.cpp
   src/core/lab/flaws.cpp
+  src/core/lab/specimen.cpp
   src/core/lab/crack_analysis.cpp
   src/core/lab/summary.cpp
   src/core/io/hdf5_io.cpp
@@ -142,7 +143,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
-  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws lab)
+  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws lab specimen)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

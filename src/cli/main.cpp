@@ -25,6 +25,7 @@
 #include "pcc_lab/pcc/corrosion.hpp"
 #include "pcc_lab/lab/crack_analysis.hpp"
 #include "pcc_lab/lab/flaws.hpp"
+#include "pcc_lab/lab/specimen.hpp"
 #include "pcc_lab/pcc/nmr.hpp"
 #include "pcc_lab/io/hdf5_io.hpp"
 #include "pcc_lab/pcc/probe.hpp"
@@ -49,6 +50,10 @@ const char* kUsage =
     "                  [--checkpoint FILE.h5 --checkpoint-every N]  full state every N cycles of the test\n"
     "  pcc_lab biaxial --resume FILE.h5 [--out RESULT.h5] [--threads N] [--quiet]\n"
     "      continue a checkpointed test: the same result, bit for bit, as the run never interrupted\n"
+    "  pcc_lab ucs|brazilian|tension [--config FILE] [--set key=value]... [--seed N] [--sample SAMPLE.h5]\n"
+    "                  [--solution NAME --days D] [--flaws LAYOUT (not brazilian)] [--out RESULT.h5]\n"
+    "      the rock lab's standard tests (test.type): uniaxial compression (ISRM 1979), the Brazilian disc\n"
+    "      (sample.diameter, sigma_t = 2P/(pi D t), ISRM 1978), direct tension by rigid grips (ISRM 1978)\n"
     "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
@@ -570,6 +575,26 @@ Reply cmd_biaxial(const Args& a) {
   return json(pcc::run_biaxial_job(job, make_progress(c)));
 }
 
+// ucs, brazilian, tension: the loading test of one type (test.type) on its specimen (sample.shape), unconfined
+Reply run_test_type(const Args& a, const char* type) {
+  if (!a.resume.empty() || !a.checkpoint.empty()) throw pcc::InputError("--checkpoint and --resume: use pcc_lab biaxial --set test.type=" + std::string(type));
+  pcc::Config c = load_config(a);
+  c.test.type = type;
+  c.test.confining_stress = 0;
+  if (a.sample.empty()) c.sample.shape = pcc::specimen_shape(pcc::test_type(type));
+  if (!a.flaws.empty() && c.test.type == "brazilian") throw pcc::InputError("--flaws: the Brazilian disc takes no flaw layout");
+  c.validate();
+  pcc::BiaxialJob job;
+  job.config = c;
+  job.sample_file = a.sample;
+  job.flaw_layout = a.flaws;
+  job.result_file = a.out;
+  return json(pcc::run_biaxial_job(job, make_progress(c)));
+}
+Reply cmd_ucs(const Args& a) { return run_test_type(a, "ucs"); }
+Reply cmd_brazilian(const Args& a) { return run_test_type(a, "brazilian"); }
+Reply cmd_tension(const Args& a) { return run_test_type(a, "direct_tension"); }
+
 const std::vector<std::string> kRun = {"--config", "--set", "--seed", "--threads", "--quiet", "--force"};
 std::vector<std::string> with_run(std::vector<std::string> extra) {
   extra.insert(extra.begin(), kRun.begin(), kRun.end());
@@ -579,6 +604,9 @@ std::vector<std::string> with_run(std::vector<std::string> extra) {
 const std::vector<Command>& commands() {
   static const std::vector<Command> t = {
       {"biaxial", with_run({"--sample", "--out", "--solution", "--days", "--flaws", "--checkpoint", "--checkpoint-every", "--resume"}), cmd_biaxial},
+      {"ucs", with_run({"--sample", "--out", "--solution", "--days", "--flaws"}), cmd_ucs},
+      {"brazilian", with_run({"--sample", "--out", "--solution", "--days"}), cmd_brazilian},
+      {"tension", with_run({"--sample", "--out", "--solution", "--days", "--flaws"}), cmd_tension},
       {"genesis", with_run({"--out"}), cmd_genesis},
       {"corrode", with_run({"--sample", "--solution", "--days", "--out"}), cmd_corrode},
       {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},

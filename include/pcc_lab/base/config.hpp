@@ -24,7 +24,9 @@ struct InputError : std::runtime_error {
   X(double, thickness, 1.0, "m", "disk thickness t (PFC2D convention t = 1 m)")                  \
   X(double, rmin, 0.27e-3, "m", "minimum particle radius Rmin (~10 000 disks; Table 3's 1.5e-2 mm is read as 0.15 mm, ~33 000, docs/model.md section 4)") \
   X(double, radius_ratio, 1.66, "-", "Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3)")  \
-  X(double, density, 2650.0, "kg/m^3", "particle density (Table 3)")
+  X(double, density, 2650.0, "kg/m^3", "particle density (Table 3)")                             \
+  X(std::string, shape, "rectangle", "-", "specimen shape: rectangle (width x height; biaxial, ucs, direct_tension) or disc (a Brazilian disc of `diameter`, carved from a square genesis of that side, lab/specimen.hpp)") \
+  X(double, diameter, 0.05, "m", "disc diameter D (shape: disc; ISRM 1978 Brazilian: 54 mm core, D = 2 x thickness in the real test)")
 
 #define PCC_MATERIAL_KEYS(X)                                                                    \
   X(double, contact_modulus, 39725123115.56614, "Pa", "ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa)") \
@@ -80,7 +82,9 @@ struct InputError : std::runtime_error {
   X(double, max_memory, 8e9, "B", "refuse a sample whose estimated memory (particles from the geometry x 1200 B) exceeds this (0: no limit; pcc_lab --force)")
 
 #define PCC_TEST_KEYS(X)                                                                        \
-  X(double, confining_stress, 10e6, "Pa", "confining (lateral) stress of the biaxial test")      \
+  X(std::string, type, "biaxial", "-", "test type (docs/model.md \"Test types\"): biaxial (the paper's: confined compression), ucs (uniaxial compression, ISRM 1979), brazilian (diametral compression of a disc, ISRM 1978), direct_tension (pulled by bonded grips, ISRM 1978)") \
+  X(double, confining_stress, 10e6, "Pa", "confining (lateral) stress of the biaxial test (ucs, brazilian, direct_tension: 0)") \
+  X(double, grip_fraction, 0.1, "-", "direct_tension: each grip is the end layer of particles within this fraction of the height from a platen; grips are rigid (infinite mass) and move apart at rate*H/2 each") \
   X(double, servo_gain, 0.5, "-", "servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt)")   \
   X(double, servo_max_velocity, 0.0, "m/s", "speed limit of the servo-controlled lateral walls (0: automatic, servo_speed_factor x the platen speed rate*H, at least 0.05 m/s)") \
   X(double, servo_feed_forward, 1.0, "-", "lateral servo during loading: weight of the feed-forward term (the mean velocity of the particles touching the wall)") \
@@ -157,7 +161,10 @@ struct Config {
   std::string get(const std::string& key) const;
 };
 
-/// Particles a genesis of `cfg` places: N = (1 - genesis.target_porosity)*W*H / (pi*E[R^2]), radii uniform
+/// The configuration a genesis of cfg's specimen runs with: a disc (sample.shape: disc) is carved from the
+/// square of side sample.diameter (lab/specimen.hpp carve_disc); a rectangle is width x height.
+Config specimen_box(const Config& cfg);
+/// Particles a genesis of `cfg` places (for a disc: of its square box): N = (1 - genesis.target_porosity)*W*H / (pi*E[R^2]), radii uniform
 /// in [Rmin, radius_ratio*Rmin] (genesis.cpp uses this count).
 std::size_t estimated_particles(const Config& cfg);
 /// Memory of a sample of `cfg` [B]: estimated_particles x 1200 B (measured 787 B per disk at 1 M disks with

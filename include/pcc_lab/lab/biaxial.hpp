@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pcc_lab/engine/simulation.hpp"
+#include "pcc_lab/lab/specimen.hpp"
 
 namespace pcc {
 
@@ -73,9 +74,14 @@ struct BiaxialTestState {
   double release_from = 0;  ///< mean wall stress at the start of the test [Pa] (release ramp)
 };
 
-/// The biaxial test as a fix (fix.hpp): before each cycle the walls' servo of the current phase, after it
+/// The loading test as a fix (fix.hpp): before each cycle the walls' servo of the current phase, after it
 /// the confinement check or the loading record and stop rule. Run by run_fix (the CLI to its end, the ROS
-/// node in slices of cycles).
+/// node in slices of cycles). One protocol for every test type (test.type, docs/model.md "Test types"):
+/// the genesis stress is released (or the confinement installed) by the walls' servo, then the specimen is
+/// loaded at test.axial_strain_rate: biaxial and ucs by the platens with the lateral walls servoed (ucs: to
+/// 0), brazilian by the platens on the disc (lateral walls retired), direct_tension by the rigid grips. The
+/// record's axial strain and stress are positive in the loading direction (direct_tension: tension +,
+/// stress = grip force / (W t); brazilian: platen force / (D t)).
 class BiaxialTest : public Fix {
  public:
   enum class Phase { confining, loading, done };
@@ -128,9 +134,11 @@ class BiaxialTest : public Fix {
   void servo_lateral();
   double lateral_vmax() const;
   void take_sample();
+  double loading_strain() const;  ///< axial strain of the loading so far, positive in the loading direction
 
   Simulation& sim_;
   TestConfig tc_;
+  TestType type_;
   BiaxialTestState s_;  ///< everything the test carries between cycles (its checkpoint)
   std::string stop_request_;
 };

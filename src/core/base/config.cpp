@@ -269,7 +269,14 @@ std::string quasi_static_message(const Config& cfg, double strain_rate, double b
   return os.str();
 }
 
-std::size_t estimated_particles(const Config& cfg) {
+Config specimen_box(const Config& cfg) {
+  Config c = cfg;
+  if (c.sample.shape == "disc") c.sample.width = c.sample.height = c.sample.diameter;
+  return c;
+}
+
+std::size_t estimated_particles(const Config& cfg_in) {
+  const Config cfg = specimen_box(cfg_in);
   const double a = cfg.sample.rmin, b = cfg.sample.rmin * cfg.sample.radius_ratio;
   const double mean_area = 3.14159265358979323846 * (a * a + a * b + b * b) / 3.0;  // pi*E[R^2], R uniform
   const double n = (1.0 - cfg.genesis.target_porosity) * cfg.sample.width * cfg.sample.height / mean_area;
@@ -293,6 +300,21 @@ void check_in_range(const char* key, double v, double lo, double hi) {
 
 /// The genesis keys (docs/model.md section 2): the absolute overrides >= 0 (0: the relative recipe), the
 /// relative factors in their documented ranges.
+// the specimen and the test type (test types: docs/model.md "Test types")
+void validate_specimen(const SampleConfig& sample, const TestConfig& test) {
+  if (sample.shape != "rectangle" && sample.shape != "disc")
+    throw InputError("config key 'sample.shape' must be rectangle or disc (got '" + sample.shape + "')");
+  if (!(sample.diameter > 0) || sample.rmin * sample.radius_ratio * 8 > sample.diameter)
+    throw InputError("config key 'sample.diameter' must be > 0 and at least 8 largest radii (8 x sample.rmin x sample.radius_ratio), got " +
+                     fmt_double(sample.diameter));
+  const auto& t = test.type;
+  if (t != "biaxial" && t != "ucs" && t != "brazilian" && t != "direct_tension")
+    throw InputError("config key 'test.type': unknown test type '" + t + "' (biaxial, ucs, brazilian, direct_tension)");
+  if (!(test.grip_fraction > 0 && test.grip_fraction <= 0.3))
+    throw InputError("config key 'test.grip_fraction' must be in (0, 0.3] (each grip is that fraction of the height), got " +
+                     fmt_double(test.grip_fraction));
+}
+
 void validate_genesis(const GenesisConfig& genesis) {
   const auto positive = check_positive;
   const auto nonneg = check_nonneg;
@@ -359,6 +381,7 @@ void Config::validate() const {
   positive("material.bond_shear_strength_mean", material.bond_shear_strength_mean);
   nonneg("material.bond_shear_strength_std", material.bond_shear_strength_std);
   validate_genesis(genesis);
+  validate_specimen(sample, test);
   if (corrosion.bond_force != "scale" && corrosion.bond_force != "keep")
     throw InputError("config key 'corrosion.bond_force' must be scale or keep (got '" + corrosion.bond_force + "')");
   if (!(material.strength_truncation_sigmas == 0 || (material.strength_truncation_sigmas >= 0.5 && material.strength_truncation_sigmas <= 10)))
@@ -406,8 +429,8 @@ void Config::validate() const {
                      "): the strain limit must hold at least 10 recorded rows");
   if (test.max_axial_strain < 1e-4)
     throw InputError("config key 'test.max_axial_strain' must be >= 1e-4 (the peak of rock lies near 1e-3)");
-  if (strain_per_wave_transit(*this, test.axial_strain_rate) > kQuasiStaticMax)
-    throw InputError(quasi_static_message(*this, test.axial_strain_rate, kQuasiStaticMax, "test.axial_strain_rate"));
+  if (strain_per_wave_transit(specimen_box(*this), test.axial_strain_rate) > kQuasiStaticMax)
+    throw InputError(quasi_static_message(specimen_box(*this), test.axial_strain_rate, kQuasiStaticMax, "test.axial_strain_rate"));
   if (!(test.modulus_fraction > 0 && test.modulus_fraction < 1))
     throw InputError("config key 'test.modulus_fraction' must be in (0, 1)");
   if (!(test.modulus_window > 0 && test.modulus_window < test.modulus_fraction))

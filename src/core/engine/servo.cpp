@@ -14,6 +14,8 @@ void servo_walls(Simulation& sim, double axial_stress, double lateral_stress, do
   sim.walls[kTop].vel = servo_velocity(sim, kTop, fa, vmax);
   sim.walls[kLeft].vel = servo_velocity(sim, kLeft, fl, vmax);
   sim.walls[kRight].vel = servo_velocity(sim, kRight, fl, vmax);
+  for (auto& w : sim.walls)
+    if (!w.active) w.vel = 0;  // a retired wall (the Brazilian disc's sides) stays where it is
 }
 
 double servo_velocity(const Simulation& sim, int w, double target_force, double vmax_in) {

@@ -959,9 +959,11 @@ Measurement Simulation::measure() const {
 
 double Simulation::kinetic_energy() const {
   double e = 0;
-  for (std::size_t k = 0; k < particles.size(); ++k)
+  for (std::size_t k = 0; k < particles.size(); ++k) {
+    if (!(particles.m[k] < 1e300)) continue;  // a rigid particle (a grip, infinite mass) is a boundary, not the sample
     e += 0.5 * particles.m[k] * (particles.vx[k] * particles.vx[k] + particles.vy[k] * particles.vy[k]) +
          0.5 * particles.I[k] * particles.w[k] * particles.w[k];
+  }
   return e;
 }
 

@@ -1,5 +1,6 @@
 // pcc_lab core: pcc::Lab (lab.hpp), the lab procedure written once for the CLI and the ROS node.
 #include "pcc_lab/jobs/lab.hpp"
+#include "pcc_lab/lab/specimen.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -175,19 +176,21 @@ const GenesisReport& Lab::generate(const Config& cfg) {
   cfg.validate();
   cancel_.store(false);
   t0_ = std::chrono::steady_clock::now();
-  auto sim = std::make_unique<Simulation>(engine_params(cfg));
+  const Config box = specimen_box(cfg);  // a disc is generated as its square, then carved
+  auto sim = std::make_unique<Simulation>(engine_params(box));
   const LabPhase before = p;
   set_phase(LabPhase::genesis);
   try {
-    genesis_ = run_genesis(*sim, cfg, [&](const std::string& ph, double f, const std::string& d) {
+    genesis_ = run_genesis(*sim, box, [&](const std::string& ph, double f, const std::string& d) {
       check_cancel("generate_sample");
       if (progress) progress({ph, f, sim->step_count, d, false});
     });
+    if (box.sample.shape == "disc") carve_disc(*sim, box.sample.diameter);
   } catch (...) {
     set_phase(before);  // the previous sample (if any) is kept
     throw;
   }
-  adopt(std::move(sim), cfg);
+  adopt(std::move(sim), box);
   std::ostringstream os;
   os << sim_->particles.size() << " particles, " << sim_->bonds.size() << " bonds, porosity " << sim_->porosity();
   report("genesis", 1.0, os.str(), true);

@@ -13,7 +13,12 @@
 
 namespace pcc {
 
-BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc) {
+BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_(tc), type_(test_type(tc.type)) {
+  if (type_ != TestType::biaxial) tc_.confining_stress = 0;  // ucs, brazilian, direct_tension: unconfined
+  const bool disc = !sim_.walls[kLeft].active && !sim_.walls[kRight].active;  // carve_disc retired the sides
+  if ((type_ == TestType::brazilian) != disc)
+    throw InputError(type_ == TestType::brazilian ? "test.type brazilian needs a disc specimen (sample.shape: disc)"
+                                                  : "test.type " + tc.type + " needs a rectangular specimen (sample.shape: rectangle; a disc is for the brazilian test)");
   // the particles stay in spatial order through the test (re-sorted at a list rebuild once out of order;
   // the test holds no per-particle arrays, outputs name particles by id and bonds by their fixed index)
   sim_.keep_spatial_order = true;
@@ -62,13 +67,19 @@ StressStrainSample BiaxialTest::current() const {
   s.step = sim_.step_count;
   s.time = sim_.time;
   const double H = sim_.height(), W = sim_.width();
-  if (phase() != Phase::confining) {
-    s.axial_strain = (s_.H0 - H) / s_.H0;
-    s.lateral_strain = (s_.W0 - W) / s_.W0;
-    s.volumetric_strain = 1.0 - (H * W) / (s_.H0 * s_.W0);
+  const bool grips = type_ == TestType::direct_tension && phase() != Phase::confining;
+  if (grips) {  // the walls are retired: the grips' travel, the grips' force over the section W0 x t
+    s.axial_strain = loading_strain();
+    s.axial_stress = grip_force(sim_) / (s_.W0 * sim_.params.thickness);
+  } else {
+    if (phase() != Phase::confining) {
+      s.axial_strain = (s_.H0 - H) / s_.H0;
+      s.lateral_strain = (s_.W0 - W) / s_.W0;
+      s.volumetric_strain = 1.0 - (H * W) / (s_.H0 * s_.W0);
+    }
+    s.axial_stress = sim_.axial_stress();
+    s.lateral_stress = sim_.lateral_stress();
   }
-  s.axial_stress = sim_.axial_stress();
-  s.lateral_stress = sim_.lateral_stress();
   s.deviatoric_stress = s.axial_stress - s.lateral_stress;
   for (std::size_t k = first_crack(); k < sim_.cracks.size(); ++k) {
     if (sim_.cracks[k].cause != CrackCause::load) continue;
@@ -89,9 +100,13 @@ void BiaxialTest::start_loading() {
   s_.W0 = sim_.width();
   s_.loading_start_step = sim_.step_count;
   s_.first_crack = static_cast<std::int64_t>(sim_.cracks.size());
-  const double v = 0.5 * tc_.axial_strain_rate * s_.H0;  // each platen moves at rate*H0/2
-  sim_.walls[kBottom].vel = +v;
-  sim_.walls[kTop].vel = -v;
+  const double v = 0.5 * tc_.axial_strain_rate * s_.H0;  // each platen (grip) moves at rate*H0/2
+  if (type_ == TestType::direct_tension) {
+    make_grips(sim_, tc_.grip_fraction, v);
+  } else {
+    sim_.walls[kBottom].vel = +v;
+    sim_.walls[kTop].vel = -v;
+  }
   s_.next_record = tc_.record_strain_interval;
   if (on_phase) on_phase(phase());
   take_sample();
@@ -144,8 +159,8 @@ void BiaxialTest::pre_cycle(Simulation&) {
       target = s_.release_from + (s - s_.release_from) * static_cast<double>(k + 1) / tc_.release_steps;
     servo_walls(sim_, target, target);
   } else if (phase() == Phase::loading) {
-    servo_lateral();
-    sim_.context_axial_strain = (s_.H0 - sim_.height()) / s_.H0;
+    if (type_ == TestType::biaxial || type_ == TestType::ucs) servo_lateral();  // brazilian, tension: no side walls
+    sim_.context_axial_strain = loading_strain();
   }
 }
 
@@ -181,7 +196,7 @@ void BiaxialTest::end_confining_cycle() {
 
 void BiaxialTest::end_loading_cycle() {
   s_.confinement_error_step_max = std::max(s_.confinement_error_step_max, std::fabs(sim_.lateral_stress() - tc_.confining_stress));
-  const double ea = (s_.H0 - sim_.height()) / s_.H0;
+  const double ea = loading_strain();
   if (ea >= s_.next_record) {
     take_sample();
     s_.confinement_error_max = std::max(s_.confinement_error_max, std::fabs(s_.record.back().lateral_stress - tc_.confining_stress));
@@ -206,7 +221,14 @@ void BiaxialTest::end_loading_cycle() {
 double BiaxialTest::fraction() const {
   if (phase() == Phase::done) return 1.0;
   if (phase() == Phase::confining) return 0.0;
-  return std::min(1.0, (s_.H0 - sim_.height()) / s_.H0 / tc_.max_axial_strain);
+  return std::min(1.0, loading_strain() / tc_.max_axial_strain);
+}
+
+double BiaxialTest::loading_strain() const {
+  // the grips move at the constant rate*H0/2 each (make_grips): their separation grows by rate*H0 per second
+  if (type_ == TestType::direct_tension)
+    return tc_.axial_strain_rate * static_cast<double>(sim_.step_count - s_.loading_start_step) * sim_.dt;
+  return (s_.H0 - sim_.height()) / s_.H0;
 }
 
 std::string BiaxialTest::detail() const {

@@ -1,6 +1,10 @@
 // pcc_lab lab layer: the summary of a test as JSON (summary.hpp).
 #include "pcc_lab/lab/summary.hpp"
 
+#include <limits>
+
+#include "pcc_lab/lab/specimen.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,8 +35,18 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const Config& cfg, co
   j["seed"] = cfg.seed;
   j["peak_axial_stress_mpa"] = mpa(s.peak_axial_stress);
   j["peak_deviatoric_stress_mpa"] = mpa(s.peak_deviatoric_stress);
-  j["youngs_modulus_gpa"] = s.youngs_modulus / 1e9;
-  j["poisson_ratio"] = s.poisson_ratio;
+  const TestType type = test_type(cfg.test.type);
+  j["test_type"] = cfg.test.type;
+  // the strength of each test type (docs/model.md "Test types"): UCS = peak platen stress (ISRM 1979);
+  // Brazilian sigma_t = 2 P / (pi D t) (ISRM 1978), with the peak platen stress P/(D t); direct tension
+  // sigma_t = F / A at the peak grip force
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (type == TestType::ucs) j["ucs_mpa"] = mpa(s.peak_axial_stress);
+  if (type == TestType::brazilian) j["tensile_strength_mpa"] = mpa(2.0 / 3.14159265358979323846 * s.peak_axial_stress);
+  if (type == TestType::direct_tension) j["tensile_strength_mpa"] = mpa(s.peak_axial_stress);
+  // E: not defined by the Brazilian test; nu: needs a lateral measure (biaxial, ucs)
+  j["youngs_modulus_gpa"] = type == TestType::brazilian ? nan : s.youngs_modulus / 1e9;
+  j["poisson_ratio"] = type == TestType::biaxial || type == TestType::ucs ? s.poisson_ratio : nan;
   j["crack_initiation_stress_mpa"] = mpa(s.crack_initiation_stress);  // NaN -> null: too few cracks
   j["first_bond_break_stress_mpa"] = mpa(s.first_bond_break_stress);  // NaN -> null: no crack
   j["tensile_cracks"] = s.tensile_cracks;
