@@ -65,6 +65,7 @@ add_library(pcc_core
   src/core/lab/biaxial.cpp
   src/core/lab/flaws.cpp
   src/core/lab/specimen.cpp
+  src/core/lab/envelope.cpp
   src/core/lab/crack_analysis.cpp
   src/core/lab/summary.cpp
   src/core/io/hdf5_io.cpp
@@ -72,6 +73,7 @@ add_library(pcc_core
   src/core/jobs/app.cpp
   src/core/jobs/calibrate.cpp
   src/core/jobs/campaign.cpp
+  src/core/jobs/characterisation.cpp
   src/core/jobs/bench.cpp
 )
 # engine backends: one translation unit per instruction set, compiled with its target flags

@@ -45,3 +45,17 @@ matrices:
     betas_deg: [45, 75, 105]
     flaw_layout: two_flaw_beta  # + beta in degrees
     default_confinement: 0.0  # Pa: uniaxial (docs/model.md section 6, "the loading condition")
+  characterisation:  # issue 27: the rock lab's standard tests of each condition (pcc_lab campaign --matrix characterisation)
+    solutions: [air, pH3, pH5, pH7, distilled_water]
+    days: [20, 40, 60]     # d (the conditions below pick from these)
+    conditions:            # (solution, immersion time [d]): the intact rock, the four solutions at 60 d, pH3 over time
+      - {solution: air, days: 0}
+      - {solution: pH3, days: 60}
+      - {solution: pH5, days: 60}
+      - {solution: pH7, days: 60}
+      - {solution: distilled_water, days: 60}
+      - {solution: pH3, days: 20}
+      - {solution: pH3, days: 40}
+    tests: [ucs, brazilian, direct_tension]  # ISRM 1979 (UCS), ISRM 1978 (Brazilian, direct tension)
+    envelope_confinements: [5.0e6, 10.0e6, 20.0e6, 30.0e6]  # Pa: the triaxial (biaxial) series; with the ucs at 0
+    default_confinement: 0.0  # Pa (each test sets its own)

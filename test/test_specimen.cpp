@@ -10,6 +10,7 @@
 #include "pcc_lab/engine/fix.hpp"
 #include "pcc_lab/jobs/app.hpp"
 #include "pcc_lab/lab/biaxial.hpp"
+#include "pcc_lab/lab/envelope.hpp"
 #include "pcc_lab/lab/genesis.hpp"
 #include "pcc_lab/lab/specimen.hpp"
 #include "small_sample.hpp"
@@ -212,4 +213,45 @@ TEST(Specimen, WrongSpecimenOrTypeIsRefusedNamingTheKey) {
   Config r = type_config("ucs");
   r.test.type = "brazilian";
   EXPECT_THROW(run_type(r), InputError);
+}
+
+// ---------------------------------------------------------------- envelopes (lab/envelope.hpp)
+TEST(Envelope, MohrCoulombAndHoekBrownRecoverTheirOwnCriteria) {
+  const double phi = 35.0 * kPi / 180, c = 30e6;
+  const double q = (1 + std::sin(phi)) / (1 - std::sin(phi)), sc = 2 * c * std::cos(phi) / (1 - std::sin(phi));
+  std::vector<FailurePoint> mc, hb;
+  const double sci = 150e6, mi = 10;
+  for (double s3 : {0.0, 5e6, 10e6, 20e6, 30e6}) {
+    mc.push_back({s3, sc + q * s3, 1});
+    hb.push_back({s3, s3 + sci * std::sqrt(mi * s3 / sci + 1), 1});
+  }
+  const auto m = fit_mohr_coulomb(mc);
+  EXPECT_NEAR(m.cohesion, c, 1e-6 * c);
+  EXPECT_NEAR(m.friction_angle, phi, 1e-9);
+  EXPECT_NEAR(m.sigma_c, sc, 1e-6 * sc);
+  EXPECT_LT(m.rms_residual, 1.0);
+  const auto h = fit_hoek_brown(hb);
+  EXPECT_NEAR(h.sigma_ci, sci, 1e-6 * sci);
+  EXPECT_NEAR(h.m_i, mi, 1e-6 * mi);
+  EXPECT_LT(h.rms_residual, 1.0);
+  // one confinement only: refused
+  EXPECT_THROW(fit_mohr_coulomb({{10e6, 200e6, 1}, {10e6, 210e6, 2}}), InputError);
+}
+
+TEST(Envelope, SeedScatterGivesTheStudentInterval) {
+  // three seeds, each an exact Mohr-Coulomb line with cohesion 20, 30, 40 MPa and phi 35 deg
+  const double phi = 35.0 * kPi / 180, q = (1 + std::sin(phi)) / (1 - std::sin(phi));
+  std::vector<FailurePoint> pts;
+  for (int s = 1; s <= 3; ++s) {
+    const double c = 10e6 * (s + 1), sc = 2 * c * std::cos(phi) / (1 - std::sin(phi));
+    for (double s3 : {0.0, 10e6, 30e6}) pts.push_back({s3, sc + q * s3, s});
+  }
+  const auto e = fit_envelope(pts);
+  EXPECT_EQ(e.seeds, 3);
+  EXPECT_NEAR(e.mc.cohesion, 30e6, 1e-3);
+  EXPECT_NEAR(e.friction_angle_ci95, 0.0, 1e-9);
+  // sd of 20, 30, 40 is 10; t(0.975, 2) = 4.303: half-width 4.303 x 10 / sqrt(3)
+  EXPECT_NEAR(e.cohesion_ci95, 4.303 * 10e6 / std::sqrt(3.0), 1e3);
+  EXPECT_DOUBLE_EQ(student_t95(2), 12.706);
+  EXPECT_TRUE(std::isnan(student_t95(1)));
 }

@@ -22,6 +22,7 @@
 #include "pcc_lab/jobs/bench.hpp"
 #include "pcc_lab/jobs/calibrate.hpp"
 #include "pcc_lab/jobs/campaign.hpp"
+#include "pcc_lab/jobs/characterisation.hpp"
 #include "pcc_lab/pcc/corrosion.hpp"
 #include "pcc_lab/lab/crack_analysis.hpp"
 #include "pcc_lab/lab/flaws.hpp"
@@ -54,6 +55,10 @@ const char* kUsage =
     "                  [--solution NAME --days D] [--flaws LAYOUT (not brazilian)] [--out RESULT.h5]\n"
     "      the rock lab's standard tests (test.type): uniaxial compression (ISRM 1979), the Brazilian disc\n"
     "      (sample.diameter, sigma_t = 2P/(pi D t), ISRM 1978), direct tension by rigid grips (ISRM 1978)\n"
+    "  pcc_lab envelope [--confinements 0,5,10,20,30] [--seeds N] [--solution NAME --days D] --out DIR\n"
+    "                  [--workers W]\n"
+    "      the triaxial series (MPa; 0 is the ucs), resumable; Mohr-Coulomb and Hoek-Brown fits with the seed\n"
+    "      scatter: DIR/envelope.json, DIR/envelope_points.csv\n"
     "  pcc_lab genesis [--config FILE] [--set key=value]... [--seed N] --out SAMPLE.h5\n"
     "      build a bonded sample and save it for reuse (--sample)\n"
     "  pcc_lab corrode [--sample SAMPLE.h5] --solution NAME --days D --out CORRODED.h5 [--set ...]\n"
@@ -64,6 +69,8 @@ const char* kUsage =
     "      search E*, Ebar, kn/ks and bond strengths to match Table 4 (exit 4 if not converged)\n"
     "  pcc_lab inverse (--targets FILE.csv | --forward-check) [--seeds N] [--config FILE] [--set ...]\n"
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
+    "  pcc_lab campaign --matrix characterisation --out DIR [--seeds 3] [--workers 2]: UCS, Brazilian, direct\n"
+    "      tension and the envelope (5-30 MPa) of air and the solutions at 60 d, pH3 at 20/40 d -> characterisation.csv\n"
     "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confining-stress PA] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
     "      per seed (DIR/samples/seed_N.h5); --confining-stress: in Pa (default 0: uniaxial, docs/model.md; --confinement: deprecated alias);\n"
@@ -114,6 +121,7 @@ struct Args {
   long long steps = 20000;
   std::string result;                 // cracks: the result file
   std::string runs;                   // campaign --summary-only: a folder of run JSONs
+  std::vector<double> confinements;   // envelope: the series' confining stresses [Pa] (given in MPa)
   pcc::CrackAnalysisParams crack;     // cracks: analysis distances [m] (0: defaults)
 };
 
@@ -179,7 +187,8 @@ const std::map<std::string, OptionSpec>& option_specs() {
       {"--base-measured", {"--base-measured", "PEAK_MPA,E_GPA,NU: the base config's 5-seed means, already measured", false}},
       {"--targets", {"--targets", "targets file (inverse: CSV solution,days,peak_mpa; nmr: Table 2 CSV; probe: reference sample)", false}},
       {"--forward-check", {"--forward-check", "inverse: targets made by the forward model itself (round trip)", true}},
-      {"--matrix", {"--matrix", "campaign matrix: table7 (flawed samples) or table1", false}},
+      {"--matrix", {"--matrix", "campaign matrix: table7 (flawed samples) or characterisation (the standard tests and envelope of each condition)", false}},
+      {"--confinements", {"--confinements", "envelope: confining stresses of the triaxial series in MPa, comma-separated (0: the ucs), e.g. 0,5,10,20,30", false}},
       {"--confining-stress", {"--confining-stress", "confining stress [Pa] (default: the matrix's, 0 for table7)", false}},
       {"--confinement", {"--confinement", "deprecated alias of --confining-stress (kept for one release)", false}},
       {"--summary-only", {"--summary-only", "campaign: the tables from the run JSONs present, nothing run", true}},
@@ -279,6 +288,11 @@ void read_values(Args& a, const std::map<std::string, std::vector<std::string>>&
   if (given("--days")) a.days = nonempty("--days", "a number of days");
   if (given("--result")) a.result = value("--result");
   if (given("--runs")) a.runs = value("--runs");
+  if (given("--confinements")) {
+    std::stringstream ss(value("--confinements"));
+    for (std::string item; std::getline(ss, item, ',');) a.confinements.push_back(to_double("--confinements", item) * 1e6);
+    if (a.confinements.empty()) throw pcc::InputError("--confinements expects MPa values, e.g. 0,5,10,20,30");
+  }
   if (given("--tip-distance")) a.crack.tip_distance = to_double("--tip-distance", value("--tip-distance"));
   if (given("--link-distance")) a.crack.link_distance = to_double("--link-distance", value("--link-distance"));
   if (given("--bridge-halfwidth")) a.crack.bridge_halfwidth = to_double("--bridge-halfwidth", value("--bridge-halfwidth"));
@@ -292,7 +306,7 @@ void check_paths(const Args& a) {
   std::error_code ec;
   if (!a.out.empty()) {
     const fs::path out(a.out);
-    if (a.cmd == "campaign") {
+    if (a.cmd == "campaign" || a.cmd == "envelope") {
       if (fs::exists(out, ec) && !fs::is_directory(out, ec))
         throw pcc::InputError("--out '" + a.out + "' is a file; campaign --out takes a folder");
     } else {
@@ -481,7 +495,13 @@ Reply cmd_campaign(const Args& a) {
   }
   if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
     if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
-    pcc::write_table8(a.out, pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed));
+    const auto cases = pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed);
+    if (a.matrix == "characterisation") {
+      pcc::write_characterisation(a.out, cases);
+      return json({{"matrix", a.matrix}, {"characterisation_csv", a.out + "/characterisation.csv"},
+                   {"characterisation_md", a.out + "/characterisation.md"}});
+    }
+    pcc::write_table8(a.out, cases);
     return json({{"matrix", a.matrix}, {"table8_csv", a.out + "/table8.csv"}, {"table8_md", a.out + "/table8.md"}});
   }
   if (a.has_confinement && !(a.confinement >= 0 && a.confinement <= 1e9))
@@ -492,6 +512,18 @@ Reply cmd_campaign(const Args& a) {
     if (!quiet) std::fprintf(stderr, "[pcc_lab] campaign %s\n", m.c_str());
   });
   return json(pcc::campaign_json(r, a.matrix, c.test.confining_stress), r.failed ? 1 : 0);
+}
+
+Reply cmd_envelope(const Args& a) {
+  const pcc::Config c = load_config(a);
+  if (a.out.empty()) throw pcc::InputError("envelope needs --out DIR (its runs, envelope.json and envelope_points.csv)");
+  const std::vector<double> conf = a.confinements.empty() ? std::vector<double>{0, 5e6, 10e6, 20e6, 30e6} : a.confinements;
+  const bool quiet = !c.output.progress;
+  auto j = pcc::run_envelope(c, conf, a.has_seeds ? a.seeds : 3, a.out, a.workers, [&](const std::string& m) {
+    if (!quiet) std::fprintf(stderr, "[pcc_lab] envelope %s\n", m.c_str());
+  });
+  const int code = j["failed"].get<int>() || j.contains("error") ? 1 : 0;
+  return json(std::move(j), code);
 }
 
 /// --base-measured PEAK_MPA,E_GPA,NU
@@ -612,6 +644,7 @@ const std::vector<Command>& commands() {
       {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},
       {"inverse", with_run({"--targets", "--forward-check", "--seeds"}), cmd_inverse},
       {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confining-stress", "--confinement", "--summary-only", "--runs"}), cmd_campaign},
+      {"envelope", with_run({"--confinements", "--seeds", "--solution", "--days", "--out", "--workers"}), cmd_envelope},
       {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}, cmd_cracks},
       {"nmr", {"--targets"}, cmd_nmr},
       {"probe", {"--config", "--set", "--sample", "--targets"}, cmd_probe},

@@ -16,6 +16,11 @@ struct SchemaMatrix {
   std::vector<double> betas_deg;  ///< flawed matrices only
   std::string flaw_layout;        ///< prefix of the layout name (+ beta), flawed matrices only
   double default_confinement = 0; ///< [Pa]
+  /// characterisation matrices: the (solution, days) conditions (instead of solutions x days), the test
+  /// types run for each, and the triaxial confinements of the envelope [Pa] (with the ucs at 0)
+  std::vector<std::pair<std::string, double>> conditions;
+  std::vector<std::string> tests;
+  std::vector<double> envelope_confinements;
 };
 
 struct DataSchema {

@@ -18,7 +18,14 @@ struct CampaignCase {
   double beta_deg = 0;
   double days = 0;
   std::int64_t seed = 0;
-  std::string name() const;  ///< e.g. pH3_beta45_seed2
+  /// characterisation cases: the test type (ucs, brazilian, direct_tension, biaxial: the envelope's triaxial
+  /// series); empty in a flawed matrix, which runs the base config's test
+  std::string test_type;
+  double confining_stress = -1;  ///< [Pa] the triaxial series' confinement (< 0: the base config's)
+  /// pH3_beta45_seed2 (flawed matrices), pH3_60d_ucs_seed1, air_0d_triaxial10mpa_seed1 (characterisation)
+  std::string name() const;
+  std::string condition() const;  ///< the (solution, days) part: pH3_60d, air_0d
+  std::string shape() const;      ///< the specimen: disc for brazilian, else rectangle
 };
 
 std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed);
@@ -41,6 +48,12 @@ struct CampaignReport {
 /// (Table 8 layout) and out_dir/table8_details.csv.
 CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
                             int workers, const std::function<void(const std::string&)>& log = {});
+/// The same engine over a list of cases (the envelope's series): samples, runs (resumable, parallel) into
+/// out_dir; `label` names the study in out_dir/campaign.json, `flaw_layout` the flaws of every case (empty:
+/// none). Writes no summary (the caller does). rep.table8_* stay empty.
+CampaignReport run_cases(const Config& base, const std::string& label, const std::vector<CampaignCase>& cases,
+                         const std::string& out_dir, int workers, const std::string& flaw_layout = {},
+                         const std::function<void(const std::string&)>& log = {});
 
 /// The `pcc_lab campaign` JSON of a report.
 nlohmann::ordered_json campaign_json(const CampaignReport& r, const std::string& matrix, double confining_stress);

@@ -62,6 +62,11 @@ DataSchema load_schema(const std::string& path) {
       if (m.second["betas_deg"]) mx.betas_deg = m.second["betas_deg"].as<std::vector<double>>();
       if (m.second["flaw_layout"]) mx.flaw_layout = m.second["flaw_layout"].as<std::string>();
       mx.default_confinement = m.second["default_confinement"].as<double>();
+      for (const auto& c : m.second["conditions"])
+        mx.conditions.emplace_back(c["solution"].as<std::string>(), c["days"].as<double>());
+      if (m.second["tests"]) mx.tests = m.second["tests"].as<std::vector<std::string>>();
+      if (m.second["envelope_confinements"])
+        mx.envelope_confinements = m.second["envelope_confinements"].as<std::vector<double>>();
       s.matrices.emplace_back(m.first.as<std::string>(), mx);
     }
   } catch (const YAML::Exception& e) {

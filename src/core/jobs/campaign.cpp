@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "pcc_lab/jobs/app.hpp"
+#include "pcc_lab/jobs/characterisation.hpp"
 #include "pcc_lab/io/hdf5_io.hpp"
 #include "pcc_lab/base/schema.hpp"
 
@@ -22,21 +23,65 @@ namespace fs = std::filesystem;
 
 namespace pcc {
 
-std::string CampaignCase::name() const {
+std::string CampaignCase::condition() const {
   std::ostringstream os;
-  os << solution << "_beta" << static_cast<int>(std::lround(beta_deg)) << "_seed" << seed;
+  os << solution << "_" << days << "d";
   return os.str();
 }
 
+std::string CampaignCase::name() const {
+  std::ostringstream os;
+  if (test_type.empty()) {
+    os << solution << "_beta" << static_cast<int>(std::lround(beta_deg)) << "_seed" << seed;
+  } else {
+    os << condition() << "_";
+    if (test_type == "biaxial") os << "triaxial" << confining_stress / 1e6 << "mpa";
+    else os << test_type;
+    os << "_seed" << seed;
+  }
+  return os.str();
+}
+
+std::string CampaignCase::shape() const { return test_type == "brazilian" ? "disc" : "rectangle"; }
+
+namespace {
+void check_matrix_name(const std::string& matrix) {
+  if (matrix != "table7" && matrix != "characterisation")
+    throw InputError("unknown campaign matrix '" + matrix + "' (table7, characterisation)");
+}
+
+/// The characterisation matrix: for each condition, the standard tests and the envelope's triaxial series.
+std::vector<CampaignCase> characterisation_cases(const SchemaMatrix& m, int seeds, std::int64_t first_seed) {
+  std::vector<CampaignCase> out;
+  for (const auto& cond : m.conditions) {
+    std::vector<std::pair<std::string, double>> tests;
+    for (const auto& t : m.tests) tests.emplace_back(t, 0.0);
+    for (double s3 : m.envelope_confinements) tests.emplace_back("biaxial", s3);
+    for (const auto& t : tests)
+      for (int k = 0; k < seeds; ++k) {
+        CampaignCase c;
+        c.solution = cond.first;
+        c.days = cond.second;
+        c.seed = first_seed + k;
+        c.test_type = t.first;
+        c.confining_stress = t.second;
+        out.push_back(c);
+      }
+  }
+  return out;
+}
+}  // namespace
+
 double campaign_default_confinement(const std::string& matrix) {
-  if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
+  check_matrix_name(matrix);
   return data_schema().matrix(matrix).default_confinement;  // table7: 0 (config/schema.yaml, docs/model.md)
 }
 
 std::vector<CampaignCase> campaign_matrix(const std::string& matrix, int seeds, std::int64_t first_seed) {
-  if (matrix != "table7") throw InputError("unknown campaign matrix '" + matrix + "' (table7)");
+  check_matrix_name(matrix);
   if (seeds < 1) throw InputError("campaign: seeds must be >= 1");
   const SchemaMatrix& m = data_schema().matrix(matrix);  // the matrix of config/schema.yaml
+  if (!m.conditions.empty()) return characterisation_cases(m, seeds, first_seed);
   if (m.days.size() != 1) throw InputError("data schema: matrix " + matrix + " needs one immersion time");
   std::vector<CampaignCase> out;
   for (const std::string& s : m.solutions)
@@ -278,17 +323,23 @@ namespace {
 /// One campaign: its folder, cases and counters; the stages of run_campaign.
 struct CampaignRun {
   const Config& base;
-  std::string matrix, out_dir;
+  std::string matrix, out_dir, flaw_layout;
   std::vector<CampaignCase> cases;
   std::function<void(const std::string&)> log;
   std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
   std::atomic<int> ran{0}, skipped{0}, failed{0}, generated{0};
   std::mutex log_mx;
-  std::map<std::int64_t, std::string> sample_error;
+  std::map<std::string, std::string> sample_error;  // by sample stem (sample_stem)
 
-  CampaignRun(const Config& b, std::string m, std::string out, std::vector<CampaignCase> c,
+  CampaignRun(const Config& b, std::string m, std::string out, std::string flaws, std::vector<CampaignCase> c,
               std::function<void(const std::string&)> l)
-      : base(b), matrix(std::move(m)), out_dir(std::move(out)), cases(std::move(c)), log(std::move(l)) {}
+      : base(b), matrix(std::move(m)), out_dir(std::move(out)), flaw_layout(std::move(flaws)), cases(std::move(c)),
+        log(std::move(l)) {}
+
+  /// The virgin sample a case starts from, relative to out_dir: samples/seed_N.h5, samples/disc_seed_N.h5.
+  static std::string sample_stem(const CampaignCase& c) {
+    return std::string("samples/") + (c.shape() == "disc" ? "disc_" : "") + "seed_" + std::to_string(c.seed);
+  }
 
   void say(const std::string& m) {
     std::lock_guard<std::mutex> l(log_mx);
@@ -321,66 +372,76 @@ struct CampaignRun {
   }
 
   /// The keys that make a seed's sample (recorded in its sidecar seed_N.json).
-  nlohmann::ordered_json sample_keys(std::int64_t seed) const {
+  nlohmann::ordered_json sample_keys(const CampaignCase& c) const {
     nlohmann::ordered_json k;
-    k["seed"] = seed;
+    k["seed"] = c.seed;
+    const Config cfg = sample_config(c);
     for (const auto& info : config_keys())
       if (info.key.rfind("sample.", 0) == 0 || info.key.rfind("genesis.", 0) == 0 || info.key.rfind("material.", 0) == 0)
-        k[info.key] = base.get(info.key);
+        k[info.key] = cfg.get(info.key);
     return k;
   }
+  Config sample_config(const CampaignCase& c) const {
+    Config cfg = base;
+    cfg.seed = c.seed;
+    cfg.sample.shape = c.shape();
+    cfg.simulation.threads = 1;
+    cfg.output.progress = false;
+    return cfg;
+  }
 
-  /// The virgin sample of one seed: reused when present and made with the same keys, else generated.
-  void make_sample(std::int64_t seed) {
-    const std::string stem = out_dir + "/samples/seed_" + std::to_string(seed);
-    const auto keys = sample_keys(seed);
+  /// The virgin sample of one case's seed and shape: reused when present and made with the same keys, else
+  /// generated.
+  void make_sample(const CampaignCase& c) {
+    const std::string rel = sample_stem(c), stem = out_dir + "/" + rel;
+    const auto keys = sample_keys(c);
     try {
       if (fs::exists(stem + ".h5") && fs::exists(stem + ".json")) {
         nlohmann::json side;
         std::ifstream(stem + ".json") >> side;
         for (const auto& kv : keys.items())
-          if (!side.contains("keys") || side["keys"].value(kv.key(), nlohmann::json()).dump() != kv.value().dump())
+          if (!side.contains("keys") || side["keys"].value(kv.key(), nlohmann::json()).dump() != kv.value().dump()) {
+            // a sample from before sample.shape was a key is a rectangle: the same sample
+            if (kv.key() == "sample.shape" && kv.value() == "rectangle" && side.contains("keys") && !side["keys"].contains(kv.key()))
+              continue;
             throw InputError("campaign: " + stem + ".h5 was made with another '" + kv.key() +
                              "'; use another --out or delete the sample");
-        say("sample seed " + std::to_string(seed) + ": reused " + stem + ".h5");
+          }
+        say("sample " + rel + ": reused " + stem + ".h5");
         return;
       }
-      Config cfg = base;
-      cfg.seed = seed;
-      cfg.simulation.threads = 1;
-      cfg.output.progress = false;
-      auto j = run_genesis_job(cfg, stem + ".h5.tmp");
+      auto j = run_genesis_job(sample_config(c), stem + ".h5.tmp");
       fs::rename(stem + ".h5.tmp", stem + ".h5");
       nlohmann::ordered_json side;
       side["keys"] = keys;
       side["genesis"] = j;
-      side["genesis"]["sample_file"] = "samples/seed_" + std::to_string(seed) + ".h5";
+      side["genesis"]["sample_file"] = rel + ".h5";
       std::ofstream(stem + ".json.tmp") << side.dump(1) << "\n";
       fs::rename(stem + ".json.tmp", stem + ".json");
       ++generated;
       std::ostringstream os;
-      os << "sample seed " << seed << ": " << j["particles"].get<std::int64_t>() << " disks, "
-         << j["wall_seconds"].get<double>() << " s";
+      os << "sample " << rel << ": " << j["particles"].get<std::int64_t>() << " disks, " << j["wall_seconds"].get<double>() << " s";
       say(os.str());
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> l(log_mx);
-      sample_error[seed] = e.what();
-      if (log) log("FAILED sample seed " + std::to_string(seed) + ": " + e.what());
+      sample_error[rel] = e.what();
+      if (log) log("FAILED sample " + rel + ": " + e.what());
     }
   }
 
-  /// 1. One virgin sample per seed, generated once (in parallel over seeds) and reused on resume; a sample
+  /// 1. One virgin sample per seed and shape, generated once (in parallel) and reused on resume; a sample
   /// made with other keys is the user's error: stop before any case runs.
   void make_samples(int workers) {
-    std::vector<std::int64_t> seed_list;
+    std::vector<CampaignCase> need;  // one case per distinct sample
     for (const auto& c : cases)
-      if (std::find(seed_list.begin(), seed_list.end(), c.seed) == seed_list.end()) seed_list.push_back(c.seed);
-    std::atomic<std::size_t> next_seed{0};
+      if (std::none_of(need.begin(), need.end(), [&](const CampaignCase& o) { return sample_stem(o) == sample_stem(c); }))
+        need.push_back(c);
+    std::atomic<std::size_t> next_sample{0};
     auto worker = [&]() {
-      for (std::size_t q; (q = next_seed++) < seed_list.size();) make_sample(seed_list[q]);
+      for (std::size_t q; (q = next_sample++) < need.size();) make_sample(need[q]);
     };
     std::vector<std::thread> pool;
-    for (int w = 0; w < std::max(1, std::min<int>(workers, static_cast<int>(seed_list.size()))); ++w) pool.emplace_back(worker);
+    for (int w = 0; w < std::max(1, std::min<int>(workers, static_cast<int>(need.size()))); ++w) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
     for (const auto& kv : sample_error)
       if (kv.second.find("was made with another") != std::string::npos) throw InputError(kv.second);
@@ -390,15 +451,22 @@ struct CampaignRun {
   BiaxialJob make_job(const CampaignCase& c, const std::string& stem) const {
     BiaxialJob job;
     job.config = base;
-    job.sample_file = out_dir + "/samples/seed_" + std::to_string(c.seed) + ".h5";
+    job.sample_file = out_dir + "/" + sample_stem(c) + ".h5";
     job.config.seed = c.seed;
     job.config.simulation.threads = 1;
     job.config.output.progress = false;
     job.config.corrosion.solution = c.solution;
     job.config.corrosion.days = c.days;
-    std::ostringstream lay;
-    lay << data_schema().matrix(matrix).flaw_layout << static_cast<int>(std::lround(c.beta_deg));
-    job.flaw_layout = lay.str();
+    if (!c.test_type.empty()) {  // characterisation: the case's test on its specimen
+      job.config.test.type = c.test_type;
+      job.config.sample.shape = c.shape();
+      job.config.test.confining_stress = c.test_type == "biaxial" && c.confining_stress >= 0 ? c.confining_stress : 0.0;
+    }
+    if (!flaw_layout.empty()) {
+      std::ostringstream lay;
+      lay << flaw_layout << static_cast<int>(std::lround(c.beta_deg));
+      job.flaw_layout = lay.str();
+    }
     job.result_file = stem + ".h5";
     return job;
   }
@@ -458,14 +526,15 @@ struct CampaignRun {
     const auto& c = cases[k];
     const std::string stem = out_dir + "/runs/" + c.name();
     if (already_done(c, stem)) return;
-    if (sample_error.count(c.seed)) return fail(c, stem, "sample seed " + std::to_string(c.seed) + ": " + sample_error.at(c.seed));
+    if (sample_error.count(sample_stem(c))) return fail(c, stem, sample_stem(c) + ": " + sample_error.at(sample_stem(c)));
     try {
       BiaxialJob job = make_job(c, stem);
       auto j = run_biaxial_job(job);
       j["case"] = c.name();
       j["config_hash"] = run_hash(job);
       j["beta_deg"] = c.beta_deg;
-      j["sample_file"] = "samples/seed_" + std::to_string(c.seed) + ".h5";  // relative to the campaign folder
+      j["sample_file"] = sample_stem(c) + ".h5";  // relative to the campaign folder
+      if (!c.test_type.empty()) j["condition"] = c.condition();
       std::ofstream f(stem + ".json.tmp");
       f << j.dump() << "\n";
       f.close();
@@ -473,8 +542,9 @@ struct CampaignRun {
       fs::remove(stem + ".failed.json");
       ++ran;
       std::ostringstream os;
-      os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa, n1 "
-         << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan("")) << " (" << (k + 1) << "/" << cases.size() << ")";
+      os << "done " << c.name() << ": peak " << j["peak_axial_stress_mpa"].get<double>() << " MPa";
+      if (j.contains("n1")) os << ", n1 " << (j["n1"].is_number() ? j["n1"].get<double>() : std::nan(""));
+      os << " (" << (k + 1) << "/" << cases.size() << ")";
       // elapsed, and the ETA at this campaign's pace (the runs ahead include any that will be skipped)
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double ahead = static_cast<double>(cases.size()) - static_cast<double>(k + 1);
@@ -490,9 +560,10 @@ struct CampaignRun {
 
 }  // namespace
 
-CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
-                            int workers, const std::function<void(const std::string&)>& log) {
-  CampaignRun run(base, matrix, out_dir, campaign_matrix(matrix, seeds, base.seed), log);
+CampaignReport run_cases(const Config& base, const std::string& label, const std::vector<CampaignCase>& cases,
+                         const std::string& out_dir, int workers, const std::string& flaw_layout,
+                         const std::function<void(const std::string&)>& log) {
+  CampaignRun run(base, label, out_dir, flaw_layout, cases, log);
   fs::create_directories(out_dir + "/runs");
   fs::create_directories(out_dir + "/samples");
   run.check_condition();
@@ -504,7 +575,6 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
   std::vector<std::thread> pool;
   for (int w = 0; w < std::max(1, workers); ++w) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  write_table8(out_dir, run.cases);
   CampaignReport rep;
   rep.cases = static_cast<int>(run.cases.size());
   rep.ran = run.ran;
@@ -512,8 +582,23 @@ CampaignReport run_campaign(const Config& base, const std::string& matrix, const
   rep.failed = run.failed;
   rep.samples_generated = run.generated;
   rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count();
-  rep.table8_csv = out_dir + "/table8.csv";
-  rep.table8_md = out_dir + "/table8.md";
+  return rep;
+}
+
+CampaignReport run_campaign(const Config& base, const std::string& matrix, const std::string& out_dir, int seeds,
+                            int workers, const std::function<void(const std::string&)>& log) {
+  const auto cases = campaign_matrix(matrix, seeds, base.seed);
+  const SchemaMatrix& m = data_schema().matrix(matrix);
+  CampaignReport rep = run_cases(base, matrix, cases, out_dir, workers, m.flaw_layout, log);
+  if (m.conditions.empty()) {  // a flawed matrix: Table 8
+    write_table8(out_dir, cases);
+    rep.table8_csv = out_dir + "/table8.csv";
+    rep.table8_md = out_dir + "/table8.md";
+  } else {  // characterisation: its table and envelopes
+    write_characterisation(out_dir, cases);
+    rep.table8_csv = out_dir + "/characterisation.csv";
+    rep.table8_md = out_dir + "/characterisation.md";
+  }
   return rep;
 }
 
