@@ -527,5 +527,31 @@ run bench_nocase bench --threads 1 --steps 10
 check "bench without --case: exit 2" rc_is bench_nocase 2
 check "bench without --case: no JSON on stdout" no_json bench_nocase
 
+# ================================================================ the test types and the envelope (issue 27)
+run ucs ucs "${SMALL[@]}" "${QUIET[@]}" --seed 1
+check "ucs: exit 0, JSON ucs_mpa, E, nu, test_type ucs, post_peak" \
+    jq "$tmp/ucs.out" "d['test_type'] == 'ucs' and 150 < d['ucs_mpa'] < 250 and d['youngs_modulus_gpa'] > 0 and d['poisson_ratio'] > 0 and d['stop_reason'] == 'post_peak' and d['confining_stress_mpa'] == 0"
+run brazilian brazilian "${SMALL[@]}" "${QUIET[@]}" --seed 1 --set sample.diameter=0.03
+check "brazilian: exit 0, tensile_strength_mpa = (2/pi) peak platen stress, E and nu null" \
+    jq "$tmp/brazilian.out" "abs(d['tensile_strength_mpa'] - 2/3.141592653589793*d['peak_axial_stress_mpa']) < 1e-9*d['tensile_strength_mpa'] and d['youngs_modulus_gpa'] is None and d['poisson_ratio'] is None and d['test_type'] == 'brazilian'"
+run tension tension "${SMALL[@]}" "${QUIET[@]}" --seed 1
+check "tension: exit 0, tensile_strength_mpa below the ucs, only tensile cracks dominate" \
+    jq "$tmp/tension.out" "d['test_type'] == 'direct_tension' and 0 < d['tensile_strength_mpa'] < 150 and d['tensile_cracks'] > d['shear_cracks'] and d['poisson_ratio'] is None"
+bad_input brazilian_flaws  --flaws              brazilian "${SMALL[@]}" "${QUIET[@]}" --flaws two_flaw_beta45
+bad_input bad_test_type    test.type            biaxial "${SMALL[@]}" "${QUIET[@]}" --set test.type=shear_box
+bad_input bad_shape        sample.shape         ucs "${SMALL[@]}" "${QUIET[@]}" --set sample.shape=ellipse
+bad_input small_disc       sample.diameter      brazilian "${SMALL[@]}" "${QUIET[@]}" --set sample.diameter=0.002
+bad_input disc_for_ucs     "rectangular specimen" biaxial "${SMALL[@]}" "${QUIET[@]}" --set sample.shape=disc --set sample.diameter=0.03
+bad_input env_one_conf     "two different"      envelope "${SMALL[@]}" "${QUIET[@]}" --confinements 10,10 --out "$tmp/env_bad"
+bad_input env_conf_text    --confinements       envelope "${SMALL[@]}" "${QUIET[@]}" --confinements 0,five --out "$tmp/env_bad2"
+bad_input env_no_out       --out                envelope "${SMALL[@]}" "${QUIET[@]}" --confinements 0,10
+run envelope envelope "${SMALL[@]}" "${QUIET[@]}" --confinements 0,10 --seeds 1 --out "$tmp/env" --workers 2
+check "envelope 0,10 MPa: exit 0, Mohr-Coulomb and Hoek-Brown, 2 points, CI null with one seed" \
+    jq "$tmp/envelope.out" "d['points'] == 2 and 0 < d['friction_angle_deg'] < 60 and d['cohesion_mpa'] > 0 and d['hoek_brown_mi'] > 0 and d['cohesion_ci95_mpa'] is None and d['ran'] == 2"
+run envelope_again envelope "${SMALL[@]}" "${QUIET[@]}" --confinements 0,10 --seeds 1 --out "$tmp/env" --workers 2
+check "envelope resumed: the runs are skipped" jq "$tmp/envelope_again.out" "d['skipped'] == 2 and d['ran'] == 0"
+check "envelope resumed: the same fit" test "$(jval "$tmp/envelope.out" cohesion_mpa)" = "$(jval "$tmp/envelope_again.out" cohesion_mpa)"
+check "envelope_points.csv: a header and 2 points" bash -c "[ \$(wc -l < '$tmp/env/envelope_points.csv') = 3 ]"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
