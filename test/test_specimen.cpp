@@ -37,7 +37,7 @@ struct Disc {
     run_genesis(sim, cfg);
     cx = 0.5 * (sim.walls[kLeft].pos + sim.walls[kRight].pos);
     cy = 0.5 * (sim.walls[kBottom].pos + sim.walls[kTop].pos);
-    carve_disc(sim, cfg.sample.diameter);
+    carve_disc(sim, cfg.sample.diameter, cfg.sample.loading_angle);
   }
 };
 }  // namespace
@@ -52,6 +52,7 @@ TEST(Specimen, CarvedDiscLiesInsideItsCircleBetweenThePlatens) {
   for (std::size_t k = 0; k < d.sim.bonds.size(); ++k) { ++nb[d.sim.bonds.i[k]]; ++nb[d.sim.bonds.j[k]]; }
   for (std::size_t k = 0; k < P.size(); ++k) {
     EXPECT_LE(std::hypot(P.x[k] - d.cx, P.y[k] - d.cy) + P.r[k], 0.5 * D * (1 + 1e-12));
+    EXPECT_LE(std::fabs(P.y[k] - d.cy) + P.r[k], 0.5 * D * std::cos(0.5 * d.cfg.sample.loading_angle) * (1 + 1e-12));
     EXPECT_GE(nb[k], 2) << "a loose grain on the rim";
     top = std::max(top, P.y[k] + P.r[k]);
     bottom = std::min(bottom, P.y[k] - P.r[k]);
@@ -81,6 +82,7 @@ TEST(Specimen, ElasticDiscCentreStressIsTheBrazilianSolution) {
   // limestone is bimodular (contacts carry no tension) and gives 0.60 for sigma_xx (docs/results.md).
   Config c = disc_config(0.03);
   c.sample.rmin = 0.3e-3;
+  c.sample.loading_angle = 0;  // a round disc: the point-load solution
   c.material.bond_normal_strength_mean = c.material.bond_shear_strength_mean = 1e15;
   c.material.bond_normal_strength_std = c.material.bond_shear_strength_std = 0;
   c.material.contact_modulus = 2e9;  // the bonds carry the load: tension and compression alike (no bimodularity)
@@ -127,6 +129,12 @@ nlohmann::ordered_json run_type(const Config& c) {
   return j;
 }
 }  // namespace
+
+TEST(Specimen, ArcFactorIsHondros) {
+  EXPECT_EQ(brazilian_arc_factor(0), 1.0);
+  EXPECT_NEAR(brazilian_arc_factor(20.0 * kPi / 180), 0.9596, 1e-4);  // sin(20 deg)/(10 deg in rad) - 1
+  EXPECT_LT(brazilian_arc_factor(0.6), brazilian_arc_factor(0.3));
+}
 
 TEST(Specimen, TestTypeGoldens) {
   const YAML::Node g = YAML::LoadFile(std::string(PCC_SOURCE_DIR) + "/test/golden/test_types_small_seed1.yaml");

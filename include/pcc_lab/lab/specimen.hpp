@@ -18,11 +18,16 @@ std::string test_type_name(TestType t);
 std::string specimen_shape(TestType t);
 
 /// Carve the Brazilian disc of diameter D [m] out of the square sample it was generated as: the particles
-/// whose disk is not wholly inside the circle of diameter D about the box centre are removed with their
-/// bonds (PFC's carving of a specimen from a packed block), then the grains left with fewer than two intact
-/// bonds (loose on the rim); the lateral walls are retired, and the platens are brought to touch the disc.
-/// Returns the particles removed.
-std::size_t carve_disc(Simulation& sim, double diameter);
+/// whose disk is not wholly inside the circle of diameter D about the box centre, or beyond the two flats
+/// |y - y_c| = R cos(alpha) where the platens load it (loading_angle = 2 alpha [rad], sample.loading_angle;
+/// the flattened Brazilian disc of Wang et al. 2004), are removed with their bonds (PFC's carving of a
+/// specimen from a packed block), then the grains left with fewer than two intact bonds (loose on the rim);
+/// the lateral walls are retired, and the platens are brought to touch the disc. Returns the particles
+/// removed.
+std::size_t carve_disc(Simulation& sim, double diameter, double loading_angle = 0);
+/// The Brazilian disc's centre stress for a load spread over the arcs 2 alpha (Hondros 1959, radial
+/// pressure): sigma_t = k 2P/(pi D t) with k = sin(2 alpha)/alpha - 1 (1 for a point load; 0.959 at 20 deg).
+double brazilian_arc_factor(double loading_angle);
 
 /// Make the direct tension grips: every particle whose centre lies within fraction x H of a platen becomes
 /// rigid (infinite mass and inertia: the engine then moves it at its prescribed velocity, unchanged by

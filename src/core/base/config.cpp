@@ -307,6 +307,9 @@ void validate_specimen(const SampleConfig& sample, const TestConfig& test) {
   if (!(sample.diameter > 0) || sample.rmin * sample.radius_ratio * 8 > sample.diameter)
     throw InputError("config key 'sample.diameter' must be > 0 and at least 8 largest radii (8 x sample.rmin x sample.radius_ratio), got " +
                      fmt_double(sample.diameter));
+  if (!(sample.loading_angle >= 0 && sample.loading_angle <= 1.0))
+    throw InputError("config key 'sample.loading_angle' must be in [0, 1] rad (about 57 deg; default 0.349, 20 deg), got " +
+                     fmt_double(sample.loading_angle));
   const auto& t = test.type;
   if (t != "biaxial" && t != "ucs" && t != "brazilian" && t != "direct_tension")
     throw InputError("config key 'test.type': unknown test type '" + t + "' (biaxial, ucs, brazilian, direct_tension)");

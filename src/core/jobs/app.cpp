@@ -38,8 +38,8 @@ nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out
   lab.save(out);
   const auto& sim = lab.sim();
   nlohmann::ordered_json j;
-  j["particles"] = rep.particles;
-  j["bonds"] = rep.bonds;
+  j["particles"] = sim.particles.size();  // the specimen's (a disc: after carving; genesis.particles: its square)
+  j["bonds"] = sim.bonds.size();
   j["floaters_removed"] = rep.floaters_removed;
   j["porosity"] = rep.porosity;
   j["bond_coordination"] = rep.particles ? 2.0 * rep.bonds / rep.particles : 0.0;

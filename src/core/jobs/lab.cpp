@@ -185,7 +185,7 @@ const GenesisReport& Lab::generate(const Config& cfg) {
       check_cancel("generate_sample");
       if (progress) progress({ph, f, sim->step_count, d, false});
     });
-    if (box.sample.shape == "disc") carve_disc(*sim, box.sample.diameter);
+    if (box.sample.shape == "disc") carve_disc(*sim, box.sample.diameter, box.sample.loading_angle);
   } catch (...) {
     set_phase(before);  // the previous sample (if any) is kept
     throw;
