@@ -32,15 +32,16 @@ std::string test_type_name(TestType t) {
 
 std::string specimen_shape(TestType t) { return t == TestType::brazilian ? "disc" : "rectangle"; }
 
-std::size_t carve_disc(Simulation& sim, double diameter) {
+std::size_t carve_disc(Simulation& sim, double diameter, double loading_angle) {
   const double cx = 0.5 * (sim.walls[kLeft].pos + sim.walls[kRight].pos);
   const double cy = 0.5 * (sim.walls[kBottom].pos + sim.walls[kTop].pos);
   const double R = 0.5 * diameter;
+  const double flat = R * std::cos(0.5 * loading_angle);  // the flats at |y - cy| = R cos(alpha)
   const auto& P = sim.particles;
   std::vector<char> keep(P.size(), 0);
   std::size_t removed = 0;
   for (std::size_t k = 0; k < P.size(); ++k) {
-    keep[k] = std::hypot(P.x[k] - cx, P.y[k] - cy) + P.r[k] <= R;
+    keep[k] = std::hypot(P.x[k] - cx, P.y[k] - cy) + P.r[k] <= R && std::fabs(P.y[k] - cy) + P.r[k] <= flat;
     removed += !keep[k];
   }
   if (removed == P.size()) throw InputError("sample.diameter: no particle lies inside the disc");
@@ -75,6 +76,11 @@ std::size_t carve_disc(Simulation& sim, double diameter) {
   sim.walls[kBottom].pos = bottom;
   sim.invalidate();
   return removed;
+}
+
+double brazilian_arc_factor(double loading_angle) {
+  const double a = 0.5 * loading_angle;
+  return a > 0 ? std::sin(2 * a) / a - 1 : 1.0;
 }
 
 std::size_t make_grips(Simulation& sim, double fraction, double speed) {

@@ -42,7 +42,12 @@ nlohmann::ordered_json summary_json(const Simulation& sim, const Config& cfg, co
   // sigma_t = F / A at the peak grip force
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (type == TestType::ucs) j["ucs_mpa"] = mpa(s.peak_axial_stress);
-  if (type == TestType::brazilian) j["tensile_strength_mpa"] = mpa(2.0 / 3.14159265358979323846 * s.peak_axial_stress);
+  if (type == TestType::brazilian) {
+    j["tensile_strength_mpa"] = mpa(2.0 / 3.14159265358979323846 * s.peak_axial_stress);
+    // the centre stress of the load spread over the flats' arcs (Hondros 1959): k x the ISRM value
+    j["brazilian_arc_factor"] = brazilian_arc_factor(cfg.sample.loading_angle);
+    j["tensile_strength_centre_mpa"] = brazilian_arc_factor(cfg.sample.loading_angle) * j["tensile_strength_mpa"].get<double>();
+  }
   if (type == TestType::direct_tension) j["tensile_strength_mpa"] = mpa(s.peak_axial_stress);
   // E: not defined by the Brazilian test; nu: needs a lateral measure (biaxial, ucs)
   j["youngs_modulus_gpa"] = type == TestType::brazilian ? nan : s.youngs_modulus / 1e9;
