@@ -4,9 +4,13 @@
 # <param name="solution" value="pH3"/> in a launch file). 0 / '' means "keep pcc_sim_node's config value"
 # (pcc_sim_node's ~config YAML and ~overrides) where noted.
 #
-# Sequence: load_sample (if sample_file) or generate_sample (if generate) -> create_flaws (if flaws_layout)
-# -> corrode (if solution != air and days > 0) -> set_confinement -> start_loading at once -> watch
-# lab_status until done -> get_summary.
+# Sequence: load_sample (if sample_file) or generate_sample (if generate; a disc for test_type brazilian)
+# -> create_flaws (if flaws_layout) -> corrode (if solution != air and days > 0) -> set_test_type ->
+# set_confinement (0 unless biaxial) -> start_loading at once -> watch lab_status until done -> get_summary.
+
+# ---- the test (docs/model.md "Test types")
+test_type: biaxial           # [-] biaxial (confined compression, the paper's), ucs (uniaxial compression, ISRM 1979), brazilian (a disc, ISRM 1978) or direct_tension (rigid grips, ISRM 1978); all but biaxial run unconfined (confining_stress is not used) (default biaxial)
+diameter: 0.0                # [m] test_type brazilian: disc diameter (0: sim config sample.diameter, 0.05) (default 0)
 
 # ---- sample preparation
 generate: true               # [-] build a new sample with generate_sample (false: test the sample already in the sim node) (default true)
@@ -29,8 +33,8 @@ corrosion_b1: 0.0            # [1/d^2] Eq. 9 coefficient b1, for solution: custo
 corrosion_b2: 0.0            # [1/d] Eq. 9 coefficient b2, for solution: custom only (default 0)
 corrosion_c: 0.0             # [-] Eq. 9 coefficient c, for solution: custom only (default 0)
 
-# ---- biaxial compression test
-confining_stress: 1.0e+7     # [Pa] confining (lateral) stress; all four walls are servoed to it first (the former key confining_pressure is a deprecated alias) (default 1e7 = 10 MPa)
+# ---- the loading (every test type) and the confinement (biaxial)
+confining_stress: 1.0e+7     # [Pa] test_type biaxial: confining (lateral) stress; all four walls are servoed to it first (the former key confining_pressure is a deprecated alias) (default 1e7 = 10 MPa)
 axial_strain_rate: 0.0       # [1/s] platen strain rate (0: sim config test.axial_strain_rate, 5) (default 0)
 stop_peak_fraction: 0.0      # [-] stop when the axial stress drops below this fraction of the peak, in [0, 1) (0: sim config, test.stop_at_fraction_of_peak = 0.5) (default 0)
 max_axial_strain: 0.0        # [-] stop at this axial strain, in [0, 0.5) (0: sim config test.max_axial_strain, 0.02) (default 0)

@@ -8,6 +8,8 @@
      Results in $(arg output_dir): <test_name>.json (load frame: get_summary + protocol), <test_name>.h5
      (data logger), <test_name>.png (plot of the .h5), <test_name>.bag (record:=true). See docs/ros.md. -->
 <launch>
+  <arg name="test_type" default="biaxial" doc="test type: biaxial (confined), ucs, brazilian (a disc) or direct_tension (docs/model.md &quot;Test types&quot;)"/>
+  <arg name="diameter" default="0" doc="[m] test_type brazilian: disc diameter (0 = config sample.diameter, 50 mm)"/>
   <arg name="solution" default="air" doc="corrosive solution: air (none), pH3, pH5, pH7, distilled_water"/>
   <arg name="days" default="0" doc="[d] immersion time (0 = no corrosion)"/>
   <arg name="flaws" default="" doc="flaw layout name, e.g. two_flaw_beta45 ('' = intact sample)"/>
@@ -17,7 +19,7 @@
   <arg name="confining_stress" default="$(arg confinement)" doc="[Pa] confining stress (test.confining_stress; 0: uniaxial)"/>
   <arg name="strain_rate" default="0" doc="[1/s] axial strain rate (0 = config test.axial_strain_rate)"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results" doc="folder of the result files (created if missing)"/>
-  <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws if flaws else ''))"
+  <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws if flaws else '') + ('' if test_type == 'biaxial' else '_' + test_type))"
        doc="base name of the result files (default &lt;solution&gt;_&lt;days&gt;d_seed&lt;seed&gt;[_&lt;flaws&gt;])"/>
   <arg name="record" default="false" doc="rosbag record the lab topics (not markers) to &lt;output_dir&gt;/&lt;test_name&gt;.bag"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/pcc_lab.rviz"/>
@@ -54,6 +56,8 @@
   <group ns="$(eval ns if ns else '/')">
   <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="$(arg load_frame_required)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
+    <param name="test_type" type="str" value="$(arg test_type)"/>
+    <param name="diameter" type="double" value="$(arg diameter)"/>
     <param name="solution" type="str" value="$(arg solution)"/>
     <param name="days" type="double" value="$(arg days)"/>
     <param name="flaws_layout" type="str" value="$(arg flaws)"/>

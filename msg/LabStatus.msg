@@ -18,6 +18,7 @@ float64 eta             # [s] left in the phase at its pace so far; -1 while unk
 string message          # human-readable detail (errors name their cause)
 int64 step              # DEM cycle
 uint64 test_id          # increments with every test started (set_confinement)
-float64 axial_strain    # [-]
-float64 axial_stress    # [Pa]
+string test_type        # biaxial, ucs, brazilian or direct_tension (set_test_type; the stress measures below follow it)
+float64 axial_strain    # [-] positive in the loading direction (direct_tension: elongation)
+float64 axial_stress    # [Pa] (brazilian: platen force / (D t), sigma_t = 2/pi of it; direct_tension: grip force / (W t), tension +)
 float64 lateral_stress  # [Pa]

@@ -1,5 +1,11 @@
 # One stress-strain sample of a biaxial test, published at a fixed axial-strain interval
-# (test.record_strain_interval), so the record is deterministic. SI units; compression positive.
+# (test.record_strain_interval), so the record is deterministic. SI units; positive in the test's loading
+# direction (LabStatus.test_type): compression for biaxial, ucs and brazilian, tension for direct_tension.
+#   biaxial, ucs     axial = platen stress, lateral = lateral wall stress
+#   brazilian        axial = platen force P / (D t) (the ISRM tensile stress is 2P/(pi D t) = 2/pi of it);
+#                    lateral strain and stress 0 (no side walls)
+#   direct_tension   axial strain = grip separation / initial height, axial stress = grip force / (W t);
+#                    lateral 0
 std_msgs/Header header
 uint64 seq_no              # 0, 1, 2, ... within a test (the data logger detects gaps)
 int64 step                 # DEM cycle

@@ -16,7 +16,7 @@ float64 peak_deviatoric_stress    # [Pa]
 float64 axial_strain_at_peak      # [-]
 float64 youngs_modulus            # [Pa]
 float64 poisson_ratio             # [-]
-float64 crack_initiation_stress   # [Pa] axial stress at the first load-induced break
+float64 crack_initiation_stress   # [Pa] crack-initiation stress sigma_ci (1 % of the cracks at the peak)
 float64 residual_stress           # [Pa]
 float64 n1                        # crack initiation ratio sigma_i / sigma_peak (paper Eq. 11) [-]
 uint32 tensile_cracks             # load-induced, this test
@@ -26,3 +26,6 @@ uint32 cracks_before_loading
 string stop_reason                # post_peak, strain_limit or operator_stop
 uint64 steps                      # DEM cycles of the test
 float64 wall_seconds              # [s]
+string test_type                  # biaxial, ucs, brazilian, direct_tension (docs/model.md "Test types")
+float64 ucs                       # [Pa] ucs: the uniaxial compressive strength (NaN for the other types)
+float64 tensile_strength          # [Pa] brazilian: 2P/(pi D t) at the peak (ISRM 1978); direct_tension: F/A (NaN otherwise)

@@ -49,11 +49,14 @@ from pcc_lab.compat import Trigger  # noqa: E402
 from pcc_lab.paths import check_file_name, find_cli, package_dir  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, GenerateSample,
-                         GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, StartLoading,
+                         GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, SetTestType, StartLoading,
                          StartLoadingRequest)
 
 # Protocol keys: name -> (default, type). Documented in config/protocol_default.yaml.
 PROTOCOL_KEYS = {
+    # the test (docs/model.md "Test types")
+    "test_type": ("biaxial", str),
+    "diameter": (0.0, float),
     # sample preparation
     "generate": (True, bool),
     "sample_file": ("", str),
@@ -171,8 +174,17 @@ def load_protocol():
     return path, p
 
 
+TEST_TYPES = ("biaxial", "ucs", "brazilian", "direct_tension")  # test.type (docs/model.md "Test types")
+
+
 def validate(p):
     bad = []
+    if p["test_type"] not in TEST_TYPES:
+        bad.append("test_type must be one of %s (got '%s')" % (", ".join(TEST_TYPES), p["test_type"]))
+    if p["diameter"] < 0:
+        bad.append("diameter must be >= 0 (0 = sim config)")
+    if p["test_type"] == "brazilian" and p["flaws_layout"]:
+        bad.append("flaws_layout: the Brazilian disc takes no flaws")
     if not p["confining_stress"] >= 0 or p["confining_stress"] > 1e9:
         bad.append("confining_stress must be in [0, 1e9] Pa")
     if p["axial_strain_rate"] < 0:
@@ -311,7 +323,7 @@ class LoadFrame:
     def run(self, p):
         t0 = time.monotonic()
         self.check_inputs(p)
-        self.wait_services(["generate_sample", "create_flaws", "corrode", "set_confinement", "start_loading",
+        self.wait_services(["generate_sample", "create_flaws", "corrode", "set_test_type", "set_confinement", "start_loading",
                             "stop_loading", "get_summary", "load_sample"])
         delay = float(rospy.get_param("~start_delay", 0.0))
         if delay > 0:
@@ -325,7 +337,9 @@ class LoadFrame:
             self.record["sample"] = {"file": p["sample_file"]}
         elif p["generate"]:
             rq = GenerateSampleRequest(width=p["width"], height=p["height"], rmin=p["rmin"], seed=p["seed"],
-                                       material_file=p["material_file"])
+                                       material_file=p["material_file"],
+                                       shape="disc" if p["test_type"] == "brazilian" else "rectangle",
+                                       diameter=p["diameter"])
             t = time.monotonic()
             rs = self.call("generate_sample", GenerateSample, rq)
             self.record["sample"] = {"particles": rs.particles, "bonds": rs.bonds, "porosity": rs.porosity,
@@ -363,7 +377,14 @@ class LoadFrame:
             prev_id = self.status.test_id if self.status is not None else 0
         self.set_phase("confining")
         t_test = time.monotonic()
-        self.call("set_confinement", SetConfinement, p["confining_stress"])
+        self.call("set_test_type", SetTestType, p["test_type"])
+        # ucs, brazilian and direct_tension are unconfined: the walls release the genesis stress to 0
+        confining = p["confining_stress"] if p["test_type"] == "biaxial" else 0.0
+        if confining != p["confining_stress"]:
+            rospy.loginfo("load_frame: %s is unconfined: confining_stress %g Pa not used", p["test_type"],
+                          p["confining_stress"])
+        self.record["test_type"] = p["test_type"]
+        self.call("set_confinement", SetConfinement, confining)
         try:
             self.call("start_loading", StartLoading,
                       StartLoadingRequest(strain_rate=p["axial_strain_rate"],
@@ -383,7 +404,7 @@ class LoadFrame:
         except ValueError as e:
             raise TestFailed("get_summary: JSON does not parse: %s" % e)
         # the pressure this test ran at (the summary's confining_stress_mpa reports the same, from pcc::Lab)
-        self.record["applied_confining_stress_mpa"] = p["confining_stress"] / 1e6
+        self.record["applied_confining_stress_mpa"] = confining / 1e6
         self.record["test_seconds"] = round(time.monotonic() - t_test, 3)
         self.record["lab_seconds"] = round(time.monotonic() - t0, 3)
         if timed_out:

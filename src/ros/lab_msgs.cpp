@@ -113,6 +113,9 @@ pcc_lab::TestSummary summary_msg(const nlohmann::ordered_json& j, const std::str
   m.stop_reason = str("stop_reason");
   m.steps = static_cast<std::uint64_t>(count("steps"));
   m.wall_seconds = num("wall_seconds");
+  m.test_type = str("test_type");
+  m.ucs = num("ucs_mpa", 1e6);
+  m.tensile_strength = num("tensile_strength_mpa", 1e6);
   return m;
 }
 
@@ -147,8 +150,8 @@ std::string status_phase(pcc::LabPhase p, bool post_peak) { return pcc::phase_na
 
 pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample::Request& rq,
                           const std::vector<std::string>& read_dirs) {
-  if (rq.width < 0 || rq.height < 0 || rq.rmin < 0)
-    throw pcc::InputError("width, height and rmin must be >= 0 (0 keeps the config)");
+  if (rq.width < 0 || rq.height < 0 || rq.rmin < 0 || rq.diameter < 0)
+    throw pcc::InputError("width, height, rmin and diameter must be >= 0 (0 keeps the config)");
   pcc::Config c = base;
   if (!rq.material_file.empty()) c.merge_file(pcc::path_inside(read_dirs, rq.material_file, "generate_sample: material_file"));
   c.output.progress = false;
@@ -156,6 +159,8 @@ pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample
   if (rq.width > 0) c.sample.width = rq.width;
   if (rq.height > 0) c.sample.height = rq.height;
   if (rq.rmin > 0) c.sample.rmin = rq.rmin;
+  if (!rq.shape.empty()) c.sample.shape = rq.shape;  // checked by validate(): rectangle or disc
+  if (rq.diameter > 0) c.sample.diameter = rq.diameter;
   if (rq.seed > 0) c.seed = rq.seed;  // SEED_UNSET (0, an empty request) and < 0 keep the node's seed
   return c;
 }
@@ -303,18 +308,25 @@ visualization_msgs::Marker crack_marker(const pcc::Simulation& sim, double width
 /// The wall box and the flaws (blue, at height z).
 void wall_and_flaw_markers(const pcc::Simulation& sim, const std::vector<pcc::Flaw>& flaws, double rmin, double z,
                            const std::string& frame, const ros::Time& stamp, visualization_msgs::MarkerArray& arr) {
-  auto m = marker(frame, stamp, "walls", 0, visualization_msgs::Marker::LINE_STRIP);
+  auto m = marker(frame, stamp, "walls", 0, visualization_msgs::Marker::LINE_LIST);
   m.scale.x = 0.5 * rmin;
   m.color.r = m.color.g = m.color.b = 0.2;
   m.color.a = 1.0;
+  // the walls in use (a Brazilian disc has no side walls, a direct tension test none: its grips are the
+  // end layers of particles), each a segment across the box
   const double x0 = sim.walls[pcc::kLeft].pos, x1 = sim.walls[pcc::kRight].pos;
   const double y0 = sim.walls[pcc::kBottom].pos, y1 = sim.walls[pcc::kTop].pos;
-  for (auto xy : std::vector<std::pair<double, double>>{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}}) {
-    geometry_msgs::Point p;
-    p.x = xy.first;
-    p.y = xy.second;
+  auto segment = [&](double ax, double ay, double bx, double by) {
+    geometry_msgs::Point p, q;
+    p.x = ax; p.y = ay; q.x = bx; q.y = by;
     m.points.push_back(p);
-  }
+    m.points.push_back(q);
+  };
+  if (sim.walls[pcc::kBottom].active) segment(x0, y0, x1, y0);
+  if (sim.walls[pcc::kTop].active) segment(x0, y1, x1, y1);
+  if (sim.walls[pcc::kLeft].active) segment(x0, y0, x0, y1);
+  if (sim.walls[pcc::kRight].active) segment(x1, y0, x1, y1);
+  if (m.points.empty()) m.action = visualization_msgs::Marker::DELETE;
   arr.markers.push_back(m);
   auto f = marker(frame, stamp, "flaws", 0, visualization_msgs::Marker::LINE_LIST);
   f.scale.x = 0.6 * rmin;

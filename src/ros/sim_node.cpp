@@ -24,6 +24,7 @@
 #include "pcc_lab/MeasurePorosity.h"
 #include "pcc_lab/SampleFile.h"
 #include "pcc_lab/SetConfinement.h"
+#include "pcc_lab/SetTestType.h"
 #include "pcc_lab/StartLoading.h"
 #include "pcc_lab/base/paths.hpp"
 #include "pcc_lab/base/version.hpp"
@@ -39,6 +40,7 @@ using S = pcc_lab::LabStatus;
 class SimNode {
  public:
   SimNode() : pnh_("~"), base_(pcc_ros::node_config(pnh_)), lab_(base_) {
+    test_type_ = base_.test.type;  // lab_status.test_type until a sample or set_test_type changes it
     pnh_.param<std::string>("frame_id", frame_, "map");
     pnh_.param("marker_period", marker_period_, 0.5);
     pnh_.param<std::string>("color_field", color_field_, "displacement");
@@ -127,6 +129,11 @@ class SimNode {
       ++test_id_;
       publish_info();
       return status("confining to " + std::to_string(stress) + " Pa");
+    });
+    serve<pcc_lab::SetTestType>("set_test_type", LabAction::set_test_type, [this](auto& rq, auto&) {
+      lab_.set_test_type(rq.test_type);
+      set_test_type_shown(rq.test_type);
+      return status("test type " + rq.test_type);
     });
     serve<pcc_lab::StartLoading>("start_loading", LabAction::start_loading, [this](auto& rq, auto&) {
       const bool held = lab_.holding();
@@ -240,8 +247,13 @@ class SimNode {
     crack_seq_ = 0;  // crack events of a new sample count from 0 (corrosion cracks first)
     counts_sent_ = false;
     set_summary("");
+    set_test_type_shown(lab_.test_type());
     publish_markers(true);
     return status(msg);
+  }
+  void set_test_type_shown(const std::string& t) {
+    std::lock_guard<std::mutex> l(mx_);
+    test_type_ = t;
   }
   void set_summary(const std::string& s) {
     std::lock_guard<std::mutex> l(mx_);
@@ -271,6 +283,7 @@ class SimNode {
       st.eta = clock_.eta();
       st.step = last_.step;
       st.test_id = test_id_;
+      st.test_type = test_type_;
       st.axial_strain = last_.axial_strain;
       st.axial_stress = last_.axial_stress;
       st.lateral_stress = last_.lateral_stress;
@@ -375,7 +388,7 @@ class SimNode {
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_;
   std::vector<ros::ServiceServer> srv_;
   pcc_ros::PositionsById ref_;  // positions at the last new sample, by particle id (displacement colours)
-  std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_;
+  std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_, test_type_;
   std::vector<std::string> read_dirs_;
   double marker_period_ = 0.5, status_period_ = 0.2, progress_ = 0;
   pcc::ProgressClock clock_;  // elapsed and ETA of the lab's phase (lab_status)

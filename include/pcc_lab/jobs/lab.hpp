@@ -32,7 +32,7 @@ namespace pcc {
 /// every message. A sample with flaws or corroded is still sample_ready (the record says what was done to it).
 enum class LabPhase { idle, genesis, sample_ready, corroding, confining, confined, loading, done, error };
 /// The lab's actions, for its preconditions (Lab::require).
-enum class LabAction { generate, load, cut_flaws, corrode, measure_porosity, save, confine, start_loading, stop, summary };
+enum class LabAction { generate, load, cut_flaws, corrode, measure_porosity, save, confine, start_loading, stop, summary, set_test_type };
 /// "idle", "genesis", "sample_ready", ... (the enum's names, = pcc_lab/LabStatus's constants); a loading past
 /// its peak (Lab::past_peak) is "post_peak".
 const char* phase_name(LabPhase p, bool past_peak = false);
@@ -97,8 +97,13 @@ class Lab {
   void reset();
 
   // ---------------------------------------------------------------- the test
-  /// Start the biaxial test: servo the walls to `confining_stress` [Pa] (0: uniaxial, release ramp) and
-  /// hold there until start_loading(). Only once per sample.
+  /// The test type of this sample's test (test.type: biaxial, ucs, brazilian, direct_tension; a new sample
+  /// takes the config's again). Before confine(); the specimen must suit it (a disc for brazilian only).
+  void set_test_type(const std::string& type);
+  const std::string& test_type() const { return cfg_.test.type; }
+  /// Start the test of the current test type: servo the walls to `confining_stress` [Pa] (0: uniaxial,
+  /// release ramp; ucs, brazilian and direct_tension take 0 only) and hold there until start_loading().
+  /// Only once per sample.
   void confine(double confining_stress);
   /// Start (or arm) the axial loading; 0 keeps the config's value. Only while confining or confined.
   void start_loading(double strain_rate = 0, double stop_peak_fraction = 0, double max_axial_strain = 0);

@@ -85,7 +85,8 @@ void Lab::report(const std::string& ph, double f, const std::string& d, bool for
 // ------------------------------------------------------------------ preconditions (one place)
 void Lab::require(LabAction a, LabPhase p) {
   static const char* names[] = {"generate_sample", "load_sample", "create_flaws", "corrode", "measure_porosity",
-                                "save_sample", "set_confinement", "start_loading", "stop_loading", "get_summary"};
+                                "save_sample", "set_confinement", "start_loading", "stop_loading", "get_summary",
+                                "set_test_type"};
   const std::string what = names[static_cast<int>(a)];
   const std::string ph = std::string(" (phase ") + phase_name(p) + ")";
   const bool busy = p == LabPhase::genesis || p == LabPhase::corroding;  // a long action in progress
@@ -102,6 +103,7 @@ void Lab::require(LabAction a, LabPhase p) {
     case LabAction::cut_flaws:
     case LabAction::corrode:
     case LabAction::confine:
+    case LabAction::set_test_type:
       if (p == LabPhase::idle) refuse("no sample (generate_sample or load_sample first)");
       if (busy || testing) refuse(running);
       if (p == LabPhase::done) refuse("the sample is already tested: generate or load a new one");
@@ -339,10 +341,21 @@ void Lab::make_test(const TestConfig& tc) {
   };
 }
 
+void Lab::set_test_type(const std::string& type) {
+  require(LabAction::set_test_type);
+  pcc::test_type(type);  // throws InputError naming test.type
+  const bool disc = !sim_->walls[kLeft].active && !sim_->walls[kRight].active;
+  if ((type == "brazilian") != disc)
+    throw InputError("set_test_type: test type " + type + " needs " + (disc ? "a rectangular specimen (this sample is a disc: the brazilian test)" : "a disc specimen (generate_sample with shape: disc)"));
+  cfg_.test.type = type;
+}
+
 void Lab::confine(double confining_stress) {
   require(LabAction::confine);
   if (!(confining_stress >= 0) || confining_stress > 1e9)
     throw InputError("set_confinement: confining stress must be in [0, 1e9] Pa (got " + std::to_string(confining_stress) + ")");
+  if (cfg_.test.type != "biaxial" && confining_stress != 0)
+    throw InputError("set_confinement: the " + cfg_.test.type + " test is unconfined: the confining stress must be 0 (test.type biaxial for a confined test)");
   cfg_.test.confining_stress = confining_stress;
   // the virtual NMR probe at the start of the test, and Eq. 1's damage against the reading before corrosion
   try {
@@ -501,6 +514,8 @@ nlohmann::ordered_json Lab::test_info() const {
   j["days"] = record_.days;
   j["bond_damage"] = record_.bond_damage;
   j["confining_stress"] = cfg_.test.confining_stress;
+  j["test_type"] = cfg_.test.type;
+  j["shape"] = cfg_.sample.shape;
   j["particles"] = sim_ ? sim_->particles.size() : 0;
   j["bonds"] = sim_ ? sim_->bonds.size() : 0;
   j["flaws"] = record_.flaws.size();
