@@ -126,7 +126,7 @@ add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(pcc_sim_node -Wl,--no-as-needed pcc_loopback -Wl,--as-needed pcc_core ${catkin_LIBRARIES})
 add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
-catkin_install_python(PROGRAMS nodes/bag_recorder.py nodes/data_logger_node.py nodes/load_frame_node.py
+catkin_install_python(PROGRAMS nodes/bag_recorder.py nodes/characterisation_node.py nodes/data_logger_node.py nodes/load_frame_node.py
   nodes/nmr_probe_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS pcc_sim_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -181,7 +181,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # ROSTESTS-BEGIN
   # test/ros/<name>.test + <name>.py (rostest), small sample (~750 disks), one thread each; label "ros"
   foreach(t lab_cli_equality logger_hdf5 bad_service_calls logger_sigkill rosbag_replay markers nmr_probe responsive_lab
-            two_labs test_types)
+            two_labs test_types characterisation_pipeline)
     add_test(NAME rostest_${t} COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_rostest.sh ${t} ${CMAKE_BINARY_DIR})
     set_tests_properties(rostest_${t} PROPERTIES LABELS ros TIMEOUT 300)
   endforeach()

@@ -495,8 +495,23 @@ Reply cmd_campaign(const Args& a) {
   }
   if (a.summary_only) {  // a partial or running campaign: its tables from the JSONs present, nothing run
     if (!std::filesystem::is_directory(a.out + "/runs")) throw pcc::InputError("campaign --summary-only: no " + a.out + "/runs");
-    const auto cases = pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed);
+    auto cases = pcc::campaign_matrix(a.matrix, a.has_seeds ? a.seeds : 5, c.seed);
     if (a.matrix == "characterisation") {
+      if (!a.solution.empty()) {  // one condition (the ROS pipeline, launch/characterisation.launch)
+        const double days = c.corrosion.solution == "air" ? 0.0 : c.corrosion.days;
+        std::vector<pcc::CampaignCase> one;
+        for (const auto& k : cases)
+          if (k.solution == c.corrosion.solution && k.days == days) one.push_back(k);
+        if (one.empty()) {  // a condition outside the matrix: its cases by the same rule
+          for (auto k : cases)
+            if (k.solution == cases.front().solution && k.days == cases.front().days) {
+              k.solution = c.corrosion.solution;
+              k.days = days;
+              one.push_back(k);
+            }
+        }
+        cases = one;
+      }
       pcc::write_characterisation(a.out, cases);
       return json({{"matrix", a.matrix}, {"characterisation_csv", a.out + "/characterisation.csv"},
                    {"characterisation_md", a.out + "/characterisation.md"}});
@@ -643,7 +658,7 @@ const std::vector<Command>& commands() {
       {"corrode", with_run({"--sample", "--solution", "--days", "--out"}), cmd_corrode},
       {"calibrate", with_run({"--seeds", "--max-iter", "--tolerance", "--workers", "--out", "--base-measured"}), cmd_calibrate},
       {"inverse", with_run({"--targets", "--forward-check", "--seeds"}), cmd_inverse},
-      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confining-stress", "--confinement", "--summary-only", "--runs"}), cmd_campaign},
+      {"campaign", with_run({"--matrix", "--out", "--seeds", "--workers", "--confining-stress", "--confinement", "--summary-only", "--runs", "--solution", "--days"}), cmd_campaign},
       {"envelope", with_run({"--confinements", "--seeds", "--solution", "--days", "--out", "--workers"}), cmd_envelope},
       {"cracks", {"--result", "--tip-distance", "--link-distance", "--bridge-halfwidth", "--touch-distance", "--early-cracks"}, cmd_cracks},
       {"nmr", {"--targets"}, cmd_nmr},

@@ -11,6 +11,12 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 rm -f "$build/test_results/pcc_lab/rosunit-$name.xml"
 bash "$here/run_with_ros.sh" "$build" rostest --results-base-dir "$build/test_results" pcc_lab "$name.test"
 rc=$?
+# a test node that never reported (the launch ended first: a required node died) leaves no result file, and
+# rostest then says SUCCESS with TESTS: 0: that is a failure
+if [ "$rc" = 0 ] && ! grep -q '<testcase' "$build/test_results/pcc_lab/rosunit-$name.xml" 2>/dev/null; then
+    echo "run_rostest.sh: $name.test: the test node reported no test case (the launch ended before it ran): FAIL"
+    rc=1
+fi
 if [ "$rc" != 0 ] && [ -f "$build/test_results/pcc_lab/rosunit-$name.xml" ]; then
     echo "---- $build/test_results/pcc_lab/rosunit-$name.xml (the test node's result and output)"
     cat "$build/test_results/pcc_lab/rosunit-$name.xml"
