@@ -213,6 +213,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   set_tests_properties(ros_isolated_lab PROPERTIES LABELS ros TIMEOUT 300)
   add_test(NAME paper_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_paper_figures.py ${PCC_CLI})
   add_test(NAME table8_figures COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_table8_figures.py ${PCC_CLI})
+  add_test(NAME characterisation COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_characterisation.py ${PCC_CLI})
   # every path the README and docs/ name exists; none points outside the repository
   add_test(NAME doc_paths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_doc_paths.py ${PROJECT_SOURCE_DIR})
   add_test(NAME layers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -263,3 +263,19 @@ TEST(Envelope, SeedScatterGivesTheStudentInterval) {
   EXPECT_DOUBLE_EQ(student_t95(2), 12.706);
   EXPECT_TRUE(std::isnan(student_t95(1)));
 }
+
+TEST(Specimen, ASavedSampleContinuesAsTheFreshOne) {
+  // the wall servo's gain uses the walls' contact stiffness of the last cycle: the sample file keeps it, so
+  // an unconfined test (its release ramp starts from the genesis stress) from a saved sample is the fresh run
+  Config c = type_config("ucs");
+  const std::string path = testing::TempDir() + "/saved_for_ucs.h5";
+  run_genesis_job(c, path);
+  BiaxialJob job;
+  job.config = c;
+  job.sample_file = path;
+  auto from_file = run_biaxial_job(job);
+  const auto fresh = run_type(c);
+  EXPECT_EQ(from_file["ucs_mpa"].get<double>(), fresh["ucs_mpa"].get<double>());
+  EXPECT_EQ(from_file["youngs_modulus_gpa"].get<double>(), fresh["youngs_modulus_gpa"].get<double>());
+  EXPECT_EQ(from_file["loading_steps"].get<std::int64_t>(), fresh["loading_steps"].get<std::int64_t>());
+}

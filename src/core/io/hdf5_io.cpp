@@ -301,16 +301,19 @@ void write_state(H5Writer& w, const Simulation& sim) {
   w.attr("/bonds", "intact", static_cast<std::int64_t>(B.count_intact()));
   write_columns(w, "/bonds", B);
   w.group("/walls");
-  std::vector<double> pos, vel, force;
+  std::vector<double> pos, vel, force, stiffness;
   std::vector<std::int32_t> active;
   for (const auto& wl : sim.walls) {
     pos.push_back(wl.pos); vel.push_back(wl.vel); force.push_back(wl.force); active.push_back(wl.active);
+    stiffness.push_back(wl.stiffness);
   }
   w.attr("/walls", "order", std::string("bottom, top, left, right"));
   w.dataset("/walls/position", pos, "m", "wall line position (y for bottom/top, x for left/right)");
   w.dataset("/walls/velocity", vel, "m/s", "wall velocity along its axis");
   w.dataset("/walls/force", force, "N", "normal force on the wall (compression +)");
   w.dataset("/walls/active", active, "-", "1 if the wall interacts");
+  // the servo's gain of the next cycle depends on it (servo.hpp): a loaded sample continues as the saved one
+  w.dataset("/walls/stiffness", stiffness, "N/m", "summed normal stiffness of the wall's contacts in the last cycle");
   w.group("/contacts");
   w.dataset("/contacts/i", sim.pairs.i, "-", "neighbour pair first index");
   w.dataset("/contacts/j", sim.pairs.j, "-", "neighbour pair second index");
@@ -582,8 +585,12 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
     auto vel = read_ds<double>(f, "/walls/velocity", H5T_NATIVE_DOUBLE);
     auto frc = read_ds<double>(f, "/walls/force", H5T_NATIVE_DOUBLE);
     auto act = read_ds<std::int32_t>(f, "/walls/active", H5T_NATIVE_INT32);
+    // samples saved before 2026-12-22 lack the stiffness: 0, the servo's default until the first cycle
+    const auto stiff = exists(f, "/walls/stiffness") ? read_ds<double>(f, "/walls/stiffness", H5T_NATIVE_DOUBLE)
+                                                     : std::vector<double>(4, 0.0);
     for (int k = 0; k < 4 && k < static_cast<int>(pos.size()); ++k) {
       sim.walls[k].pos = pos[k]; sim.walls[k].vel = vel[k]; sim.walls[k].force = frc[k]; sim.walls[k].active = act[k];
+      sim.walls[k].stiffness = k < static_cast<int>(stiff.size()) ? stiff[k] : 0.0;
       sim.walls[k].cand.clear(); sim.walls[k].cand_fs.clear();
     }
     sim.pairs = PairList{};
