@@ -19,6 +19,9 @@ sample:
   rmin: 0.00027                    # [m] minimum particle radius Rmin (~10 000 disks; Table 3's 1.5e-2 mm is read as 0.15 mm, ~33 000, docs/model.md section 4) (default 0.00027)
   radius_ratio: 1.66               # [-] Rmax/Rmin, radii uniform in [Rmin, ratio*Rmin] (Table 3) (default 1.66)
   density: 2650                    # [kg/m^3] particle density (Table 3) (default 2650)
+  shape: rectangle                 # [-] specimen shape: rectangle (width x height; biaxial, ucs, direct_tension) or disc (a Brazilian disc of `diameter`, carved from a square genesis of that side, lab/specimen.hpp) (default rectangle)
+  diameter: 0.05                   # [m] disc diameter D (shape: disc; ISRM 1978 Brazilian: 54 mm core, D = 2 x thickness in the real test) (default 0.05)
+  loading_angle: 0.3490658503988659 # [rad] shape: disc: the disc is flattened where the platens load it, each flat spanning this angle 2 alpha of the circle (20 deg: a contact arc like that of the ISRM curved jaws, spreading the platen load; the flattened Brazilian disc of Wang et al. 2004; 0: a round disc) (default 0.3490658503988659)
 
 material:
   contact_modulus: 39725123115.56614 # [Pa] ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa) (default 39725123115.56614)
@@ -70,7 +73,9 @@ simulation:
   max_memory: 8.0e+09              # [B] refuse a sample whose estimated memory (particles from the geometry x 1200 B) exceeds this (0: no limit; pcc_lab --force) (default 8.0e+09)
 
 test:
-  confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (default 1.0e+07)
+  type: biaxial                    # [-] test type (docs/model.md "Test types"): biaxial (the paper's: confined compression), ucs (uniaxial compression, ISRM 1979), brazilian (diametral compression of a disc, ISRM 1978), direct_tension (pulled by bonded grips, ISRM 1978) (default biaxial)
+  confining_stress: 1.0e+07        # [Pa] confining (lateral) stress of the biaxial test (ucs, brazilian, direct_tension: 0) (default 1.0e+07)
+  grip_fraction: 0.1               # [-] direct_tension: each grip is the end layer of particles within this fraction of the height from a platen; grips are rigid (infinite mass) and move apart at rate*H/2 each (default 0.1)
   servo_gain: 0.5                  # [-] servo relaxation factor alpha_s, G = alpha_s/(K_wall*dt) (default 0.5)
   servo_max_velocity: 0            # [m/s] speed limit of the servo-controlled lateral walls (0: automatic, servo_speed_factor x the platen speed rate*H, at least 0.05 m/s) (default 0)
   servo_feed_forward: 1            # [-] lateral servo during loading: weight of the feed-forward term (the mean velocity of the particles touching the wall) (default 1)

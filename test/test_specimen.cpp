@@ -74,8 +74,8 @@ TEST(Specimen, CarvedDiscLiesInsideItsCircleBetweenThePlatens) {
 
 TEST(Specimen, ElasticDiscCentreStressIsTheBrazilianSolution) {
   // An unbreakable, linear disc under diametral load: at its centre sigma_xx = -2P/(pi D t) (tension) and
-  // sigma_yy = 6P/(pi D t) (compression +; the point-load solution of Hertz and Hondros, Timoshenko & Goodier
-  // Sec. 41). Averaged over the central circle of radius D/4 the exact field gives 0.750 and 0.917 of these
+  // sigma_yy = 6P/(pi D t) (compression +; the point-load solution of Hertz and Hondros; Timoshenko & Goodier, the circular disc,
+  // Theory of Elasticity). Averaged over the central circle of radius D/4 the exact field gives 0.750 and 0.917 of these
   // centre values (integrated numerically, docs/model.md "Test types"); the measurement circle must give
   // them within 10 % (a random packing of ~1 000 disks, 300 in the circle). The contacts are made soft
   // (E* = 2 GPa) so the bonds, equally stiff in tension and compression, carry the load: the calibrated

@@ -27,7 +27,7 @@ struct InputError : std::runtime_error {
   X(double, density, 2650.0, "kg/m^3", "particle density (Table 3)")                             \
   X(std::string, shape, "rectangle", "-", "specimen shape: rectangle (width x height; biaxial, ucs, direct_tension) or disc (a Brazilian disc of `diameter`, carved from a square genesis of that side, lab/specimen.hpp)") \
   X(double, diameter, 0.05, "m", "disc diameter D (shape: disc; ISRM 1978 Brazilian: 54 mm core, D = 2 x thickness in the real test)") \
-  X(double, loading_angle, 0.3490658503988659, "rad", "shape: disc: the disc is flattened where the platens load it, each flat spanning this angle 2 alpha of the circle (20 deg: the contact arc of the ISRM jaws, spreading the load so the disc splits at its centre instead of crushing under a point contact, Wang et al. 2004; 0: a round disc)")
+  X(double, loading_angle, 0.3490658503988659, "rad", "shape: disc: the disc is flattened where the platens load it, each flat spanning this angle 2 alpha of the circle (20 deg: a contact arc like that of the ISRM curved jaws, spreading the platen load; the flattened Brazilian disc of Wang et al. 2004; 0: a round disc)")
 
 #define PCC_MATERIAL_KEYS(X)                                                                    \
   X(double, contact_modulus, 39725123115.56614, "Pa", "ball-ball contact modulus E*, kn = 2*min(R)*t*E*/(R1+R2) (calibrated; Table 3: 35 GPa)") \
