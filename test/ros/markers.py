@@ -124,7 +124,7 @@ class Markers(unittest.TestCase):
         self.assertGreater(n_s, 0)
         walls = by_ns(final).get("walls", [])
         self.assertEqual(len(walls), 1)
-        self.assertEqual(len(walls[0].points), 5)
+        self.assertEqual(len(walls[0].points), 8)  # the four walls in use, a segment (2 points) each
 
         # a new subscriber gets a fresh frame at once (rviz opened late)
         sub.unregister()
