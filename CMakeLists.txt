@@ -59,6 +59,7 @@ add_library(pcc_core
   src/core/engine/fix.cpp
   src/core/engine/backend_scalar.cpp
   src/core/pcc/corrosion.cpp
+  src/core/pcc/transport.cpp
   src/core/pcc/nmr.cpp
   src/core/pcc/probe.cpp
   src/core/lab/genesis.cpp
@@ -145,7 +146,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
   set(PCC_CLI $<TARGET_FILE:pcc_lab_cli>)
-  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws lab specimen)
+  foreach(t config contact_law engine genesis biaxial io corrosion nmr probe calibrate flaws lab specimen transport)
     add_executable(test_${t} test/test_${t}.cpp)
     target_link_libraries(test_${t} pcc_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${t} PRIVATE PCC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
