@@ -135,7 +135,9 @@ def plot_stress_strain(ax, data):
         ea, q = ss["axial_strain"] * 100, ss["deviatoric_stress"] / 1e6
         ax.plot(ea, q, "-", color=c, lw=1.8)
         ax.plot(ea, ss["axial_stress"] / 1e6, "-.", color=c, lw=1.0, alpha=0.8)
-        if "volumetric_strain" in ss:
+        # the Brazilian disc and the direct tension test have no lateral measure: no volumetric strain
+        test_type = text(d["summary"].get("test_type", "biaxial")) or "biaxial"
+        if "volumetric_strain" in ss and test_type in ("biaxial", "ucs"):
             ax2.plot(ea, ss["volumetric_strain"] * 100, "--", color=c, lw=1.0)
         i = int(np.argmax(q))
         ax.plot(ea[i], q[i], "o", ms=7, mfc="none", mec=c, mew=1.5)
