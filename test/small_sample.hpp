@@ -4,6 +4,7 @@
 // overrides (test/test_cli.sh SMALL, test/ros/rostest_helpers.py SMALL_OVERRIDES).
 #pragma once
 #include "pcc_lab/base/config.hpp"
+#include "pcc_lab/jobs/app.hpp"
 
 namespace pcc_test {
 inline pcc::Config small_config(std::int64_t seed = 1) {
@@ -16,5 +17,13 @@ inline pcc::Config small_config(std::int64_t seed = 1) {
   c.simulation.threads = 1;
   c.test.axial_strain_rate = 5.0;
   return c;
+}
+/// The CLI's biaxial job on a config (any test type), its JSON without the wall time.
+inline nlohmann::ordered_json run_job(const pcc::Config& c) {
+  pcc::BiaxialJob job;
+  job.config = c;
+  auto j = pcc::run_biaxial_job(job);
+  j.erase("wall_seconds");
+  return j;
 }
 }  // namespace pcc_test

@@ -13,13 +13,7 @@
 using namespace pcc;
 
 namespace {
-nlohmann::ordered_json run_small(const Config& c) {
-  BiaxialJob job;
-  job.config = c;
-  auto j = run_biaxial_job(job);
-  j.erase("wall_seconds");
-  return j;
-}
+nlohmann::ordered_json run_small(const Config& c) { return pcc_test::run_job(c); }
 }  // namespace
 
 TEST(Biaxial, ServoHoldsConfinementWithinOnePercent) {

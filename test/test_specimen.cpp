@@ -121,13 +121,7 @@ Config type_config(const std::string& type) {
   }
   return c;
 }
-nlohmann::ordered_json run_type(const Config& c) {
-  BiaxialJob job;
-  job.config = c;
-  auto j = run_biaxial_job(job);
-  j.erase("wall_seconds");
-  return j;
-}
+nlohmann::ordered_json run_type(const Config& c) { return pcc_test::run_job(c); }
 }  // namespace
 
 TEST(Specimen, ArcFactorIsHondros) {
