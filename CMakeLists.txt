@@ -27,6 +27,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenSSL REQUIRED)  # SHA-256 content digests of checkpoints (libssl-dev)
 
 # the shared Python of nodes, scripts and tests (src/pcc_lab, setup.py); before generate_messages
 catkin_python_setup()
@@ -71,6 +72,7 @@ add_library(pcc_core
   src/core/lab/creep.cpp
   src/core/lab/crack_analysis.cpp
   src/core/lab/summary.cpp
+  src/core/io/digest.cpp
   src/core/io/hdf5_io.cpp
   src/core/jobs/lab.cpp
   src/core/jobs/app.cpp
@@ -106,7 +108,7 @@ add_dependencies(pcc_core pcc_git_commit)
 #catkin_lint: ignore_once missing_directory
 target_include_directories(pcc_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_source_files_properties(src/core/base/version.cpp PROPERTIES COMPILE_DEFINITIONS "PCC_LAB_VERSION=\"${PCC_LAB_VERSION}\"")
-target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_link_libraries(pcc_core PUBLIC OpenMP::OpenMP_CXX yaml-cpp ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Eigen3::Eigen OpenSSL::Crypto)
 # no source path is compiled in: the core finds config/ and data/ at run time beside libpcc_core.so
 # (pcc::share_dir, base/paths.hpp): <prefix>/share/pcc_lab of the install space, or of the devel space,
 # where these links point at the source tree

@@ -27,6 +27,7 @@
   <depend>eigen</depend>
   <depend>hdf5</depend>
   <depend>yaml-cpp</depend>
+  <depend>libssl-dev</depend>
   <depend>nlohmann-json-dev</depend>
   <!-- CLI11 (header-only, Debian libcli11-dev): the pcc_lab command line -->
   <build_depend>libcli11-dev</build_depend>

@@ -35,6 +35,7 @@ Exit status: 0 done, 1 error (a service said success: false, bad protocol, simul
 simulation node vanished), 3 timeout (max_test_seconds; the test is stopped with stop_loading first).
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -185,7 +186,8 @@ TEST_TYPES = ("biaxial", "ucs", "brazilian", "direct_tension")  # test.type (doc
 
 
 def validate(p):
-    bad = []
+    bad = ["%s must be a finite number (got %r)" % (k, p[k]) for k, (_, typ) in PROTOCOL_KEYS.items()
+           if typ is float and not math.isfinite(p[k])]
     if p["test_type"] not in TEST_TYPES:
         bad.append("test_type must be one of %s (got '%s')" % (", ".join(TEST_TYPES), p["test_type"]))
     if p["diameter"] < 0:
@@ -323,6 +325,7 @@ class LoadFrame:
                 cmd += ["--set", "corrosion.custom_%s=%r" % (k, float(p["corrosion_" + k]))]
         if p["flaws_layout"]:
             cmd += ["--flaws", p["flaws_layout"]]
+        cmd += self.sim_config_args(p)
         try:
             r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60,
                                universal_newlines=True)
@@ -335,6 +338,27 @@ class LoadFrame:
         if r.returncode != 0:  # not a verdict on the inputs: the sim node checks them again
             rospy.logwarn("load_frame: %s check exited %d (%s): inputs not checked before genesis", cli,
                           r.returncode, r.stderr.strip()[-200:])
+
+    @staticmethod
+    def sim_config_args(p):
+        """The sim node's ~config and ~overrides (same namespace) and the protocol's geometry and rates, as
+        `pcc_lab check` arguments: a config key that does not exist, a config file that is not one, or a
+        sample too large for memory fails here with exit 2, not as a sim node that dies (issue 30)."""
+        args = []
+        cfg = str(rospy.get_param("pcc_sim_node/config", "") or "")
+        if cfg and os.path.exists(cfg):  # a sim node on another host may name a file only it has
+            args += ["--config", cfg]
+        ov = rospy.get_param("pcc_sim_node/overrides", "")
+        sets = [str(x) for x in ov] if isinstance(ov, (list, tuple)) else \
+            str(ov or "").translate(str.maketrans("[],;'\"", "      ")).split()
+        for s in sets:  # as the sim node splits them (src/ros/lab_msgs.cpp node_config)
+            args += ["--set", s]
+        for key, cfg_key in (("width", "sample.width"), ("height", "sample.height"), ("rmin", "sample.rmin"),
+                             ("axial_strain_rate", "test.axial_strain_rate"),
+                             ("confining_stress", "test.confining_stress")):
+            if p[key] > 0:
+                args += ["--set", "%s=%r" % (cfg_key, float(p[key]))]
+        return args
 
     def run(self, p):
         t0 = time.monotonic()

@@ -436,6 +436,20 @@ bad_input resume_missing  no_such_checkpoint.h5  biaxial --resume "$tmp/no_such_
 bad_input resume_notck    "not a pcc_lab checkpoint" biaxial --resume "$tmp/ck_ref.h5"
 bad_input prov_result     "biaxial_result"  biaxial --sample "$tmp/ck_ref.h5" "${SMALL[@]}" "${QUIET[@]}"
 bad_input resume_with_set --resume            biaxial --resume "$tmp/ck.h5" --set sample.rmin=1e-3
+# a checkpoint edited after it was written (issue 30, scope 4): refused naming what differs
+ck_edit() {  # ck_edit DST PYTHON (f: the open copy of ck.h5)
+    cp "$tmp/ck.h5" "$1"; "$PY" -c "import h5py,sys
+f=h5py.File(sys.argv[1],'a')
+$2" "$1"
+}
+ck_edit "$tmp/ck_step.h5" "f['checkpoint'].attrs['test_loading_start_step']=-5"
+ck_edit "$tmp/ck_cfg.h5" "f.attrs['config']=f.attrs['config'].replace('confining_stress: 1.0e+07','confining_stress: 5.0e+06')"
+ck_edit "$tmp/ck_col.h5" "d=f['stress_strain/axial_stress'][()]; d[3]*=1.0000001; f['stress_strain/axial_stress'][...]=d"
+ck_edit "$tmp/ck_nodigest.h5" "del f.attrs['content_digest_objects']"
+bad_input ck_tampered_step "/checkpoint@test_loading_start_step (changed)" biaxial --resume "$tmp/ck_step.h5"
+bad_input ck_tampered_cfg  "/@config (changed)"                        biaxial --resume "$tmp/ck_cfg.h5"
+bad_input ck_tampered_col  "/stress_strain/axial_stress (changed)"      biaxial --resume "$tmp/ck_col.h5"
+bad_input ck_foreign       "no content digest"                        biaxial --resume "$tmp/ck_nodigest.h5"
 bad_input ck_no_every     --checkpoint-every  biaxial "${SMALL[@]}" --checkpoint "$tmp/x.h5"
 
 # ================================================================ 9d. a full disk

@@ -23,7 +23,9 @@ check "a test that runs to its summary: exit 0" '[ "$(cat $out/ok.rc)" = 0 ] && 
 check "a normal finish: no REQUIRED-process-died line" '! grep -q "REQUIRED process" "$out/ok.log"' ok
 
 for bad in "solution:=acid days:=3|unknown solution" "solution:=pH3 days:=-5|days must be >= 0" \
-           "flaws:=two_flaw_beta4x|bridge angle"; do
+           "flaws:=two_flaw_beta4x|bridge angle" "resolution:=nan|rmin must be a finite number" \
+           "strain_rate:=inf|axial_strain_rate must be a finite number" "strain_rate:=nan|axial_strain_rate must be a finite" \
+           "config:=/etc/passwd|top level must be a mapping" "resolution:=1e-7|sample.rmin"; do
   args=${bad%%|*}; word=${bad#*|}; name=bad_$(echo "$args" | tr -c 'a-zA-Z0-9' _)
   # shellcheck disable=SC2086
   rt "$name" $args
@@ -31,6 +33,11 @@ for bad in "solution:=acid days:=3|unknown solution" "solution:=pH3 days:=-5|day
   check "bad argument ($args): the JSON names it ('$word')" 'res "$name" message | grep -qF -- "$word"' "$name"
   check "bad argument ($args): refused before genesis" '! grep -q "sample ready" "$out/$name.log"' "$name"
 done
+
+# an override the sim node would refuse (issue 30: run_test said "not available after 60 s", exit 1)
+sample='overrides:=nosuch.key=1' rt bad_override solution:=air
+check "bad override (nosuch.key): exit 2, named, before genesis" \
+  '[ "$(cat $out/bad_override.rc)" = 2 ] && res bad_override message | grep -qF nosuch.key && ! grep -q "sample ready" "$out/bad_override.log"' bad_override
 
 # the 50 x 100 mm sample at Rmin 0.4 mm (~4 700 disks): its loading takes seconds on any machine, far past
 # the 0.2 s limit (the 749-disk sample finished inside it on an idle machine: a flaky check)

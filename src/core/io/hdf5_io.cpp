@@ -1,5 +1,6 @@
 // pcc_lab core: HDF5 output/input with the HDF5 C API.
 #include "pcc_lab/io/hdf5_io.hpp"
+#include "pcc_lab/io/digest.hpp"
 
 #include <algorithm>
 #include <fcntl.h>
@@ -823,6 +824,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const Conf
     w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
     w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
     w.attr(g, "job_json", job_json);
+    write_content_digest(w);  // last: a checkpoint edited afterwards is refused (issue 30)
     w.close();
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
@@ -845,6 +847,7 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
   }
   if (kind != "checkpoint")
     throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint: a test writes one every checkpoint_every cycles when asked)");
+  verify_content_digest(path, "checkpoint");
   cp.config = load_state_file(path, sim, "checkpoint");
   const StoredTest st = read_stored_test(path);
   hid_t f = open_readonly(path);
