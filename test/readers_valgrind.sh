@@ -21,11 +21,13 @@ def put(name, data):
     a=dict(f[name].attrs); del f[name]; f[name]=data
     for k,v in a.items(): f[name].attrs[k]=v
 $3
+if not ${KEEP_DIGEST:-0}:  # a user's own edit: checked record by record
+    for k in ('content_digest', 'content_digest_objects'): f.attrs.pop(k, None)
 f.close()" "$2"
 }
 "$BIN" biaxial --sample "$tmp/good.h5" "${SMALL[@]}" --checkpoint "$tmp/ck.h5" --checkpoint-every 20000 >/dev/null || { echo "FAIL: checkpoint"; exit 1; }
 edit "$tmp/result.h5" "$tmp/cracks_short.h5" "put('cracks/y', f['cracks/y'][()][:-5])"
-edit "$tmp/ck.h5" "$tmp/ck_cracks_short.h5" "put('cracks/y', f['cracks/y'][()][:-2])"
+KEEP_DIGEST=1 edit "$tmp/ck.h5" "$tmp/ck_cracks_short.h5" "put('cracks/y', f['cracks/y'][()][:-2])"
 edit "$tmp/good.h5" "$tmp/contacts_short.h5" "put('contacts/fs', f['contacts/fs'][()][:10])"
 edit "$tmp/good.h5" "$tmp/contact_index.h5" "c=f['contacts/j'][()]; c[3]=123456; put('contacts/j', c)"
 edit "$tmp/good.h5" "$tmp/contact_negative.h5" "c=f['contacts/i'][()]; c[0]=-100000000; put('contacts/i', c)"
@@ -52,7 +54,7 @@ check contact_negative 2 "/contacts/i, j" probe --sample "$tmp/contact_negative.
 check dup_bond 2 "bonded twice" probe --sample "$tmp/dup_bond.h5"
 check no_kind 2 "no root 'kind'" probe --sample "$tmp/no_kind.h5"
 VG=(timeout 300 valgrind -q --error-exitcode=9 --leak-check=no)
-check ck_cracks_short 2 "/cracks/y" biaxial --resume "$tmp/ck_cracks_short.h5" --quiet
+check ck_cracks_short 2 "/cracks/y (changed)" biaxial --resume "$tmp/ck_cracks_short.h5" --quiet
 check good_sample 0 "" probe --sample "$tmp/good.h5"
 check good_result 0 "" cracks --result "$tmp/result.h5"
 exit $fail

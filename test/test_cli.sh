@@ -624,8 +624,24 @@ check "--out with a planted .part symlink: exit 0, the link's target untouched, 
     bash -c "[ \"\$(cat '$tmp/part_link.rc')\" = 0 ] && [ \"\$(cat '$tmp/victim.txt')\" = 'fifteen bytes!' ] && [ -f '$tmp/v.h5' ] && [ ! -L '$tmp/v.h5' ]"
 # the kind is required: a result with its kind attribute deleted is not a sample (issue 30)
 cp "$tmp/ck_ref.h5" "$tmp/nokind.h5"
-"$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'a'); del f.attrs['kind']" "$tmp/nokind.h5"
+cp "$tmp/nokind.h5" "$tmp/nokind_digest.h5"
+"$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'a'); del f.attrs['kind']" "$tmp/nokind_digest.h5"
+"$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'a'); del f.attrs['kind']; del f.attrs['content_digest']; del f.attrs['content_digest_objects']" "$tmp/nokind.h5"
 bad_input sample_no_kind   "no root 'kind'"   biaxial --sample "$tmp/nokind.h5" "${SMALL[@]}" "${QUIET[@]}"
+bad_input sample_no_kind_d "no root 'kind'"   biaxial --sample "$tmp/nokind_digest.h5" "${SMALL[@]}" "${QUIET[@]}"
+# every file pcc_lab writes carries a content digest (issue 30): a sample changed after it was written (a
+# zeroed block of bond stiffnesses that still reads as numbers) is refused naming the dataset; a zeroed
+# block under a string attribute, on which libhdf5 1.10 loops for ever, is refused by the read deadline
+cp "$tmp/inout_before.h5" "$tmp/zeroed_kn.h5"
+"$PY" -c "import h5py,sys; f=h5py.File(sys.argv[1],'a'); d=f['bonds/kn'][()]; d[:50]=0; f['bonds/kn'][...]=d" "$tmp/zeroed_kn.h5"
+bad_input sample_changed   "/bonds/kn (changed)" probe --sample "$tmp/zeroed_kn.h5"
+"$PY" -c "import sys; d=bytearray(open(sys.argv[1],'rb').read()); d[4096:8192]=bytes(4096); open(sys.argv[2],'wb').write(d)" \
+    "$tmp/inout_before.h5" "$tmp/zeroed_block.h5"
+export PCC_LAB_READ_TIMEOUT_S=3
+run zeroed_block probe --sample "$tmp/zeroed_block.h5"
+unset PCC_LAB_READ_TIMEOUT_S
+check "a zeroed 4 KB block in a sample: exit 2 naming the file, no hang" \
+    bash -c "[ \"\$(cat '$tmp/zeroed_block.rc')\" = 2 ] && grep -qF 'zeroed_block.h5' '$tmp/zeroed_block.err'"
 # the sample's records are validated as wholes (issue 30): short /contacts, a contact to a missing particle,
 # a duplicate bond
 edit_sample() {  # edit_sample NAME PYTHON-STATEMENTS-ON-f
@@ -636,6 +652,7 @@ def put(name, data):
     a=dict(f[name].attrs); del f[name]; f[name]=data
     for k,v in a.items(): f[name].attrs[k]=v
 $2
+for k in ('content_digest', 'content_digest_objects'): f.attrs.pop(k, None)  # a user's own edit: checked record by record
 f.close()" "$tmp/$1.h5"
 }
 edit_sample short_contacts "put('contacts/fs', f['contacts/fs'][()][:10])"

@@ -14,10 +14,12 @@ class H5Writer;
 std::map<std::string, std::string> hdf5_object_digests(long long file);
 
 /// Store the digests of everything written so far as root attributes `content_digest` (one SHA-256 over
-/// the list) and `content_digest_objects` ("NAME SHA256" lines). Call last, just before close().
+/// the list) and `content_digest_objects` ("NAME SHA256" lines). H5Writer::close() calls it: every file
+/// pcc_lab writes carries one.
 void write_content_digest(H5Writer& w);
 
-/// Recompute the digests of `path` and compare them with the stored ones: InputError (exit 2) when there is
-/// none ("what" written by another tool or an older pcc_lab) or when any object differs, naming them.
-void verify_content_digest(const std::string& path, const std::string& what);
+/// Recompute the digests of `path` and compare them with the stored ones: InputError (exit 2) when any
+/// object differs, naming them, and when there is none and `required` (checkpoints). A sample or result
+/// without a digest (made by the user's own tools) is not refused here: its readers validate every record.
+void verify_content_digest(const std::string& path, const std::string& what, bool required);
 }  // namespace pcc

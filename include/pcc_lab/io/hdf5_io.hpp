@@ -43,6 +43,20 @@ class H5Writer {
   std::string path_, part_;
 };
 
+/// A deadline on reading one file (issue 30): libhdf5 1.10 can loop for ever on some damaged files (a zeroed
+/// global heap under a string attribute spins in H5HG_read). Every reader holds one while it reads; if the
+/// outermost has not ended after PCC_LAB_READ_TIMEOUT_S seconds (default 60) plus 1 s per MB of the file,
+/// the process prints "error: '<file>' ... a corrupt HDF5 file" and exits with status 2: refused, never
+/// a hang. Nested watches (a reader calling a reader) keep the outer deadline.
+struct ReadWatch {
+  explicit ReadWatch(const std::string& path);
+  ~ReadWatch();
+  ReadWatch(const ReadWatch&) = delete;
+  ReadWatch& operator=(const ReadWatch&) = delete;
+  static void begin(const std::string& path);
+  static void end();
+};
+
 /// Refuse to replace `path` when it exists and is not a pcc_lab HDF5 file of `kind` (a file of another kind,
 /// a non-HDF5 file, a link or special file): InputError naming both kinds.
 void refuse_replacing_other_kind(const std::string& path, const std::string& kind);

@@ -175,13 +175,15 @@ void write_content_digest(H5Writer& w) {
   w.attr("/", kDigest, overall(d));
 }
 
-void verify_content_digest(const std::string& path, const std::string& what) {
+void verify_content_digest(const std::string& path, const std::string& what, bool required) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw InputError("cannot open " + what + " '" + path + "'");
   const std::string stored = root_string_attr(f, kObjects), stored_all = root_string_attr(f, kDigest);
   const auto now = hdf5_object_digests(f);
   H5Fclose(f);
+  if (stored.empty() && stored_all.empty() && !required) return;  // made by another tool: validated record by record
   if (stored.empty() || stored_all.empty())
     throw InputError(what + " '" + path + "' has no content digest (written by another tool or by an older pcc_lab): refused");
   const auto was = parse_list(stored);
@@ -197,6 +199,8 @@ void verify_content_digest(const std::string& path, const std::string& what) {
   for (std::size_t i = 0; i < diff.size() && i < 8; ++i) names += (i ? ", " : "") + diff[i];
   if (diff.size() > 8) names += " and " + std::to_string(diff.size() - 8) + " more";
   throw InputError(what + " '" + path + "' was changed after pcc_lab wrote it: " + names +
-                   (diff.size() == 1 ? " differs" : " differ") + " from its content digest; refused (resume only an untouched " + what + ")");
+                   (diff.size() == 1 ? " differs" : " differ") + " from its content digest; refused" +
+                   (required ? " (resume only an untouched " + what + ")"
+                             : " (to accept your edits, delete the root attributes content_digest and content_digest_objects: the file is then checked record by record)"));
 }
 }  // namespace pcc

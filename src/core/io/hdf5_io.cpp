@@ -3,6 +3,12 @@
 #include "pcc_lab/io/digest.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <thread>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -27,6 +33,84 @@ namespace {
 
 /// Open an HDF5 file to read; a FIFO, device or directory is refused before it is opened (opening a FIFO
 /// blocks until a writer comes: issue 30).
+/// The watches in flight, one per reading thread (the outermost of each), and the thread that ends the
+/// process when one is past its deadline (ReadWatch, hdf5_io.hpp). Never destroyed: the watcher thread
+/// may outlive the statics of main.
+struct Watches {
+  std::mutex m;
+  std::condition_variable cv;
+  std::map<std::thread::id, std::pair<std::string, std::chrono::steady_clock::time_point>> open;
+  bool started = false;
+};
+Watches& watches() {
+  static Watches* w = new Watches;
+  return *w;
+}
+thread_local int watch_depth = 0;
+
+[[noreturn]] void watch_expired(const std::string& path) {
+  const std::string msg = "pcc_lab: error: '" + path +
+                          "': the HDF5 library did not finish reading it in time: a corrupt HDF5 file (libhdf5 can "
+                          "loop on a damaged heap); refused (PCC_LAB_READ_TIMEOUT_S sets the limit)\n";
+  const ssize_t ignored = ::write(2, msg.data(), msg.size());
+  (void)ignored;
+  ::_exit(2);
+}
+
+void watch_loop() {
+  Watches& w = watches();
+  std::unique_lock<std::mutex> lk(w.m);
+  for (;;) {
+    if (w.open.empty()) {
+      w.cv.wait(lk);
+      continue;
+    }
+    auto first = w.open.begin();
+    for (auto it = w.open.begin(); it != w.open.end(); ++it)
+      if (it->second.second < first->second.second) first = it;
+    const auto deadline = first->second.second;
+    if (std::chrono::steady_clock::now() >= deadline) watch_expired(first->second.first);
+    w.cv.wait_until(lk, deadline);
+  }
+}
+
+double read_limit_seconds(const std::string& path) {
+  double base = 60;
+  if (const char* e = std::getenv("PCC_LAB_READ_TIMEOUT_S")) {
+    char* end = nullptr;
+    const double v = std::strtod(e, &end);
+    if (end != e && std::isfinite(v) && v > 0) base = v;
+  }
+  struct stat st;
+  const double mb = ::stat(path.c_str(), &st) == 0 ? static_cast<double>(st.st_size) / 1e6 : 0.0;
+  return base + mb;
+}
+}  // namespace
+
+void ReadWatch::begin(const std::string& path) {
+  if (watch_depth++ > 0) return;  // the outer watch's deadline holds
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<long long>(1000 * read_limit_seconds(path)));
+  Watches& w = watches();
+  std::lock_guard<std::mutex> lk(w.m);
+  w.open[std::this_thread::get_id()] = {path, deadline};
+  if (!w.started) {
+    std::thread(watch_loop).detach();
+    w.started = true;
+  }
+  w.cv.notify_all();
+}
+void ReadWatch::end() {
+  if (--watch_depth > 0) return;
+  Watches& w = watches();
+  std::lock_guard<std::mutex> lk(w.m);
+  w.open.erase(std::this_thread::get_id());
+  w.cv.notify_all();
+}
+ReadWatch::ReadWatch(const std::string& path) { ReadWatch::begin(path); }
+ReadWatch::~ReadWatch() { ReadWatch::end(); }
+
+namespace {
 hid_t open_readonly(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
@@ -65,12 +149,25 @@ template <class T>
 std::vector<T> read_ds(hid_t file, const std::string& path, hid_t type) {
   hid_t ds = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
   if (ds < 0) throw InputError("sample file: missing dataset " + path);
-  hid_t space = H5Dget_space(ds);
-  hssize_t n = H5Sget_simple_extent_npoints(space);
-  std::vector<T> v(static_cast<std::size_t>(n));
-  if (n > 0) check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read " + path);
-  H5Sclose(space);
+  // what the file holds is an input: a string, compound or corrupt dataset is InputError (exit 2) naming
+  // it, not an I/O error (issue 30)
+  hid_t space = H5Dget_space(ds), ft = H5Dget_type(ds);
+  const hssize_t n = space < 0 ? -1 : H5Sget_simple_extent_npoints(space);
+  const H5T_class_t cls = ft < 0 ? H5T_NO_CLASS : H5Tget_class(ft);
+  const int rank = space < 0 ? -1 : H5Sget_simple_extent_ndims(space);
+  if (ft >= 0) H5Tclose(ft);
+  std::string bad;
+  if (n < 0 || rank < 0) bad = "unreadable shape (a corrupt file?)";
+  else if (cls != H5T_INTEGER && cls != H5T_FLOAT) bad = "not numbers (HDF5 type class " + std::to_string(static_cast<int>(cls)) + ")";
+  else if (rank > 1) bad = "has " + std::to_string(rank) + " dimensions, expected a column";
+  std::vector<T> v;
+  if (bad.empty()) {
+    v.resize(static_cast<std::size_t>(n));
+    if (n > 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) bad = "its data cannot be read (a corrupt file?)";
+  }
+  if (space >= 0) H5Sclose(space);
   H5Dclose(ds);
+  if (!bad.empty()) throw InputError("dataset " + path + ": " + bad);
   return v;
 }
 
@@ -153,6 +250,7 @@ std::FILE* create_part(const std::string& part) {
 }  // namespace
 
 void refuse_replacing_other_kind(const std::string& path, const std::string& kind) {
+  const ReadWatch watch(path);
   struct stat st;
   if (::lstat(path.c_str(), &st) != 0) return;  // nothing there
   if (!S_ISREG(st.st_mode)) throw InputError("'" + path + "' exists and is not a regular file: not replaced");
@@ -191,6 +289,7 @@ H5Writer::~H5Writer() {
 }
 void H5Writer::close() {
   if (file_ < 0) return;
+  write_content_digest(*this);  // last: a file edited afterwards is refused (issue 30, digest.hpp)
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + path_);
   const ssize_t n = H5Fget_file_image(file_, nullptr, 0);
   std::vector<char> image(n > 0 ? static_cast<std::size_t>(n) : 0);
@@ -468,6 +567,7 @@ std::mutex& hdf5_mutex() {
 }
 
 Config read_stored_config(const std::string& path) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open sample file '" + path + "'");
@@ -483,6 +583,7 @@ Config read_stored_config(const std::string& path) {
 }
 
 SampleTreatment read_sample_treatment(const std::string& path) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open sample file '" + path + "'");
@@ -505,6 +606,7 @@ SampleTreatment read_sample_treatment(const std::string& path) {
 }
 
 std::vector<CreepSample> read_creep(const std::string& path) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open creep result file '" + path + "'");
@@ -520,6 +622,7 @@ std::vector<CreepSample> read_creep(const std::string& path) {
 }
 
 StoredTest read_stored_test(const std::string& path) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open result file '" + path + "'");
@@ -527,6 +630,7 @@ StoredTest read_stored_test(const std::string& path) {
   try {
     for (const char* g : {"/stress_strain", "/cracks", "/particles"})
       if (!exists(f, g)) throw InputError("no " + std::string(g) + " (not a biaxial result file)");
+    verify_content_digest(path, "result file", false);
     t.record = read_table<StressStrainSample>(f, "stress_strain");
     t.cracks = read_table<CrackEvent>(f, "cracks");
     // the first crack of the axial stage: stored since 2026-12; older files: the first crack at or after the
@@ -565,6 +669,7 @@ StoredTest read_stored_test(const std::string& path) {
 }
 
 std::string read_config_text(const std::string& path) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open HDF5 file '" + path + "'");
@@ -656,6 +761,7 @@ void validate_state(const std::string& path, const Simulation& sim) {
 Config load_sample(const std::string& path, Simulation& sim) { return load_state_file(path, sim, "sample"); }
 
 Config load_state_file(const std::string& path, Simulation& sim, const std::string& want_kind) {
+  const ReadWatch watch(path);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = open_readonly(path);
   if (f < 0) throw InputError("cannot open sample file '" + path + "'");
@@ -670,6 +776,7 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
     if (kind != want_kind)
       throw InputError("'" + path + "' is a " + kind + " file, not a " + want_kind +
                        (want_kind == "sample" ? " (use the sample a test started from: pcc_lab genesis --out, corrode --out)" : ""));
+    if (want_kind != "checkpoint") verify_content_digest(path, want_kind + " file", false);  // load_checkpoint did
     Config stored = Config::from_yaml_string(read_str_attr(f, "/", "config"), path + ":/config");
     auto& P = sim.particles;
     P = Particles{};
@@ -824,7 +931,6 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const Conf
     w.attr(g, "test_stop_reason", ts.stop_reason.empty() ? std::string("-") : ts.stop_reason);
     w.attr(g, "rng", std::string("none: the random numbers are all drawn in genesis, before any checkpoint"));
     w.attr(g, "job_json", job_json);
-    write_content_digest(w);  // last: a checkpoint edited afterwards is refused (issue 30)
     w.close();
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
@@ -832,6 +938,7 @@ void write_checkpoint(const std::string& path, const Simulation& sim, const Conf
 }
 
 Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
+  const ReadWatch watch(path);
   Checkpoint cp;
   std::string kind;
   {
@@ -847,7 +954,7 @@ Checkpoint load_checkpoint(const std::string& path, Simulation& sim) {
   }
   if (kind != "checkpoint")
     throw InputError("'" + path + "' is not a pcc_lab checkpoint (no /checkpoint: a test writes one every checkpoint_every cycles when asked)");
-  verify_content_digest(path, "checkpoint");
+  verify_content_digest(path, "checkpoint", true);
   cp.config = load_state_file(path, sim, "checkpoint");
   const StoredTest st = read_stored_test(path);
   hid_t f = open_readonly(path);
