@@ -388,6 +388,11 @@ check "corrode --sample (seed 7): the corroded sample keeps seed 7" jq "$tmp/pro
 run prov_bx biaxial --sample "$tmp/s7c.h5" "${SMALL[@]}" "${QUIET[@]}"
 check "biaxial --sample of a corroded sample reports its seed and treatment (7, pH5, 40 d, D_p)" jq "$tmp/prov_bx.out" \
     "d['seed'] == 7 and d['solution'] == 'pH5' and d['days'] == 40 and abs(d['bond_damage'] - $(jval "$tmp/prov_cor.out" bond_damage)) < 1e-12"
+# a loaded sample keeps its own seed and geometry (issue 30: --seed and --set sample.* were silently ignored)
+bad_input sample_seed  "was made with seed 7, not 8" biaxial --sample "$tmp/s7.h5" "${SMALL[@]}" "${QUIET[@]}" --seed 8
+bad_input sample_rmin  "sample.rmin"                 corrode --sample "$tmp/s7.h5" "${SMALL[@]}" --set sample.rmin=0.5e-3 --solution pH3 --days 1 --out "$tmp/x.h5"
+run sample_same biaxial --sample "$tmp/s7.h5" "${SMALL[@]}" "${QUIET[@]}" --seed 7 --set sample.rmin=0.0004
+check "--sample with the sample's own seed and geometry repeated: accepted" rc_is sample_same 0
 bad_input prov_twice  "already corroded" corrode --sample "$tmp/s7c.h5" --solution pH3 --days 10 --out "$tmp/x.h5"
 bad_input prov_twice2 "already corroded" biaxial --sample "$tmp/s7c.h5" --solution pH3 --days 10 "${SMALL[@]}" "${QUIET[@]}"
 

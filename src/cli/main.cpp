@@ -424,6 +424,7 @@ pcc::Config load_config(const Args& a) {
   if (!a.stress_ratio.empty()) c.set("creep.stress_ratio", a.stress_ratio);
   if (!a.max_days.empty()) c.set("creep.max_days", a.max_days);
   c.validate();
+  pcc::refuse_ignored_sample_keys(a.sample, c, a.sets, a.has_seed);
   return c;
 }
 

@@ -44,6 +44,12 @@ struct BiaxialJob {
 
 /// Throws InputError when `out` is the same file as `in` (both given and `out` existing).
 void refuse_output_over_input(const std::string& out, const std::string& in, const std::string& what);
+/// A loaded sample keeps its own seed, geometry and genesis (issue 30: `--sample` silently ignored `--seed`
+/// and `--set sample.*`): InputError naming the first of `assignments` ("key=value", the keys the user set)
+/// under sample.* or genesis.*, or the seed when `seed_given`, whose value in `cfg` differs from the
+/// sample file's own config. Values equal to the sample's pass (scripts that repeat the geometry).
+void refuse_ignored_sample_keys(const std::string& sample_file, const Config& cfg, const std::vector<std::string>& assignments,
+                                bool seed_given);
 /// Genesis -> confinement -> loading -> analysis; returns the result JSON (keys documented in README).
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress = {});
 /// Genesis only; writes the sample file; returns a JSON summary.

@@ -127,6 +127,30 @@ void refuse_output_over_input(const std::string& out, const std::string& in, con
     throw InputError(what + ": '" + out + "' is the input file itself; write to another file (outputs never replace their inputs)");
 }
 
+void refuse_ignored_sample_keys(const std::string& sample_file, const Config& cfg, const std::vector<std::string>& assignments,
+                                bool seed_given) {
+  if (sample_file.empty()) return;
+  const Config stored = read_stored_config(sample_file);
+  auto differs = [&](const std::string& key, const std::string& mine, const std::string& theirs, const std::string& given) {
+    throw InputError(given + ": the sample '" + sample_file + "' was made with " + key + " " + theirs + ", not " + mine +
+                     "; a loaded sample keeps its own seed, geometry and genesis (drop the option, or make a new sample)");
+  };
+  if (seed_given && cfg.seed != stored.seed)
+    differs("seed", std::to_string(cfg.seed), std::to_string(stored.seed), "--seed");
+  for (const auto& a : assignments) {
+    const std::string key = a.substr(0, a.find('='));
+    if (key.rfind("sample.", 0) != 0 && key.rfind("genesis.", 0) != 0) continue;
+    std::string mine, theirs;
+    try {
+      mine = cfg.get(key);
+      theirs = stored.get(key);
+    } catch (const std::exception&) {
+      continue;  // an old alias: Config::set already mapped it
+    }
+    if (mine != theirs) differs(key, mine, theirs, "--set " + a);
+  }
+}
+
 nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
   refuse_output_over_input(job.result_file, job.sample_file, "--out");
   refuse_output_over_input(job.result_file, job.resume_file, "--out");
