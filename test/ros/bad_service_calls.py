@@ -101,6 +101,15 @@ class BadServiceCalls(unittest.TestCase):
         # paths outside the lab's folders (files_dir /tmp here): refused, never opened
         self.bad("load_sample outside the lab's folders", "load_sample", SampleFile, "/etc/passwd", r"outside the lab")
         self.bad("load_sample traversal", "load_sample", SampleFile, "../../../../etc/passwd", r"outside the lab")
+        # issue 30: a FIFO blocked load_sample for ever, and reset behind it: refused before opening, reset answers
+        fifo = os.path.join(d, "fifo.h5")
+        os.mkfifo(fifo)
+        t = time.monotonic()
+        self.bad("load_sample a FIFO", "load_sample", SampleFile, fifo, r"not a regular file")
+        self.assertLess(time.monotonic() - t, 5.0, "load_sample of a FIFO took %.1f s" % (time.monotonic() - t))
+        t = time.monotonic()
+        self.good("reset", H.Trigger)
+        self.assertLess(time.monotonic() - t, 5.0, "reset after the FIFO took %.1f s" % (time.monotonic() - t))
         self.bad("generate_sample material_file outside", "generate_sample", GenerateSample,
                  GenerateSampleRequest(seed=-1, material_file="/etc/passwd"), r"outside the lab")
         self.assertEqual(self.phase(), LabStatus.IDLE, "phase after the refused calls without a sample")
