@@ -10,7 +10,7 @@
 # Other rocks: config/materials/. Table 3 as printed: config/materials/table3_pfc2d.yaml.
 # Regenerate with: pcc_lab config > config/default.yaml   (test_config checks they agree)
 # Override any key on the command line: pcc_lab biaxial --set test.confining_stress=5e6
-seed: 1                            # [-] random seed (sample, bond strengths) (default 1)
+seed: 1                            # [-] random seed (sample, bond strengths; >= 0) (default 1)
 
 sample:
   width: 0.05                      # [m] sample width (lateral, x) (default 0.05)
@@ -96,7 +96,7 @@ test:
 
 corrosion:
   solution: air                    # [-] air (no corrosion), pH3, pH5, pH7, distilled_water (Table 6, corrected) or custom (default air)
-  days: 0                          # [d] immersion time t of Eq. 9 (days: the paper's unit) (default 0)
+  days: 0                          # [d] immersion time t of Eq. 9 (days: the paper's unit; 0-3650) (default 0)
   increments: 10                   # [-] corrosion runs in this many damage increments, re-equilibrating after each (default 10)
   relax_steps: 1000                # [steps] mechanical re-equilibration cycles after each increment (default 1000)
   confining_stress: 0              # [Pa] wall stress held during corrosion (0: stress-free immersion, as in the paper) (default 0)

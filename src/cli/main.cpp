@@ -503,6 +503,8 @@ Reply cmd_genesis(const Args& a) {
 Reply cmd_corrode(const Args& a) {
   if (a.out.empty()) throw pcc::InputError("corrode needs --out SAMPLE.h5");
   const pcc::Config c = load_config(a);
+  if (c.corrosion.solution == "air")  // issue 30: corrode without a solution wrote an untreated copy
+    throw pcc::InputError("corrode needs --solution NAME (pH3, pH5, pH7, distilled_water, custom) and --days D");
   return json(pcc::run_corrode_job(c, a.sample, a.out, make_progress(c)));
 }
 
@@ -727,6 +729,14 @@ Reply cmd_biaxial(const Args& a) {
 Reply run_test_type(const Args& a, const char* type) {
   if (!a.resume.empty() || !a.checkpoint.empty()) throw pcc::InputError("--checkpoint and --resume: use pcc_lab biaxial --set test.type=" + std::string(type));
   pcc::Config c = load_config(a);
+  for (const auto& set : a.sets) {  // what the command fixes is not silently replaced (issue 30)
+    const std::string key = set.substr(0, set.find('='));
+    if (key == "test.type" && c.test.type != type)
+      throw pcc::InputError("--set " + set + ": pcc_lab " + a.cmd + " runs test.type " + type + " (use the command of that test)");
+    if (key == "test.confining_stress" && c.test.confining_stress != 0)
+      throw pcc::InputError("--set " + set + ": pcc_lab " + a.cmd + " is unconfined (pcc_lab biaxial --set test.type=" + type +
+                            " takes a confining stress)");
+  }
   c.test.type = type;
   c.test.confining_stress = 0;
   if (a.sample.empty()) c.sample.shape = pcc::specimen_shape(pcc::test_type(type));

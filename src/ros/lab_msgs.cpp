@@ -185,6 +185,10 @@ pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample
 
 pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pcc_lab::Corrode::Request& rq) {
   if (rq.under_load && !(rq.stress >= 0)) throw pcc::InputError("stress must be >= 0");
+  // every number of the request finite, used or not (issue 30: b1 NaN passed for pH3)
+  for (const auto& [name, v] : {std::pair<const char*, double>{"b1", rq.b1}, {"b2", rq.b2}, {"c", rq.c}, {"days", rq.days},
+                                {"stress", rq.stress}, {"axial_stress", rq.axial_stress}})
+    if (!std::isfinite(v)) throw pcc::InputError(std::string(name) + " must be a finite number");
   pcc::CorrosionConfig cc = base;
   cc.solution = rq.solution;
   cc.custom_b1 = rq.b1;

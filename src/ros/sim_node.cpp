@@ -166,6 +166,8 @@ class SimNode {
       return "porosity " + std::to_string(m.porosity);
     });
     serve<pcc_lab::CreepTest>("creep_test", LabAction::creep, [this](auto& rq, auto& rs) {
+      if (!std::isfinite(rq.stress_ratio) || !std::isfinite(rq.max_days) || !std::isfinite(rq.peak_deviatoric_stress))
+        throw pcc::InputError("stress_ratio, max_days and peak_deviatoric_stress must be finite numbers");
       const double days = rq.max_days > 0 ? rq.max_days : lab_.config().creep.max_days;
       creep_seq_ = 0;
       counts_sent_ = false;

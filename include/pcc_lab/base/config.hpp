@@ -106,7 +106,7 @@ struct InputError : std::runtime_error {
 
 #define PCC_CORROSION_KEYS(X)                                                                   \
   X(std::string, solution, "air", "-", "air (no corrosion), pH3, pH5, pH7, distilled_water (Table 6, corrected) or custom") \
-  X(double, days, 0.0, "d", "immersion time t of Eq. 9 (days: the paper's unit)")               \
+  X(double, days, 0.0, "d", "immersion time t of Eq. 9 (days: the paper's unit; 0-3650)")             \
   X(int, increments, 10, "-", "corrosion runs in this many damage increments, re-equilibrating after each") \
   X(int, relax_steps, 1000, "steps", "mechanical re-equilibration cycles after each increment")  \
   X(double, confining_stress, 0.0, "Pa", "wall stress held during corrosion (0: stress-free immersion, as in the paper)") \

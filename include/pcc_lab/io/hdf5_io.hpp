@@ -47,7 +47,8 @@ class H5Writer {
 /// global heap under a string attribute spins in H5HG_read). Every reader holds one while it reads; if the
 /// outermost has not ended after PCC_LAB_READ_TIMEOUT_S seconds (default 60) plus 1 s per MB of the file,
 /// the process prints "error: '<file>' ... a corrupt HDF5 file" and exits with status 2: refused, never
-/// a hang. Nested watches (a reader calling a reader) keep the outer deadline.
+/// a hang. A fault (SIGSEGV, SIGBUS) inside the read is the file's too: the same message and exit 2. Nested
+/// watches (a reader calling a reader) keep the outer deadline.
 struct ReadWatch {
   explicit ReadWatch(const std::string& path);
   ~ReadWatch();

@@ -98,7 +98,7 @@ Entry make_entry(const std::string& key, const char* type, const char* unit, con
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = [] {
     std::vector<Entry> v;
-    v.push_back(make_entry<std::int64_t>("seed", "int", "-", "random seed (sample, bond strengths)",
+    v.push_back(make_entry<std::int64_t>("seed", "int", "-", "random seed (sample, bond strengths; >= 0)",
                                          [](Config& c) -> std::int64_t& { return c.seed; }));
 #define PCC_REG(section, type, name, def, unit, doc)                                        \
   v.push_back(make_entry<type>(#section "." #name, #type, unit, doc,                         \
@@ -381,7 +381,11 @@ void validate_probe_and_corrosion(const Config& c) {
       throw InputError("config key 'corrosion.solution': unknown solution '" + s +
                        "' (air, pH3, pH5, pH7, distilled_water, custom)");
   }
-  if (!(corrosion.days >= 0)) throw InputError("config key 'corrosion.days' must be >= 0 (got " + fmt_double(corrosion.days) + ")");
+  // 10 years: the kinetics are fitted to 0-60 d (Table 6) and held beyond the vertex of Eq. 9; a corrosion
+  // front steps its transport through every day (issue 30: 1e9 d was accepted)
+  if (!(corrosion.days >= 0 && corrosion.days <= 3650))
+    throw InputError("config key 'corrosion.days' must be in [0, 3650] d (got " + fmt_double(corrosion.days) +
+                     "; the kinetics are fitted to 0-60 d, Table 6)");
   if (corrosion.increments < 1 || corrosion.increments > 1000000)
     throw InputError("config key 'corrosion.increments' must be in [1, 1e6] (got " + std::to_string(corrosion.increments) + ")");
   // the immersion's cost, as a test's: increments x relax_steps cycles (issue 30: 2e9 increments ran for minutes)
@@ -452,6 +456,7 @@ void Config::validate() const {
   auto nonneg = [](const char* key, double v) {
     if (!(v >= 0)) throw InputError("config key '" + std::string(key) + "' must be >= 0 (got " + fmt_double(v) + ")");
   };
+  if (seed < 0) throw InputError("config key 'seed' must be >= 0 (got " + std::to_string(seed) + ")");
   positive("sample.width", sample.width);
   positive("sample.height", sample.height);
   positive("sample.thickness", sample.thickness);

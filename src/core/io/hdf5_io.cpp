@@ -3,6 +3,8 @@
 #include "pcc_lab/io/digest.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -74,6 +76,41 @@ void watch_loop() {
   }
 }
 
+// A fault inside libhdf5 while it parses a damaged file (a flipped byte in its metadata can send it through
+// a wild pointer, issue 30) is that file's fault: the handler, armed only while a ReadWatch is open, says so
+// and exits 2. Outside a read the default action (a core dump) stays.
+std::atomic<int> g_reading{0};
+char g_read_path[1024] = {0};
+
+extern "C" void read_fault(int sig) {
+  if (g_reading.load() > 0) {
+    const char* a = "pcc_lab: error: '";
+    const char* b = "': the HDF5 library faulted while reading it: a corrupt HDF5 file; refused\n";
+    ssize_t ignored = ::write(2, a, std::strlen(a));
+    ignored = ::write(2, g_read_path, std::strlen(g_read_path));
+    ignored = ::write(2, b, std::strlen(b));
+    (void)ignored;
+    ::_exit(2);
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void arm_read_fault_handler() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction sa {};
+    sa.sa_handler = read_fault;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_NODEFER | SA_RESETHAND;
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE}) {
+      struct sigaction old {};
+      sigaction(sig, nullptr, &old);
+      if (old.sa_handler == SIG_DFL) sigaction(sig, &sa, nullptr);  // never replace someone else's handler
+    }
+  });
+}
+
 double read_limit_seconds(const std::string& path) {
   double base = 60;
   if (const char* e = std::getenv("PCC_LAB_READ_TIMEOUT_S")) {
@@ -89,6 +126,9 @@ double read_limit_seconds(const std::string& path) {
 
 void ReadWatch::begin(const std::string& path) {
   if (watch_depth++ > 0) return;  // the outer watch's deadline holds
+  arm_read_fault_handler();
+  std::snprintf(g_read_path, sizeof g_read_path, "%s", path.c_str());
+  ++g_reading;
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long long>(1000 * read_limit_seconds(path)));
   Watches& w = watches();
@@ -102,6 +142,7 @@ void ReadWatch::begin(const std::string& path) {
 }
 void ReadWatch::end() {
   if (--watch_depth > 0) return;
+  --g_reading;
   Watches& w = watches();
   std::lock_guard<std::mutex> lk(w.m);
   w.open.erase(std::this_thread::get_id());
@@ -521,7 +562,18 @@ std::vector<R> read_table(hid_t f, const std::string& table) {
       throw InputError("/" + table + "/" + fd.name + ": " + std::to_string(col.size()) + " rows, the table has " +
                        std::to_string(rows.size()));
     first = false;
-    for (std::size_t k = 0; k < col.size(); ++k) rows[k].*(fd.member) = static_cast<M>(col[k]);
+    // the values as a whole (issue 30: NaN rows gave a summary that looked valid): numbers finite, counts
+    // and steps >= -1 (a bond index -1: none), enums 0-2 (CrackMode, CrackCause)
+    for (std::size_t k = 0; k < col.size(); ++k) {
+      bool ok = true;
+      if constexpr (std::is_floating_point_v<S>) ok = std::isfinite(col[k]);
+      else if constexpr (std::is_enum_v<M>) ok = col[k] >= 0 && col[k] <= 2;
+      else ok = col[k] >= -1;
+      if (!ok)
+        throw InputError("/" + table + "/" + fd.name + ": row " + std::to_string(k) + " holds " +
+                         std::to_string(static_cast<double>(col[k])) + (std::is_floating_point_v<S> ? " (values must be finite)" : " (out of range)"));
+      rows[k].*(fd.member) = static_cast<M>(col[k]);
+    }
   });
   return rows;
 }
@@ -659,6 +711,22 @@ StoredTest read_stored_test(const std::string& path) {
       }
     }
     t.radii = read_ds<double>(f, "/particles/radius", H5T_NATIVE_DOUBLE);
+    {  // one radius per particle, finite and > 0 (the crack analysis' length scale)
+      hid_t ds = H5Dopen2(f, "/particles/id", H5P_DEFAULT);
+      hssize_t n = -1;
+      if (ds >= 0) {
+        hid_t sp = H5Dget_space(ds);
+        n = H5Sget_simple_extent_npoints(sp);
+        H5Sclose(sp);
+        H5Dclose(ds);
+      }
+      if (n >= 0 && static_cast<std::size_t>(n) != t.radii.size())
+        throw InputError("/particles/radius: " + std::to_string(t.radii.size()) + " rows, /particles/id has " + std::to_string(n));
+      if (t.radii.empty()) throw InputError("/particles/radius: no particles");
+      for (std::size_t k = 0; k < t.radii.size(); ++k)
+        if (!(std::isfinite(t.radii[k]) && t.radii[k] > 0))
+          throw InputError("/particles/radius: row " + std::to_string(k) + " must be finite and > 0");
+    }
     if (exists(f, "/summary")) t.summary_json = read_str_attr(f, "/summary", "summary_json");
   } catch (const std::exception& e) {
     H5Fclose(f);
@@ -727,6 +795,10 @@ void validate_state(const std::string& path, const Simulation& sim) {
     if (!(std::isfinite(B.kn[k]) && B.kn[k] >= 0 && std::isfinite(B.ks[k]) && B.ks[k] >= 0))
       bad("/bonds/kn, ks must be finite and >= 0", k);
     if (!(std::isfinite(B.fn[k]) && std::isfinite(B.fs[k]) && std::isfinite(B.mom[k]))) bad("/bonds/fn, fs, moment must be finite", k);
+    if (B.intact[k] != 0 && B.intact[k] != 1) bad("/bonds/intact must be 0 or 1", k);
+    if (B.mode[k] < 0 || B.mode[k] > 2) bad("/bonds/mode must be 0 (none), 1 (tensile) or 2 (shear)", k);
+    if ((B.intact[k] == 0) != (B.mode[k] != 0))  // a bond breaks in a mode (Simulation::break_bond), an intact one has none
+      bad("/bonds/intact and mode disagree (a broken bond has mode 1 or 2, an intact one 0)", k);
     if (!(B.sigma_c[k] > 0 && B.tau_c[k] > 0) || std::isnan(B.sigma_c[k]) || std::isnan(B.tau_c[k]))
       bad("/bonds/sigma_c, tau_c must be > 0", k);
   }
@@ -791,6 +863,11 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
     for (std::size_t k = 0; k < B.size(); ++k) {
       if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
         throw InputError("sample file '" + path + "': bond " + std::to_string(k) + " refers to a missing particle");
+      // the stored radius is (1 - D_p) radius0 (Eq. 8): a record that disagrees is refused, not recomputed
+      if (k < B.rbar.size() && k < B.damage.size() && k < B.rbar0.size() &&
+          !(std::fabs(B.rbar[k] - (1.0 - B.damage[k]) * B.rbar0[k]) <= 1e-9 * std::fabs(B.rbar0[k])))
+        throw InputError("sample file '" + path + "': /bonds/radius disagrees with (1 - damage) x radius0 (Eq. 8) (row " +
+                         std::to_string(k) + ")");
       B.update_geometry(k, stored.sample.thickness);
     }
     auto pos = read_ds<double>(f, "/walls/position", H5T_NATIVE_DOUBLE);
@@ -800,12 +877,23 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
     // samples saved before 2026-12-22 lack the stiffness: 0, the servo's default until the first cycle
     const auto stiff = exists(f, "/walls/stiffness") ? read_ds<double>(f, "/walls/stiffness", H5T_NATIVE_DOUBLE)
                                                      : std::vector<double>(4, 0.0);
-    for (int k = 0; k < 4 && k < static_cast<int>(pos.size()); ++k) {
+    if (pos.size() != 4 || vel.size() != 4 || frc.size() != 4 || act.size() != 4 || stiff.size() != 4)
+      throw InputError("sample file '" + path + "': /walls datasets must have 4 rows (left, right, bottom, top)");
+    for (int k = 0; k < 4; ++k)
+      if (!(std::isfinite(vel[k]) && std::isfinite(frc[k]) && std::isfinite(stiff[k]) && stiff[k] >= 0) || (act[k] != 0 && act[k] != 1))
+        throw InputError("sample file '" + path + "': /walls/velocity, force, stiffness must be finite (stiffness >= 0), active 0 or 1 (row " +
+                         std::to_string(k) + ")");
+    for (int k = 0; k < 4; ++k) {
       sim.walls[k].pos = pos[k]; sim.walls[k].vel = vel[k]; sim.walls[k].force = frc[k]; sim.walls[k].active = act[k];
       sim.walls[k].stiffness = k < static_cast<int>(stiff.size()) ? stiff[k] : 0.0;
       sim.walls[k].cand.clear(); sim.walls[k].cand_fs.clear();
     }
     sim.pairs = PairList{};
+    {  // the contact history is one record: all of its columns or none (issue 30: a deleted /contacts/i passed)
+      int have = 0;
+      for (const char* c : {"/contacts/i", "/contacts/j", "/contacts/fs", "/contacts/fn"}) have += exists(f, c) ? 1 : 0;
+      if (have != 0 && have != 4) throw InputError("sample file '" + path + "': /contacts lacks some of its datasets i, j, fs, fn");
+    }
     if (exists(f, "/contacts/i")) {
       sim.pairs.i = read_ds<std::int32_t>(f, "/contacts/i", H5T_NATIVE_INT32);
       sim.pairs.j = read_ds<std::int32_t>(f, "/contacts/j", H5T_NATIVE_INT32);

@@ -236,6 +236,10 @@ std::size_t Lab::cut_flaws(const std::string& layout, const std::vector<Flaw>& e
   if (!layout.empty()) f = flaw_layout(layout, *sim_);
   f.insert(f.end(), extra.begin(), extra.end());
   if (f.empty()) throw InputError("create_flaws: give segments or a layout name");
+  for (std::size_t k = 0; k < f.size(); ++k)  // issue 30: an infinite end point cut nothing and said success
+    if (!(std::isfinite(f[k].cx) && std::isfinite(f[k].cy) && std::isfinite(f[k].length) && std::isfinite(f[k].angle) &&
+          std::isfinite(f[k].aperture)))
+      throw InputError("create_flaws: flaw " + std::to_string(k) + ": coordinates and aperture must be finite numbers");
   if (f.size() + record_.flaws.size() > kMaxFlaws)
     throw InputError("create_flaws: at most " + std::to_string(kMaxFlaws) + " flaws per sample (asked for " + std::to_string(f.size()) + ")");
   // a flaw set that removes most of the sample is not a flawed sample (issue 30: 20 000 flaws removed 1892 of
