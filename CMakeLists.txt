@@ -181,6 +181,11 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # (scripts/run_tests.sh runs it with: bash scripts/run_tests.sh -L heavy)
   add_test(NAME genesis_seeds_r015 COMMAND test_genesis --gtest_filter=GenesisSeedsR015.*)
   set_tests_properties(genesis_seeds_r015 PROPERTIES LABELS "heavy" TIMEOUT 1800)
+  # issue 30: about 1 200 hostile inputs and faults (CLI and config, files, ROS calls, launch args, faults,
+  # load), each classified; the table of counts goes to the test's output (about 2.5 min: label heavy)
+  add_test(NAME hostile_inputs COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_with_ros.sh ${CMAKE_BINARY_DIR}
+           /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/hostile_inputs.py ${CMAKE_BINARY_DIR})
+  set_tests_properties(hostile_inputs PROPERTIES LABELS "heavy" TIMEOUT 900)
   add_test(NAME cli COMMAND bash ${PROJECT_SOURCE_DIR}/test/test_cli.sh ${PCC_CLI} ${PROJECT_SOURCE_DIR})
   add_test(NAME plot_result COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_plot_result.py)
   add_test(NAME python_logfile COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/test_logfile.py)

@@ -50,7 +50,7 @@ class Cases:
 
     def add(self, cat, name, verdict, detail=""):
         assert verdict in COLUMNS, verdict
-        self.rows.append((cat, name, verdict, detail[:300].replace("\n", " ")))
+        self.rows.append((cat, name, verdict, detail[:100].replace("\n", " ")))
         if verdict != "clear error":
             print("  %-7s %-60s %s: %s" % (cat, name[:60], verdict.upper(), detail[:200].replace("\n", " ")), flush=True)
 
@@ -434,6 +434,7 @@ def _ros_calls(tmp, cases, with_load):
     rs = call("generate_sample", GenerateSample, GenerateSampleRequest(seed=1), timeout=60)
     if not rs.success:
         raise SystemExit("hostile_inputs: generate_sample failed: " + rs.message)
+    time.sleep(0.5)  # lab_status reaches us
     sweep("corrode", Corrode, CorrodeRequest, base={"solution": "pH3", "days": 10.0})
     sweep("corrode", Corrode, CorrodeRequest, base={"solution": "custom", "days": 10.0, "b1": 1e-5, "b2": 1e-3}, skip=("days", "stress", "axial_stress"))
     for label, req in (("corrode increments 2e9", CorrodeRequest(solution="pH3", days=10, increments=2000000000)),
@@ -451,6 +452,9 @@ def _ros_calls(tmp, cases, with_load):
     for v in (float("nan"), float("inf"), -1e6, 1e300):
         bad("set_confinement %r" % v, "set_confinement", SetConfinement, SetConfinementRequest(v))
     rs = call("set_confinement", SetConfinement, SetConfinementRequest(10e6))
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 10 and last["s"].phase not in ("confining", "confined"):
+        time.sleep(0.05)
     sweep("start_loading", StartLoading, StartLoadingRequest)
     for label, req in (("start_loading max_axial_strain 1e-9", StartLoadingRequest(max_axial_strain=1e-9)),
                        ("start_loading strain_rate 1e9", StartLoadingRequest(strain_rate=1e9)),

@@ -199,6 +199,11 @@ TEST(Hdf5, ABiaxialResultOrACorruptSampleIsRefusedNamingTheField) {
       {"joins a particle to itself", [](Simulation& t) { t.bonds.j[2] = t.bonds.i[2]; }},
       {"/bonds/damage", [](Simulation& t) { t.bonds.damage[3] = std::nan(""); }},
       {"/bonds/sigma_c", [](Simulation& t) { t.bonds.sigma_c[4] = -5.0; }},
+      // issue 30: records that contradict themselves
+      {"/bonds/radius disagrees", [](Simulation& t) { t.bonds.rbar[6] *= 1.01; }},
+      {"/bonds/intact and mode disagree", [](Simulation& t) { t.bonds.intact[8] = 0; }},
+      {"/bonds/mode must be", [](Simulation& t) { t.bonds.mode[9] = 7; }},
+      {"/walls/velocity", [](Simulation& t) { t.walls[2].vel = std::nan(""); }},
   };
   for (const auto& c : cases) {
     Simulation t = g;

@@ -864,7 +864,8 @@ Config load_state_file(const std::string& path, Simulation& sim, const std::stri
       if (B.i[k] < 0 || B.j[k] < 0 || static_cast<std::size_t>(B.i[k]) >= n || static_cast<std::size_t>(B.j[k]) >= n)
         throw InputError("sample file '" + path + "': bond " + std::to_string(k) + " refers to a missing particle");
       // the stored radius is (1 - D_p) radius0 (Eq. 8): a record that disagrees is refused, not recomputed
-      if (k < B.rbar.size() && k < B.damage.size() && k < B.rbar0.size() &&
+      if (k < B.rbar.size() && k < B.damage.size() && k < B.rbar0.size() && std::isfinite(B.damage[k]) &&
+          std::isfinite(B.rbar0[k]) &&  // a bad damage or radius0 is named by validate_state
           !(std::fabs(B.rbar[k] - (1.0 - B.damage[k]) * B.rbar0[k]) <= 1e-9 * std::fabs(B.rbar0[k])))
         throw InputError("sample file '" + path + "': /bonds/radius disagrees with (1 - damage) x radius0 (Eq. 8) (row " +
                          std::to_string(k) + ")");
