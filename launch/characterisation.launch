@@ -36,7 +36,7 @@
     <arg name="nmr" value="false"/>
   </include>
   <group ns="$(eval ns if ns else '/')">
-  <node pkg="pcc_lab" type="characterisation_node.py" name="characterisation" output="screen" required="$(arg required)">
+  <node clear_params="true" pkg="pcc_lab" type="characterisation_node.py" name="characterisation" output="screen" required="$(arg required)">
     <param name="solution" type="str" value="$(arg solution)"/>
     <param name="days" type="double" value="$(arg days)"/>
     <param name="seed" type="int" value="$(arg seed)"/>

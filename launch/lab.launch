@@ -43,7 +43,7 @@
   <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
 
   <group ns="$(eval ns if ns else '/')">
-  <node pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(arg machine)"
+  <node clear_params="true" pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(arg machine)"
         required="$(eval not sim_respawn)" respawn="$(arg sim_respawn)" respawn_delay="1">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
@@ -58,7 +58,7 @@
     <param name="files_dir" type="str" value="$(arg output_dir)"/>
   </node>
 
-  <node if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" machine="$(arg machine)"
+  <node clear_params="true" if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" machine="$(arg machine)"
         required="$(arg end_on_done)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="shutdown_on_done" value="$(arg end_on_done)"/>
@@ -70,12 +70,12 @@
     <param name="wait_for_nmr" value="$(arg nmr)"/>
   </node>
 
-  <node if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(arg machine)">
+  <node clear_params="true" if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(arg machine)">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
     <param name="flush_period" type="double" value="$(arg flush_period)"/>
   </node>
 
-  <node if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(arg machine)"/>
+  <node clear_params="true" if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(arg machine)"/>
   </group>
 </launch>

@@ -57,7 +57,7 @@
   </include>
 
   <group ns="$(eval ns if ns else '/')">
-  <node pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="$(arg load_frame_required)">
+  <node clear_params="true" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" required="$(arg load_frame_required)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="test_type" type="str" value="$(arg test_type)"/>
     <param name="diameter" type="double" value="$(arg diameter)"/>
@@ -84,12 +84,12 @@
   </node>
 
   <!-- rosbag through a node that execs it with an argument list: no launch arg ever goes into a shell line -->
-  <node if="$(arg record)" pkg="pcc_lab" type="bag_recorder.py" name="recorder" output="log">
+  <node clear_params="true" if="$(arg record)" pkg="pcc_lab" type="bag_recorder.py" name="recorder" output="log">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
     <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, summary, porosity, porosity_fit, creep, load_frame/status, load_frame/protocol]</rosparam>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
+  <node clear_params="true" if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
   </group>
 </launch>

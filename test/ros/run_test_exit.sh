@@ -39,6 +39,20 @@ sample='overrides:=nosuch.key=1' rt bad_override solution:=air
 check "bad override (nosuch.key): exit 2, named, before genesis" \
   '[ "$(cat $out/bad_override.rc)" = 2 ] && res bad_override message | grep -qF nosuch.key && ! grep -q "sample ready" "$out/bad_override.log"' bad_override
 
+# stale parameters (issue 31): what an earlier launch left under /load_frame on the same master does not reach
+# the next test (clear_params on every node): the protocol's default strain rate (0: the config's) is used
+roscore -p 11543 >"$out/roscore.log" 2>&1 &
+core=$!
+for _ in $(seq 1 100); do ROS_MASTER_URI=http://localhost:11543 rosparam list >/dev/null 2>&1 && break; sleep 0.1; done
+ROS_MASTER_URI=http://localhost:11543 rosparam set /load_frame/axial_strain_rate 0.5
+ROS_MASTER_URI=http://localhost:11543 rosparam set /load_frame/start_delay 2.0
+ROS_MASTER_URI=http://localhost:11543 rosparam set /pcc_sim_node/seed 99
+ROS_MASTER_URI=http://localhost:11543 "$src/scripts/run_test" -p 11543 --launch "$src/launch/lab.launch" "$small" \
+  "${common[@]}" test_name:=stale end_on_done:=true >"$out/stale.log" 2>&1; echo $? >"$out/stale.rc"
+kill "$core" 2>/dev/null; wait "$core" 2>/dev/null
+check "stale parameters of an earlier launch are cleared (lab.launch: strain rate 0 = the config's, seed 1)" \
+  '[ "$(cat $out/stale.rc)" = 0 ] && /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d[\"protocol\"][\"axial_strain_rate\"] == 0 and d[\"seed\"] == 1 else 1)" "$out/stale.json"' stale
+
 # the 50 x 100 mm sample at Rmin 0.4 mm (~4 700 disks): its loading takes seconds on any machine, far past
 # the 0.2 s limit (the 749-disk sample finished inside it on an idle machine: a flaky check)
 sample='overrides:=sample.rmin=0.0004 test.axial_strain_rate=5' rt slow solution:=air max_test_seconds:=0.2
