@@ -14,7 +14,7 @@ ROS master on a free loopback port (ROS_MASTER_URI=http://localhost:PORT, roslau
 campaign never touches a master that is already running. The launch ends by itself when the test is done.
 
 Resumable: a case is skipped when its result already exists: <test_name>.json with "result": "done"
-and, when the data logger runs (the default when nodes/data_logger_node.py exists), <test_name>.h5.
+and, when the data logger runs (the default when the package has data_logger_node.py), <test_name>.h5.
 --force reruns everything.
 
 At the end it writes <output-dir>/summary.csv and summary.md from every load-frame <test_name>.json in
@@ -63,6 +63,18 @@ def package_dir():
         return rospkg.RosPack().get_path("pcc_lab")
     except Exception:  # noqa: BLE001
         return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def have_node(name):
+    """Whether the package has the node `name`, in a source tree (nodes/) or an install or devel space
+    (lib/pcc_lab/, where catkin installs them; issue 31: from the install the logger was taken as absent)."""
+    try:
+        import roslib.packages
+        if roslib.packages.find_node("pcc_lab", name):
+            return True
+    except Exception:  # noqa: BLE001  (no ROS environment: the source tree's layout)
+        pass
+    return os.path.exists(os.path.join(package_dir(), "nodes", name))
 
 
 def fmt_days(d):
@@ -488,11 +500,11 @@ def main():
     ap.add_argument("--record", action="store_true", help="rosbag record every test (<test_name>.bag)")
     lg = ap.add_mutually_exclusive_group()
     lg.add_argument("--logger", dest="logger", action="store_true", default=None,
-                    help="run the data logger (HDF5 per test); default: if nodes/data_logger_node.py exists")
+                    help="run the data logger (HDF5 per test); default: if the package has data_logger_node.py")
     lg.add_argument("--no-logger", dest="logger", action="store_false")
     ng = ap.add_mutually_exclusive_group()
     ng.add_argument("--nmr", dest="nmr", action="store_true", default=None,
-                    help="run the NMR probe node; default: if nodes/nmr_probe_node.py exists")
+                    help="run the NMR probe node; default: if the package has nmr_probe_node.py")
     ng.add_argument("--no-nmr", dest="nmr", action="store_false")
     ap.add_argument("--timeout", type=float, default=7200.0, help="wall-clock limit per case [s] (default 7200)")
     ap.add_argument("--launch-arg", action="append", metavar="NAME:=VALUE",
@@ -530,11 +542,10 @@ def main():
         ap.error("--betas: bridge angles must be in (0, 180) deg")
     if a.config and not os.path.isfile(a.config):
         ap.error("--config: no such file: %s" % a.config)
-    pkg = package_dir()
     if a.logger is None:
-        a.logger = os.path.exists(os.path.join(pkg, "nodes", "data_logger_node.py"))
+        a.logger = have_node("data_logger_node.py")
     if a.nmr is None:
-        a.nmr = os.path.exists(os.path.join(pkg, "nodes", "nmr_probe_node.py"))
+        a.nmr = have_node("nmr_probe_node.py")
     only = [s.strip() for s in a.only.split(",") if s.strip()]
     if a.matrix == "table7":
         todo = table7_cases(only, a.seeds, a.first_seed, days_list[0], betas)

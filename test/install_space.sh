@@ -60,4 +60,24 @@ run rosrun pcc_lab run_test -p 11552 solution:=acid days:=3 "$small" threads:=1 
 rc=$?
 [ $rc = 2 ] && ok "rosrun pcc_lab run_test from the install: a bad solution exits 2" || {
   bad "rosrun pcc_lab run_test: exit $rc (want 2)"; tail -20 "$tmp/run_test.log"; }
+# issue 31: the campaign runner from the install finds the data logger and the NMR node (lib/pcc_lab), and
+# env_loader.sh (the remote host's environment of a pool) works from the install and from a built checkout,
+# with PCC_LAB_SETUP read from ~/.pcc_lab_host.env
+dry=$(run /usr/bin/python3 "$inst/share/pcc_lab/scripts/run_campaign.py" --dry-run --only pH3 --seeds 1 --days 60 \
+      --output-dir "$tmp/camp" 2>&1 | head -3)
+grep -q "logger True, nmr True" <<<"$dry" && ok "run_campaign.py from the install runs the logger and the NMR probe" || \
+  bad "run_campaign.py from the install: $dry"
+loader_pkgpath() {  # loader_pkgpath HOME LOADER: ROS_PACKAGE_PATH as the loader leaves it, in a clean environment
+  env -i HOME="$1" PATH=/usr/bin:/bin LANG=C.UTF-8 bash "$2" bash -c 'echo "$ROS_PACKAGE_PATH|${ROS_IP:-}"'
+}
+mkdir -p "$tmp/home_a" "$tmp/home_b"
+r=$(loader_pkgpath "$tmp/home_a" "$inst/share/pcc_lab/scripts/env_loader.sh" 2>&1)
+grep -q "$inst/share" <<<"$r" && ok "env_loader.sh from the install sources the install" || bad "env_loader.sh (install): $r"
+r=$(loader_pkgpath "$tmp/home_a" "$src/scripts/env_loader.sh" 2>&1)
+grep -q "pcc_lab\|$src" <<<"$r" && [ "${r#*|}" = "" ] && ok "env_loader.sh from the built checkout sources its devel space" || \
+  bad "env_loader.sh (checkout): $r"
+printf 'export PCC_LAB_SETUP=%s/setup.bash\nexport ROS_IP=127.0.0.1\n' "$inst" >"$tmp/home_b/.pcc_lab_host.env"
+r=$(loader_pkgpath "$tmp/home_b" "$src/scripts/env_loader.sh" 2>&1)
+grep -q "$inst/share" <<<"$r" && [ "${r#*|}" = "127.0.0.1" ] && \
+  ok "env_loader.sh: PCC_LAB_SETUP and ROS_IP from ~/.pcc_lab_host.env" || bad "env_loader.sh with a host env: $r"
 exit $fail
