@@ -235,4 +235,6 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # every path the README and docs/ name exists; none points outside the repository
   add_test(NAME doc_paths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_doc_paths.py ${PROJECT_SOURCE_DIR})
   add_test(NAME layers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_layers.py ${PROJECT_SOURCE_DIR})
+  # every import and tool of the Python nodes and scripts is declared in package.xml (issue 31)
+  add_test(NAME package_deps COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/check_package_deps.py ${PROJECT_SOURCE_DIR})
 endif()

@@ -22,6 +22,17 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslib</exec_depend>
+  <exec_depend>rostopic</exec_depend>
+  <exec_depend>rosservice</exec_depend>
+  <exec_depend>genpy</exec_depend>
+  <!-- roslaunch <machine> launches over ssh (lab_pool.launch machines:=...) -->
+  <exec_depend>python3-paramiko</exec_depend>
+  <!-- scripts/rviz_screenshot.sh: rviz under Xvfb, captured with ImageMagick -->
+  <exec_depend>xvfb</exec_depend>
+  <exec_depend>imagemagick</exec_depend>
+  <exec_depend>x11-utils</exec_depend>
   <test_depend>rostest</test_depend>
 
   <depend>eigen</depend>
