@@ -44,6 +44,6 @@ creep_peak: 0.0              # [Pa] the reference peak deviatoric stress (0: mea
 
 # ---- the loading (every test type) and the confinement (biaxial)
 confining_stress: 1.0e+7     # [Pa] test_type biaxial: confining (lateral) stress; all four walls are servoed to it first (the former key confining_pressure is a deprecated alias) (default 1e7 = 10 MPa)
-axial_strain_rate: 0.0       # [1/s] platen strain rate (0: sim config test.axial_strain_rate, 5) (default 0)
+axial_strain_rate: 0.0       # [1/s] platen strain rate (0: sim config test.axial_strain_rate, 1.25) (default 0)
 stop_peak_fraction: 0.0      # [-] stop when the axial stress drops below this fraction of the peak, in [0, 1) (0: sim config, test.stop_at_fraction_of_peak = 0.5) (default 0)
 max_axial_strain: 0.0        # [-] stop at this axial strain, in [0, 0.5) (0: sim config test.max_axial_strain, 0.02) (default 0)

@@ -257,12 +257,18 @@ class SimNode {
           std::string msg;
           rs.success = tasks_.run([&] { return f(rq, rs); }, msg);
           rs.message = rs.success ? msg : name + " failed: " + msg;
+          if (rs.success && stale_failure()) status(msg);  // never an older failure after a success (issue 31)
           if (!rs.success) {
             ROS_WARN_STREAM("pcc_sim_node: " << rs.message);
             status(rs.message);
           }
           return true;
         }));
+  }
+  /// Whether lab_status.message still tells of a call that failed.
+  bool stale_failure() {
+    std::lock_guard<std::mutex> l(mx_);
+    return message_.find(" failed: ") != std::string::npos;
   }
   template <class R>
   bool reject(R& rs, const std::string& why) {

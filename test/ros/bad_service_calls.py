@@ -165,6 +165,8 @@ class BadServiceCalls(unittest.TestCase):
         # the refused calls left the sample untouched
         self.assertEqual(self.phase(), LabStatus.SAMPLE_READY)
         por = self.good("measure_porosity", MeasurePorosity, MeasurePorosityRequest())
+        # issue 31: lab_status.message kept "... failed: ..." after a later success
+        self.status.wait(lambda m: "failed" not in m.message, 5.0, "lab_status.message after a successful call")
         self.assertEqual(por.measurement.bond_damage, 0.0, "a refused corrode damaged the bonds")
         self.assertEqual(por.measurement.solution, "air", "a refused corrode changed the solution")
         # corroding twice is refused (the first treatment stays, as through the CLI)
