@@ -214,6 +214,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # the package installed (DESTDIR into a temporary folder) runs a test from the install space alone
   add_test(NAME install_space COMMAND bash ${PROJECT_SOURCE_DIR}/test/install_space.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(install_space PROPERTIES LABELS ros TIMEOUT 300)
+  # scripts/bag_to_csv: flat CSVs from a recorded test, the peak and crack count equal to the summary's (issue 31)
+  add_test(NAME ros_bag_to_csv COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/bag_to_csv.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(ros_bag_to_csv PROPERTIES LABELS ros TIMEOUT 300)
   # scripts/run_test: the test's exit status through roslaunch, bad arguments refused before genesis
   add_test(NAME ros_run_test_exit COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_test_exit.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(ros_run_test_exit PROPERTIES LABELS ros TIMEOUT 300)

@@ -21,6 +21,7 @@ echo "[main] air reference (the calibrated limestone, 10 MPa confinement), seed 
 "$repo/scripts/loopback" "$repo/scripts/run_test" solution:=air days:=0 seed:="$seed" output_dir:="$out" test_name:=air_seed"$seed" "$@"
 echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
 "$repo/scripts/loopback" "$repo/scripts/run_test" solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
+/usr/bin/python3 "$repo/scripts/bag_to_csv" "$out/pH3_60d_seed$seed.bag"   # flat CSVs of the recorded test
 /usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_seed$seed.h5" "$out/pH3_60d_seed$seed.h5" -o "$out/pH3_vs_air.png" \
   --label "air" --label "pH3, 60 d"
 /usr/bin/python3 - "$out/air_seed$seed.json" "$out/pH3_60d_seed$seed.json" <<'PY' | tee "$out/pH3_vs_air.txt"
@@ -37,4 +38,4 @@ for k in ["bond_damage", "peak_axial_stress_mpa", "peak_deviatoric_stress_mpa", 
     print("%-28s %s %s" % (k, f(a.get(k)), f(c.get(k))))
 print("Table 4 (lab, air): peak 230.32 MPa, E 55.45 GPa, nu 0.23")
 PY
-echo "[main] results in $out: air_seed$seed.{h5,json,png}, pH3_60d_seed$seed.{h5,json,png,bag}, pH3_vs_air.{png,txt}" >&2
+echo "[main] results in $out: air_seed$seed.{h5,json,png}, pH3_60d_seed$seed.{h5,json,png,bag}, pH3_60d_seed${seed}_csv/, pH3_vs_air.{png,txt}" >&2
