@@ -19,6 +19,9 @@
   <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
+  <!-- the static TF of the sample frame (/tf_static) and the simulated /clock (use_sim_clock) -->
+  <depend>tf2_msgs</depend>
+  <depend>rosgraph_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>roslaunch</exec_depend>

@@ -21,7 +21,9 @@
   <arg name="seed" default="1" doc="pcc_sim_node ~seed: random seed of genesis (-1 = config seed)"/>
   <arg name="threads" default="0" doc="pcc_sim_node ~threads: OpenMP threads (0 = all cores, -1 = config)"/>
   <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE (idle OpenMP threads sleep) or ACTIVE (they spin; faster on an otherwise idle machine, very slow when other processes compete for the cores, docs/ros.md)"/>
-  <arg name="frame_id" default="map" doc="frame of the stress/crack/marker messages"/>
+  <arg name="frame_id" default="$(eval (ns.strip('/') + '/sample') if ns else 'sample')" doc="frame of every stamped message: the sample's (x lateral, y axial, metres, origin at the sample box's lower-left corner); '&lt;ns&gt;/sample' in a namespace"/>
+  <arg name="parent_frame" default="map" doc="the frame the sample frame hangs from: pcc_sim_node publishes a static TF parent_frame -> frame_id (identity) on /tf_static, so rviz's fixed frame map resolves"/>
+  <arg name="use_sim_clock" default="false" doc="pcc_sim_node publishes /clock in simulated time (the DEM time; days while a held load runs) and stamps its messages with it (docs/ros.md 'Frames and time')"/>
   <arg name="marker_period" default="0.5" doc="[s] minimum interval between two marker updates"/>
   <arg name="color_field" default="displacement" doc="particle colour of the markers: displacement, stress or damage"/>
   <arg name="sim_output" default="screen" doc="output of pcc_sim_node: screen or log"/>
@@ -52,6 +54,8 @@
     <param name="threads" type="int" value="$(arg threads)"/>
     <param name="host_share" type="int" value="$(arg host_share)"/>
     <param name="frame_id" type="str" value="$(arg frame_id)"/>
+    <param name="parent_frame" type="str" value="$(arg parent_frame)"/>
+    <param name="use_sim_clock" value="$(arg use_sim_clock)"/>
     <param name="marker_period" type="double" value="$(arg marker_period)"/>
     <param name="color_field" type="str" value="$(arg color_field)"/>
     <!-- save_sample writes only here; load_sample and material_file read from here or the config's folder -->

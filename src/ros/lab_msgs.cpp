@@ -2,6 +2,7 @@
 #include "lab_msgs.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -64,7 +65,7 @@ std::vector<std::string> lab_folders(ros::NodeHandle& pnh, std::string& files_di
 
 pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq, const std::string& frame) {
   pcc_lab::StressStrain m;
-  m.header.stamp = ros::Time::now();
+  m.header.stamp = stamp();
   m.header.frame_id = frame;
   m.seq_no = seq;
   fill_from_record(s, m);  // every descriptor field, by name (record_msg.hpp)
@@ -73,7 +74,7 @@ pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq
 
 pcc_lab::CreepSample to_msg(const pcc::CreepSample& s, std::uint64_t seq, const std::string& frame) {
   pcc_lab::CreepSample m;
-  m.header.stamp = ros::Time::now();
+  m.header.stamp = stamp();
   m.header.frame_id = frame;
   m.seq_no = seq;
   fill_from_record(s, m);  // every descriptor field, by name (record_msg.hpp)
@@ -82,7 +83,7 @@ pcc_lab::CreepSample to_msg(const pcc::CreepSample& s, std::uint64_t seq, const 
 
 pcc_lab::TestSummary summary_msg(const nlohmann::ordered_json& j, const std::string& frame) {
   pcc_lab::TestSummary m;
-  m.header.stamp = ros::Time::now();
+  m.header.stamp = stamp();
   m.header.frame_id = frame;
   // a number of the JSON (null, e.g. no crack yet: NaN), MPa/GPa keys converted to SI
   auto num = [&](const char* k, double scale = 1.0) {
@@ -130,7 +131,7 @@ pcc_lab::TestSummary summary_msg(const nlohmann::ordered_json& j, const std::str
 
 pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame) {
   pcc_lab::CrackEvent m;
-  m.header.stamp = ros::Time::now();
+  m.header.stamp = stamp();
   m.header.frame_id = frame;
   m.seq_no = seq;
   fill_from_record(e, m);  // every descriptor field, by name (record_msg.hpp)
@@ -139,7 +140,7 @@ pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const st
 
 pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord& r, const std::string& frame) {
   pcc_lab::Porosity o;
-  o.header.stamp = ros::Time::now();
+  o.header.stamp = stamp();
   o.header.frame_id = frame;
   o.source = "dem";
   o.solution = r.solution;
@@ -204,9 +205,25 @@ pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pc
   return cc;
 }
 
-pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack) {
+namespace {
+std::atomic<bool> g_sim_clock{false};
+std::atomic<double> g_sim_time{0.0};
+}  // namespace
+
+void use_sim_clock(bool on) { g_sim_clock = on; }
+bool sim_clock() { return g_sim_clock; }
+void set_sim_time(double seconds) {
+  if (std::isfinite(seconds) && seconds >= 0) g_sim_time = seconds;
+}
+ros::Time stamp() {
+  if (!g_sim_clock) return ros::Time::now();
+  return ros::Time(std::min(g_sim_time.load(), 4.0e9));  // ros::Time holds 32-bit seconds
+}
+
+pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack, const std::string& frame) {
   pcc_lab::CrackCounts c;
-  c.header.stamp = ros::Time::now();
+  c.header.stamp = stamp();
+  c.header.frame_id = frame;
   for (std::size_t k = 0; k < sim.cracks.size(); ++k) {
     const auto& e = sim.cracks[k];
     if (e.cause == pcc::CrackCause::corrosion) ++c.corrosion;

@@ -98,7 +98,16 @@ pcc::Config sample_config(const pcc::Config& base, const pcc_lab::GenerateSample
 /// The corrosion settings of a corrode request on top of the lab's (increments <= 0 keep).
 pcc::CorrosionConfig corrosion_config(const pcc::CorrosionConfig& base, const pcc_lab::Corrode::Request& rq);
 /// Cumulative counts: corrosion cracks, and the test's tensile / shear cracks (events from `first_test_crack`).
-pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack);
+pcc_lab::CrackCounts crack_counts(const pcc::Simulation& sim, std::size_t first_test_crack, const std::string& frame);
+
+/// The stamp of every message the node publishes: wall time, or with ~use_sim_clock the simulated time
+/// (the DEM time [s], plus the simulated days x 86400 s of held loads and corrosion), which the node then
+/// also publishes on /clock (docs/ros.md "Frames and time").
+ros::Time stamp();
+void use_sim_clock(bool on);
+bool sim_clock();
+/// The simulated time now [s] (>= 0): sets what stamp() returns under the sim clock.
+void set_sim_time(double seconds);
 
 /// `field`: displacement (from `ref`, the reference positions by particle id: particles.id), stress (mean |Fn|/A of a particle's bonds) or damage (broken
 /// fraction of its bonds). Namespaces particles (4 radius bins), bonds, cracks, walls, flaws.

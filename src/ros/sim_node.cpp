@@ -4,6 +4,9 @@
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <rosgraph_msgs/Clock.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <atomic>
 #include <chrono>
@@ -42,7 +45,11 @@ class SimNode {
  public:
   SimNode() : pnh_("~"), base_(pcc_ros::node_config(pnh_)), lab_(base_) {
     test_type_ = base_.test.type;  // lab_status.test_type until a sample or set_test_type changes it
-    pnh_.param<std::string>("frame_id", frame_, "map");
+    pnh_.param<std::string>("frame_id", frame_, "sample");
+    pnh_.param<std::string>("parent_frame", parent_frame_, "map");
+    bool sim_clock = false;
+    pnh_.param("use_sim_clock", sim_clock, false);
+    pcc_ros::use_sim_clock(sim_clock);
     pnh_.param("marker_period", marker_period_, 0.5);
     pnh_.param<std::string>("color_field", color_field_, "displacement");
     pnh_.param("status_period", status_period_, 0.2);
@@ -67,6 +74,8 @@ class SimNode {
     pub_summary_ = nh_.advertise<std_msgs::String>("summary", 1, true);
     pub_typed_summary_ = nh_.advertise<pcc_lab::TestSummary>("test_summary", 1, true);
     pub_creep_ = nh_.advertise<pcc_lab::CreepSample>("creep", 1000);
+    publish_static_tf();
+    if (pcc_ros::sim_clock()) pub_clock_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     // markers are not latched (large); a new subscriber (rviz opened late) gets a fresh frame
     pub_markers_ = nh_.advertise<visualization_msgs::MarkerArray>(
         "markers", 2, [this](const ros::SingleSubscriberPublisher&) { markers_wanted_ = true; });
@@ -265,6 +274,27 @@ class SimNode {
           return true;
         }));
   }
+  /// The sample frame in the TF tree: parent_frame -> frame_id, the identity, latched on /tf_static (what
+  /// tf2_ros' static broadcaster sends), so rviz resolves every message's frame (issue 31).
+  void publish_static_tf() {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = ros::Time::now();
+    t.header.frame_id = parent_frame_;
+    t.child_frame_id = frame_;
+    t.transform.rotation.w = 1.0;
+    tf2_msgs::TFMessage m;
+    m.transforms.push_back(t);
+    pub_tf_ = nh_.advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
+    pub_tf_.publish(m);
+  }
+  /// Under ~use_sim_clock: the simulated time of the sample now, on /clock and in every stamp.
+  void tick_sim_clock() {
+    if (!pcc_ros::sim_clock() || !lab_.has_sample()) return;
+    pcc_ros::set_sim_time(lab_.sim().time + 86400.0 * simulated_days_);
+    rosgraph_msgs::Clock c;
+    c.clock = pcc_ros::stamp();
+    pub_clock_.publish(c);
+  }
   /// Whether lab_status.message still tells of a call that failed.
   bool stale_failure() {
     std::lock_guard<std::mutex> l(mx_);
@@ -305,7 +335,8 @@ class SimNode {
   /// every ~status_period (the test updates it every 100 cycles: publishing each would flood the topic).
   std::string status(const std::string& msg, double progress = -1, bool now = true) {
     pcc_lab::LabStatus st;
-    st.header.stamp = ros::Time::now();
+    st.header.stamp = pcc_ros::stamp();
+    st.header.frame_id = frame_;
     {
       std::lock_guard<std::mutex> l(mx_);
       if (!msg.empty()) message_ = msg;
@@ -333,6 +364,7 @@ class SimNode {
     return msg;
   }
   void publish_sample(const pcc::StressStrainSample& s) {
+    tick_sim_clock();
     pub_ss_.publish(pcc_ros::to_msg(s, ss_seq_++, frame_));
     std::lock_guard<std::mutex> l(mx_);
     last_ = s;
@@ -342,7 +374,7 @@ class SimNode {
     const auto& sim = lab_.sim();
     if (published_cracks_ < sim.cracks.size()) {  // one array per worker step (docs/ros.md, CrackEventArray.msg)
       pcc_lab::CrackEventArray a;
-      a.header.stamp = ros::Time::now();
+      a.header.stamp = pcc_ros::stamp();
       a.header.frame_id = frame_;
       a.events.reserve(sim.cracks.size() - published_cracks_);
       for (; published_cracks_ < sim.cracks.size(); ++published_cracks_)
@@ -352,7 +384,7 @@ class SimNode {
     if (sim.cracks.size() == counted_cracks_ && counts_sent_) return;  // only when something changed
     counted_cracks_ = sim.cracks.size();
     counts_sent_ = true;
-    pub_counts_.publish(pcc_ros::crack_counts(sim, load_crack_start()));
+    pub_counts_.publish(pcc_ros::crack_counts(sim, load_crack_start(), frame_));
   }
   /// The first crack of the axial loading, as the summary counts them (issue 30: the counts included the
   /// confinement's cracks); during the confinement none yet; outside a strength test the test's first.
@@ -378,7 +410,7 @@ class SimNode {
     const auto now = Clock::now();
     if (!force && std::chrono::duration<double>(now - last_markers_).count() < marker_period_) return;
     last_markers_ = now;
-    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, ref_, color_field_, frame_, ros::Time::now()));
+    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, ref_, color_field_, frame_, pcc_ros::stamp()));
   }
 
   // ------------------------------------------------------------ worker: tasks first, else 100 test cycles
@@ -394,6 +426,7 @@ class SimNode {
       if (markers_wanted_.exchange(false)) publish_markers(true);
       if (std::chrono::duration<double>(Clock::now() - last_status).count() > status_period_) {
         last_status = Clock::now();
+        tick_sim_clock();
         status("");
       }
     }
@@ -439,6 +472,8 @@ class SimNode {
   pcc::Config base_;
   pcc::Lab lab_;
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_, pub_creep_;
+  ros::Publisher pub_tf_, pub_clock_;
+  std::string parent_frame_ = "map";
   std::vector<ros::ServiceServer> srv_;
   pcc_ros::PositionsById ref_;  // positions at the last new sample, by particle id (displacement colours)
   std::string frame_, color_field_, message_, summary_, files_dir_, published_phase_, test_type_;
