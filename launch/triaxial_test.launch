@@ -74,6 +74,8 @@
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
     <param name="shutdown_on_done" value="true"/>
+    <!-- a normal finish ends the launch as Ctrl-C does (no red "REQUIRED process has died") -->
+    <param name="end_launch" value="$(arg load_frame_required)"/>
     <param name="max_test_seconds" type="double" value="$(arg max_test_seconds)"/>
     <param name="plot" value="$(arg plot)"/>
     <param name="wait_for_logger" value="$(arg logger)"/>

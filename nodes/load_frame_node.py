@@ -37,6 +37,7 @@ simulation node vanished), 3 timeout (max_test_seconds; the test is stopped with
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -671,6 +672,24 @@ class LoadFrame:
         return state
 
 
+def end_launch_quietly():
+    """End the launch the way Ctrl-C does, when this node was started by a local roslaunch and is its
+    required node (~end_launch, triaxial_test.launch): a required node that exits makes roslaunch print
+    "REQUIRED process [load_frame-N] has died!" in red even on a normal finish (issue 31). False when the
+    parent is not a roslaunch (scripts/run_test, a remote child): the node then just exits."""
+    if not _to_bool(rospy.get_param("~end_launch", False)):
+        return False
+    try:
+        with open("/proc/%d/cmdline" % os.getppid(), "rb") as f:
+            argv = f.read().split(b"\0")
+    except OSError:
+        return False
+    if not any(os.path.basename(a.decode(errors="replace")) == "roslaunch" for a in argv[:2]) or b"--child" in argv:
+        return False
+    os.kill(os.getppid(), signal.SIGINT)
+    return True
+
+
 def main():
     rospy.init_node("load_frame")
     shutdown_on_done = _to_bool(rospy.get_param("~shutdown_on_done", True))
@@ -722,7 +741,7 @@ def main():
         rospy.logerr("load_frame: cannot write the result JSON: %s", e)
 
     if code == 0:
-        rospy.loginfo("load_frame: summary %s", json.dumps(summary))
+        rospy.logdebug("load_frame: summary %s", json.dumps(summary))  # the whole JSON is in <test_name>.json
         def num(key):
             v = summary.get(key)
             return float(v) if isinstance(v, (int, float)) else float("nan")
@@ -743,6 +762,9 @@ def main():
             except OSError as e:
                 rospy.logerr("load_frame: cannot write the result JSON: %s", e)
         if shutdown_on_done:
+            if end_launch_quietly():
+                rospy.spin()  # roslaunch shuts the launch down and stops this node with it
+                return 0
             rospy.signal_shutdown("test done")
             return 0
         rospy.spin()

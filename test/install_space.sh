@@ -46,6 +46,8 @@ run roslaunch -p 11551 pcc_lab triaxial_test.launch "$small" threads:=1 nmr:=fal
 for e in h5 json png; do
   [ -s "$tmp/out/inst.$e" ] && ok "roslaunch from the install space wrote inst.$e" || bad "no inst.$e"
 done
+! grep -q "REQUIRED process" "$tmp/launch.log" && ok "roslaunch triaxial_test.launch: a normal finish prints no REQUIRED-process-died" || \
+  bad "roslaunch triaxial_test.launch printed 'REQUIRED process ... has died' on a normal finish"
 grep -q '"result": "done"' "$tmp/out/inst.json" 2>/dev/null && ok "the test ran to its summary" || {
   bad "the installed test did not finish"; tail -30 "$tmp/launch.log"; }
 # one result format: the logger's file holds the final sample state, so the CLI re-analyses it
