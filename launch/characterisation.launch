@@ -17,10 +17,10 @@
   <arg name="tests" default="ucs,brazilian,direct_tension" doc="the standard tests, comma-separated"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results/characterisation" doc="the study folder (created if missing)"/>
   <arg name="threads" default="0" doc="OpenMP threads of pcc_sim_node (0 = all cores)"/>
-  <arg name="overrides" default="" doc="config overrides for pcc_sim_node, 'key=value key=value'"/>
-  <arg name="config" default="" doc="pcc_sim_node config YAML ('' = config/default.yaml)"/>
+  <arg name="overrides" default=" " doc="config overrides for pcc_sim_node, 'key=value key=value'"/>
+  <arg name="config" default="default" doc="pcc_sim_node config YAML ('default' = the package's config/default.yaml, on the node's host)"/>
   <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of each test (0 = none)"/>
-  <arg name="ns" default="" doc="namespace of the whole lab ('' = root)"/>
+  <arg name="ns" default="/" doc="namespace of the whole lab ('/' = the root namespace)"/>
   <arg name="required" default="true" doc="end the launch when the pipeline ends (a rostest sets false)"/>
 
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>

@@ -7,21 +7,21 @@
 <launch>
   <!-- loopback unless told otherwise: the caller's ROS_HOSTNAME if set (e.g. this machine's name, for rviz on
        another machine; docs/ros.md), else localhost -->
-  <arg name="machine" default="" doc="roslaunch &lt;machine&gt; the lab's nodes run on ('' = this one; lab_pool.launch)"/>
+  <arg name="machine" default=" " doc="roslaunch &lt;machine&gt; the lab's nodes run on (' ' = this one; lab_pool.launch)"/>
   <!-- not for a lab on another machine: there the env-loader's ROS_IP / ROS_HOSTNAME must count -->
   <env if="$(eval machine == '')" name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
-  <arg name="ns" default="" doc="namespace of the whole lab ('' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
+  <arg name="ns" default="/" doc="namespace of the whole lab ('/' = the root namespace: /lab_status, /generate_sample, ...); two labs in two namespaces share one master without crosstalk"/>
 
   <arg name="host_share" default="1" doc="labs sharing this host (lab_pool.launch): with threads 0 each sim node takes cores / host_share threads"/>
   <arg name="sim_respawn" default="false" doc="restart pcc_sim_node when it dies (a lab of a pool comes back) instead of ending the launch"/>
 
   <!-- simulation node -->
-  <arg name="config" default="" doc="pcc_sim_node ~config: YAML config file ('' = the package's config/default.yaml)"/>
-  <arg name="overrides" default="" doc="pcc_sim_node ~overrides: 'key=value key=value' config overrides, e.g. 'sample.rmin=0.0004 test.axial_strain_rate=2'"/>
+  <arg name="config" default="default" doc="pcc_sim_node ~config: YAML config file ('default' = the package's config/default.yaml, on the node's host)"/>
+  <arg name="overrides" default=" " doc="pcc_sim_node ~overrides: 'key=value key=value' config overrides, e.g. 'sample.rmin=0.0004 test.axial_strain_rate=2'"/>
   <arg name="seed" default="1" doc="pcc_sim_node ~seed: random seed of genesis (-1 = config seed)"/>
   <arg name="threads" default="0" doc="pcc_sim_node ~threads: OpenMP threads (0 = all cores, -1 = config)"/>
   <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE (idle OpenMP threads sleep) or ACTIVE (they spin; faster on an otherwise idle machine, very slow when other processes compete for the cores, docs/ros.md)"/>
-  <arg name="frame_id" default="$(eval (ns.strip('/') + '/sample') if ns else 'sample')" doc="frame of every stamped message: the sample's (x lateral, y axial, metres, origin at the sample box's lower-left corner); '&lt;ns&gt;/sample' in a namespace"/>
+  <arg name="frame_id" default="$(eval (ns.strip('/') + '/sample') if ns.strip('/') else 'sample')" doc="frame of every stamped message: the sample's (x lateral, y axial, metres, origin at the sample box's lower-left corner); '&lt;ns&gt;/sample' in a namespace"/>
   <arg name="parent_frame" default="map" doc="the frame the sample frame hangs from: pcc_sim_node publishes a static TF parent_frame -> frame_id (identity) on /tf_static, so rviz's fixed frame map resolves"/>
   <arg name="use_sim_clock" default="false" doc="pcc_sim_node publishes /clock in simulated time (the DEM time; days while a held load runs) and stamps its messages with it (docs/ros.md 'Frames and time')"/>
   <arg name="marker_period" default="0.5" doc="[s] minimum interval between two marker updates"/>
@@ -45,7 +45,7 @@
   <arg name="nmr" default="true" doc="start nmr_probe_node (virtual NMR porosity probe)"/>
 
   <group ns="$(eval ns if ns else '/')">
-  <node clear_params="true" pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(arg machine)"
+  <node clear_params="true" pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(eval machine.strip())"
         required="$(eval not sim_respawn)" respawn="$(arg sim_respawn)" respawn_delay="1">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
@@ -62,7 +62,7 @@
     <param name="files_dir" type="str" value="$(arg output_dir)"/>
   </node>
 
-  <node clear_params="true" if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" machine="$(arg machine)"
+  <node clear_params="true" if="$(arg load_frame)" pkg="pcc_lab" type="load_frame_node.py" name="load_frame" output="screen" machine="$(eval machine.strip())"
         required="$(arg end_on_done)">
     <param name="protocol" type="str" value="$(arg protocol)"/>
     <param name="shutdown_on_done" value="$(arg end_on_done)"/>
@@ -74,12 +74,12 @@
     <param name="wait_for_nmr" value="$(arg nmr)"/>
   </node>
 
-  <node clear_params="true" if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(arg machine)">
+  <node clear_params="true" if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(eval machine.strip())">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
     <param name="flush_period" type="double" value="$(arg flush_period)"/>
   </node>
 
-  <node clear_params="true" if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(arg machine)"/>
+  <node clear_params="true" if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(eval machine.strip())"/>
   </group>
 </launch>

@@ -7,54 +7,32 @@
        roslaunch pcc_lab lab_pool.launch workers:=4 machines:=$HOME/hosts.launch remote:="lab_2 lab_3"
      machines: a launch file of <machine> tags, one named after each remote lab (lab_2, lab_3 above), with
      address, user and env-loader (scripts/env_loader.sh of the install on that host); labs not listed in
-     `remote` run on this machine. (roslaunch XML has no loop: the file includes itself with workers - 1.) -->
+     `remote` run on this machine. (roslaunch XML has no loop: launch/include/pool_labs.launch includes itself with workers - 1.) -->
 <launch>
   <arg name="workers" default="2" doc="labs in the pool (lab_0 .. lab_{workers-1})"/>
-  <arg name="machines" default="" doc="launch file with the &lt;machine&gt; tags of the remote labs ('' = every lab local)"/>
-  <arg name="remote" default="" doc="space-separated lab names that run on their &lt;machine&gt; (the others run here)"/>
-  <arg name="threads" default="0" doc="OpenMP threads per lab (0 = the host's cores / its labs: labs_here for this host, labs_per_remote_host for the others; results do not depend on it)"/>
+  <arg name="machines" default=" " doc="launch file with the &lt;machine&gt; tags of the remote labs (' ' = every lab local)"/>
+  <arg name="remote" default=" " doc="space-separated lab names that run on their &lt;machine&gt; (' ' = none: every lab here)"/>
+  <arg name="threads" default="0" doc="OpenMP threads per lab (0 = the host's cores / its labs: the labs on this host, labs_per_remote_host on the others; results do not depend on it)"/>
   <arg name="labs_per_remote_host" default="1" doc="labs on each remote host (their share of its cores with threads 0)"/>
-  <arg name="labs_here" default="$(eval int(workers) - len(remote.split()))" doc="(computed) labs on this host"/>
-  <arg name="config" default="" doc="pcc_sim_node config YAML of every lab ('' = config/default.yaml)"/>
-  <arg name="overrides" default="" doc="config overrides of every lab, 'key=value key=value'"/>
+  <arg name="config" default="default" doc="pcc_sim_node config YAML of every lab ('default' = the package's config/default.yaml, on each lab's host)"/>
+  <arg name="overrides" default=" " doc="config overrides of every lab, 'key=value key=value'"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results/pool" doc="each lab writes to &lt;output_dir&gt;/&lt;lab&gt; on its own host"/>
   <arg name="logger" default="true" doc="a data logger per lab"/>
   <arg name="nmr" default="false" doc="an NMR probe node per lab"/>
   <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of the sim nodes (see lab.launch)"/>
-  <arg name="top" default="true" doc="(internal) this is the outermost include"/>
 
-  <arg name="k" value="$(eval int(workers) - 1)"/>
-  <arg name="lab" value="$(eval 'lab_%d' % (int(workers) - 1))"/>
-  <include if="$(eval top and machines != '')" file="$(arg machines)"/>
-  <include file="$(find pcc_lab)/launch/lab.launch">
-    <arg name="ns" value="$(arg lab)"/>
-    <arg name="machine" value="$(eval lab if lab in remote.split() else '')"/>
-    <arg name="sim_respawn" value="true"/>
-    <arg name="load_frame" value="false"/>
-    <arg name="logger" value="$(arg logger)"/>
-    <arg name="nmr" value="$(arg nmr)"/>
-    <arg name="threads" value="$(arg threads)"/>
-    <arg name="host_share" value="$(eval int(labs_per_remote_host) if lab in remote.split() else max(1, int(labs_here)))"/>
-    <arg name="omp_wait_policy" value="$(arg omp_wait_policy)"/>
-    <arg name="config" value="$(arg config)"/>
-    <arg name="overrides" value="$(arg overrides)"/>
-    <arg name="output_dir" value="$(arg output_dir)/$(arg lab)"/>
-    <arg name="test_name" value=""/>
-    <arg name="sim_output" value="log"/>
-  </include>
-  <include if="$(eval int(workers) > 1)" file="$(find pcc_lab)/launch/lab_pool.launch">
-    <arg name="workers" value="$(eval int(workers) - 1)"/>
-    <arg name="machines" value="$(arg machines)"/>
+  <include if="$(eval machines.strip() != '')" file="$(eval machines.strip())"/>
+  <include file="$(find pcc_lab)/launch/include/pool_labs.launch">
+    <arg name="workers" value="$(arg workers)"/>
     <arg name="remote" value="$(arg remote)"/>
     <arg name="threads" value="$(arg threads)"/>
     <arg name="labs_per_remote_host" value="$(arg labs_per_remote_host)"/>
-    <arg name="labs_here" value="$(arg labs_here)"/>
+    <arg name="labs_here" value="$(eval int(workers) - len(remote.split()))"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="overrides" value="$(arg overrides)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
     <arg name="logger" value="$(arg logger)"/>
     <arg name="nmr" value="$(arg nmr)"/>
     <arg name="omp_wait_policy" value="$(arg omp_wait_policy)"/>
-    <arg name="top" value="false"/>
   </include>
 </launch>

@@ -12,30 +12,30 @@
   <arg name="diameter" default="0" doc="[m] test_type brazilian: disc diameter (0 = config sample.diameter, 50 mm)"/>
   <arg name="solution" default="air" doc="corrosive solution: air (none), pH3, pH5, pH7, distilled_water"/>
   <arg name="days" default="0" doc="[d] immersion time (0 = no corrosion)"/>
-  <arg name="flaws" default="" doc="flaw layout name, e.g. two_flaw_beta45 ('' = intact sample)"/>
+  <arg name="flaws" default=" " doc="flaw layout name, e.g. two_flaw_beta45 (' ' = an intact sample)"/>
   <arg name="seed" default="1" doc="random seed of the sample (genesis)"/>
   <arg name="resolution" default="0" doc="[m] minimum particle radius rmin (0 = config sample.rmin, 0.27 mm)"/>
   <arg name="confinement" default="10e6" doc="[Pa] deprecated alias of confining_stress (kept for one release)"/>
   <arg name="confining_stress" default="$(arg confinement)" doc="[Pa] confining stress (test.confining_stress; 0: uniaxial)"/>
   <arg name="strain_rate" default="0" doc="[1/s] axial strain rate (0 = config test.axial_strain_rate)"/>
-  <arg name="corrosion_model" default="" doc="uniform or front (the corrosion front, docs/model.md 5b; '' = config corrosion.model)"/>
+  <arg name="corrosion_model" default=" " doc="uniform or front (the corrosion front, docs/model.md 5b; ' ' = config corrosion.model)"/>
   <arg name="creep_stress_ratio" default="0" doc="&gt; 0: a stress-corrosion creep test at this fraction of the peak instead of the strength test (test_type biaxial or ucs)"/>
   <arg name="creep_max_days" default="0" doc="[d] creep test: end of the hold without failure (0 = config creep.max_days)"/>
   <arg name="output_dir" default="$(env HOME)/pcc_lab_results" doc="folder of the result files (created if missing)"/>
-  <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws if flaws else '') + ('' if test_type == 'biaxial' else '_' + test_type) + (('_creep' + str(creep_stress_ratio)) if float(creep_stress_ratio) > 0 else ''))"
+  <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws.strip() if flaws.strip() else '') + ('' if test_type == 'biaxial' else '_' + test_type) + (('_creep' + str(creep_stress_ratio)) if float(creep_stress_ratio) > 0 else ''))"
        doc="base name of the result files (default &lt;solution&gt;_&lt;days&gt;d_seed&lt;seed&gt;[_&lt;flaws&gt;])"/>
   <arg name="record" default="false" doc="rosbag record the lab topics (not markers) to &lt;output_dir&gt;/&lt;test_name&gt;.bag"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/pcc_lab.rviz"/>
   <arg name="threads" default="0" doc="OpenMP threads of pcc_sim_node (0 = all cores)"/>
   <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE or ACTIVE (see lab.launch)"/>
-  <arg name="overrides" default="" doc="config overrides for pcc_sim_node, 'key=value key=value' (e.g. 'sample.rmin=0.0004')"/>
-  <arg name="config" default="" doc="pcc_sim_node config YAML ('' = config/default.yaml)"/>
+  <arg name="overrides" default=" " doc="config overrides for pcc_sim_node, 'key=value key=value' (e.g. 'sample.rmin=0.0004')"/>
+  <arg name="config" default="default" doc="pcc_sim_node config YAML ('default' = the package's config/default.yaml, on the node's host)"/>
   <arg name="protocol" default="$(find pcc_lab)/config/protocol_default.yaml" doc="load-frame protocol YAML (the args above override it)"/>
   <arg name="logger" default="true" doc="start the data logger (writes &lt;output_dir&gt;/&lt;test_name&gt;.h5)"/>
   <arg name="nmr" default="true" doc="start the NMR porosity probe node"/>
   <arg name="plot" default="true" doc="plot &lt;test_name&gt;.h5 to &lt;test_name&gt;.png when the test is done"/>
   <arg name="max_test_seconds" default="3600" doc="[s] wall-clock limit of confinement + loading (0 = none)"/>
-  <arg name="ns" default="" doc="namespace of the whole lab ('' = root); see lab.launch"/>
+  <arg name="ns" default="/" doc="namespace of the whole lab ('/' = the root namespace); see lab.launch"/>
   <arg name="load_frame_required" default="true" doc="end the launch when the load frame ends (scripts/run_test sets false and ends it itself, with the load frame's exit status)"/>
   <arg name="color_field" default="displacement" doc="marker colour: displacement, stress or damage"/>
 

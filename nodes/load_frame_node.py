@@ -141,7 +141,7 @@ def _convert(key, value, typ):
             return int(value)
         if typ is float:
             return float(value)
-        return "" if value is None else str(value)
+        return "" if value is None else str(value).strip()  # ' ': the launch files' empty default
     except (TypeError, ValueError) as e:
         raise ProtocolError("protocol key %s: %r is not a %s (%s)" % (key, value, typ.__name__, e))
 
@@ -347,7 +347,7 @@ class LoadFrame:
         sample too large for memory fails here with exit 2, not as a sim node that dies (issue 30)."""
         args = []
         cfg = str(rospy.get_param("pcc_sim_node/config", "") or "")
-        if cfg and os.path.exists(cfg):  # a sim node on another host may name a file only it has
+        if cfg and cfg != "default" and os.path.exists(cfg):  # a sim node on another host may name a file only it has
             args += ["--config", cfg]
         ov = rospy.get_param("pcc_sim_node/overrides", "")
         sets = [str(x) for x in ov] if isinstance(ov, (list, tuple)) else \

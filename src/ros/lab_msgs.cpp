@@ -19,7 +19,10 @@ namespace pcc_ros {
 pcc::Config node_config(ros::NodeHandle& pnh) {
   std::string path;
   pnh.param<std::string>("config", path, "");
-  pcc::Config c = path.empty() ? pcc::default_config() : pcc::Config::from_file(path);
+  // '' or 'default' (the launch files' default: a non-empty one, so roslaunch --ros-args does not list it
+  // as required): the package's config/default.yaml on this node's host
+  const bool builtin = path.empty() || path == "default";
+  pcc::Config c = builtin ? pcc::default_config() : pcc::Config::from_file(path);
   // ~overrides: "key=value" assignments, as a list or one string separated by spaces, commas or ';'
   std::vector<std::string> sets;
   if (!pnh.getParam("overrides", sets)) {
@@ -58,6 +61,7 @@ std::vector<std::string> lab_folders(ros::NodeHandle& pnh, std::string& files_di
   for (std::string d; std::getline(rd, d, ':');)
     if (!d.empty()) dirs.push_back(d);
   pnh.param<std::string>("config", cfg_path, "");
+  if (cfg_path == "default") cfg_path.clear();
   for (const auto& c : {cfg_path, pcc::default_config_path()})
     if (!c.empty()) dirs.push_back(std::filesystem::path(c).parent_path().string());
   return dirs;
