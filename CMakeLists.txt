@@ -21,7 +21,8 @@ add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
 # __FILE__ (log locations, assertions) relative to the source tree: no source path in the binaries
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=>)
 
-find_package(catkin REQUIRED COMPONENTS roscpp std_msgs std_srvs geometry_msgs visualization_msgs tf2_msgs rosgraph_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp std_msgs std_srvs geometry_msgs visualization_msgs tf2_msgs rosgraph_msgs
+  actionlib actionlib_msgs message_generation)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -35,12 +36,14 @@ catkin_python_setup()
 add_message_files(FILES StressStrain.msg CrackEvent.msg CrackEventArray.msg CrackCounts.msg LabStatus.msg Porosity.msg TestSummary.msg CreepSample.msg)
 add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfinement.srv StartLoading.srv
   GetSummary.srv SampleFile.srv MeasurePorosity.srv SetTestType.srv CreepTest.srv)
-generate_messages(DEPENDENCIES std_msgs)
+# the long phases as actions (issue 31): genesis, corrosion, a loading test, a creep test
+add_action_files(FILES GenerateSample.action Corrode.action RunTest.action CreepTest.action)
+generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES pcc_core
-  CATKIN_DEPENDS message_runtime roscpp std_msgs std_srvs geometry_msgs visualization_msgs
+  CATKIN_DEPENDS message_runtime roscpp std_msgs std_srvs geometry_msgs visualization_msgs actionlib_msgs
 )
 # rostest's Python nodes need the generated messages importable at configure time (ros-on-debian pitfall 3)
 file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_PYTHON_DESTINATION} ${CATKIN_DEVEL_PREFIX}/lib)
@@ -193,7 +196,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # ROSTESTS-BEGIN
   # test/ros/<name>.test + <name>.py (rostest), small sample (~750 disks), one thread each; label "ros"
   foreach(t lab_cli_equality logger_hdf5 bad_service_calls logger_sigkill rosbag_replay markers nmr_probe responsive_lab
-            two_labs test_types characterisation_pipeline time_processes frames)
+            two_labs test_types characterisation_pipeline time_processes frames actions)
     add_test(NAME rostest_${t} COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_rostest.sh ${t} ${CMAKE_BINARY_DIR})
     set_tests_properties(rostest_${t} PROPERTIES LABELS ros TIMEOUT 300)
   endforeach()

@@ -21,6 +21,9 @@
   <depend>visualization_msgs</depend>
   <!-- the static TF of the sample frame (/tf_static) and the simulated /clock (use_sim_clock) -->
   <depend>tf2_msgs</depend>
+  <!-- the long phases as actions (GenerateSample, Corrode, RunTest, CreepTest) -->
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>

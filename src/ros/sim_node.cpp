@@ -13,11 +13,18 @@
 #include <cstdlib>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
+#include "lab_actions.hpp"
 #include "lab_msgs.hpp"
+#include "pcc_lab/CorrodeAction.h"
+#include "pcc_lab/CreepTestAction.h"
+#include "pcc_lab/GenerateSampleAction.h"
+#include "pcc_lab/RunTestAction.h"
 #include "pcc_lab/base/progress.hpp"
 #include "pcc_lab/Corrode.h"
 #include "pcc_lab/CreateFlaws.h"
@@ -58,6 +65,7 @@ class SimNode {
     serve_sample_services();
     serve_test_services();
     serve_copies();
+    serve_actions();
     status("no sample: call generate_sample or load_sample");
     warn_omp_policy();
     worker_ = std::thread([this] { work(); });
@@ -227,6 +235,58 @@ class SimNode {
         }));
   }
 
+  /// The long phases as actions (lab_actions.hpp): each runs the service of the same name with feedback and
+  /// a cancel; run_test_action runs a whole loading test.
+  void serve_actions() {
+    pcc_ros::ActionHooks hooks{[this] {
+                                 std::lock_guard<std::mutex> l(mx_);
+                                 return last_status_;
+                               },
+                               [this] { lab_.cancel(); }};
+    using namespace pcc_lab;
+    gen_action_ = std::make_unique<pcc_ros::ServiceAction<GenerateSampleAction, GenerateSample>>(
+        nh_, "generate_sample_action", "generate_sample", hooks,
+        [](const GenerateSampleGoal& g, GenerateSample::Request& rq) {
+          rq.width = g.width; rq.height = g.height; rq.rmin = g.rmin; rq.seed = g.seed;
+          rq.material_file = g.material_file; rq.shape = g.shape; rq.diameter = g.diameter;
+        },
+        [](const GenerateSample::Response& rs, GenerateSampleResult& r) {
+          r.success = rs.success; r.message = rs.message; r.particles = rs.particles; r.bonds = rs.bonds; r.porosity = rs.porosity;
+        });
+    corrode_action_ = std::make_unique<pcc_ros::ServiceAction<CorrodeAction, Corrode>>(
+        nh_, "corrode_action", "corrode", hooks,
+        [](const CorrodeGoal& g, Corrode::Request& rq) {
+          rq.solution = g.solution; rq.b1 = g.b1; rq.b2 = g.b2; rq.c = g.c; rq.days = g.days; rq.increments = g.increments;
+          rq.under_load = g.under_load; rq.stress = g.stress; rq.model = g.model; rq.exposed_faces = g.exposed_faces;
+          rq.axial_stress = g.axial_stress;
+        },
+        [](const Corrode::Response& rs, CorrodeResult& r) {
+          r.success = rs.success; r.message = rs.message; r.bond_damage = rs.bond_damage; r.corrosion_cracks = rs.corrosion_cracks;
+          r.time_to_failure_days = rs.time_to_failure_days; r.creep_strain = rs.creep_strain;
+        });
+    creep_action_ = std::make_unique<pcc_ros::ServiceAction<CreepTestAction, CreepTest>>(
+        nh_, "creep_test_action", "creep_test", hooks,
+        [](const CreepTestGoal& g, CreepTest::Request& rq) {
+          rq.stress_ratio = g.stress_ratio; rq.solution = g.solution; rq.max_days = g.max_days;
+          rq.peak_deviatoric_stress = g.peak_deviatoric_stress;
+        },
+        [](const CreepTest::Response& rs, CreepTestResult& r) {
+          r.success = rs.success; r.message = rs.message; r.failed = rs.failed; r.time_to_failure_days = rs.time_to_failure_days;
+          r.days = rs.days; r.json = rs.json;
+        },
+        [](CreepTestFeedback& fb, const LabStatus& s) { fb.simulated_days = s.simulated_days; });
+    test_action_ = std::make_unique<RunTestServer>(
+        nh_, "run_test_action", hooks, [this] { return static_cast<std::uint32_t>(test_id_.load()); },
+        [](const std::string& json, RunTestResult& r) {
+          try {
+            const auto j = nlohmann::json::parse(json);
+            r.peak_axial_stress = j.value("peak_axial_stress_mpa", 0.0) * 1e6;
+            r.stop_reason = j.value("stop_reason", std::string());
+          } catch (const std::exception&) {
+          }
+        });
+  }
+
   void warn_omp_policy() {
     // OpenMP threads that spin at a barrier (libgomp's default) lose whole scheduler time slices when the
     // node's cores are shared with other processes: lab.launch sets OMP_WAIT_POLICY=PASSIVE (docs/ros.md)
@@ -360,6 +420,10 @@ class SimNode {
       st.axial_stress = last_.axial_stress;
       st.lateral_stress = last_.lateral_stress;
     }
+    {
+      std::lock_guard<std::mutex> l(mx_);
+      last_status_ = st;  // what the actions' feedback reports
+    }
     pub_status_.publish(st);
     return msg;
   }
@@ -473,6 +537,13 @@ class SimNode {
   pcc::Lab lab_;
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_, pub_creep_;
   ros::Publisher pub_tf_, pub_clock_;
+  pcc_lab::LabStatus last_status_;
+  using RunTestServer = pcc_ros::RunTestAction<pcc_lab::RunTestAction, pcc_lab::SetConfinement, pcc_lab::StartLoading,
+                                               std_srvs::Trigger, pcc_lab::GetSummary>;
+  std::unique_ptr<pcc_ros::ServiceAction<pcc_lab::GenerateSampleAction, pcc_lab::GenerateSample>> gen_action_;
+  std::unique_ptr<pcc_ros::ServiceAction<pcc_lab::CorrodeAction, pcc_lab::Corrode>> corrode_action_;
+  std::unique_ptr<pcc_ros::ServiceAction<pcc_lab::CreepTestAction, pcc_lab::CreepTest>> creep_action_;
+  std::unique_ptr<RunTestServer> test_action_;
   std::string parent_frame_ = "map";
   std::vector<ros::ServiceServer> srv_;
   pcc_ros::PositionsById ref_;  // positions at the last new sample, by particle id (displacement colours)
