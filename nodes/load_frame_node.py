@@ -50,6 +50,8 @@ from std_msgs.msg import String
 from pcc_lab.compat import Trigger  # noqa: E402
 from pcc_lab.paths import check_file_name, find_cli, package_dir  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
+from pcc_lab.msg import (CorrodeAction, CorrodeGoal, CreepTestAction, CreepTestGoal, GenerateSampleAction,  # noqa: E402
+                         GenerateSampleGoal, RunTestAction, RunTestGoal)
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, CreepTest, CreepTestRequest, GenerateSample,
                          GenerateSampleRequest, GetSummary, SampleFile, SetConfinement, SetTestType, StartLoading,
                          StartLoadingRequest)
@@ -244,6 +246,8 @@ class LoadFrame:
         self.t_start_wall = time.time()
         self.max_test_seconds = float(rospy.get_param("~max_test_seconds", 3600.0))
         self.service_timeout = float(rospy.get_param("~service_timeout", 60.0))
+        self.clients = {}  # action clients by phase name (None: the service instead)
+        self.test_goal = None  # run_test_action's client while its goal runs
         self.output_dir = str(rospy.get_param("~output_dir", "") or "")
         self.test_name = str(rospy.get_param("~test_name", "") or "")
         self.record = {}          # what goes into <test_name>.json besides the summary
@@ -292,6 +296,69 @@ class LoadFrame:
             raise TestFailed("%s: %s" % (rospy.resolve_name(name), rs.message))
         rospy.loginfo("load_frame: %s: %s", name, rs.message)
         return rs
+
+    def act(self, name, action, goal, service, typ, request):
+        """A long phase through the sim node's action `<name>_action` (issue 31: feedback, and cancelling it
+        cancels the work: a Ctrl-C of the launch cancels a genesis or corrosion in progress); the service
+        `name` when the action is not there (~use_actions false, an older node). Returns the result (or
+        response): success false raises TestFailed."""
+        client = self.action_client(name, action)
+        if client is None:
+            return self.call(service, typ, request)
+        client.send_goal(goal)
+        while not client.wait_for_result(rospy.Duration(0.2)):
+            if rospy.is_shutdown():  # the launch is ending: the phase is cancelled, not left running
+                client.cancel_goal()
+                raise TestFailed("%s: cancelled (shutdown)" % rospy.resolve_name(name))
+        rs = client.get_result()
+        if rs is None or not rs.success:
+            raise TestFailed("%s: %s" % (rospy.resolve_name(name), rs.message if rs is not None else "no result"))
+        rospy.loginfo("load_frame: %s: %s", name, rs.message)
+        return rs
+
+    def action_client(self, name, action):
+        if not _to_bool(rospy.get_param("~use_actions", True)):
+            return None
+        if name not in self.clients:
+            import actionlib
+            c = actionlib.SimpleActionClient(name + "_action", action)
+            self.clients[name] = c if c.wait_for_server(rospy.Duration(5.0)) else None
+            if self.clients[name] is None:
+                rospy.logwarn("load_frame: no action %s_action: using the service %s", name, name)
+        return self.clients[name]
+
+    def start_test(self, p, confining, prev_id):
+        """set_confinement and start_loading: through run_test_action (its cancel is stop_loading) or the two
+        services. Returns when the test has started; a refusal raises TestFailed."""
+        client = self.action_client("run_test", RunTestAction)
+        if client is None:
+            self.call("set_confinement", SetConfinement, confining)
+            try:
+                self.call("start_loading", StartLoading,
+                          StartLoadingRequest(strain_rate=p["axial_strain_rate"], stop_peak_fraction=p["stop_peak_fraction"],
+                                              max_axial_strain=p["max_axial_strain"]))
+            except TestFailed:
+                self.try_stop()
+                raise
+            return
+        self.test_goal = client
+        client.send_goal(RunTestGoal(confining_stress=confining, strain_rate=p["axial_strain_rate"],
+                                     stop_peak_fraction=p["stop_peak_fraction"], max_axial_strain=p["max_axial_strain"]))
+        deadline = time.monotonic() + self.service_timeout
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            with self.cv:
+                started = self.status is not None and self.status.test_id > prev_id and \
+                    self.status.phase in (LabStatus.LOADING, LabStatus.POST_PEAK, LabStatus.DONE)
+            if started:
+                return
+            if client.wait_for_result(rospy.Duration(0.1)):  # ended before it loaded: refused
+                rs = client.get_result()
+                with self.cv:
+                    done = self.status is not None and self.status.test_id > prev_id and self.status.phase == LabStatus.DONE
+                if rs is not None and rs.success or done:
+                    return
+                raise TestFailed("run_test_action: %s" % (rs.message if rs is not None else "no result"))
+        raise TestFailed("run_test_action: the test did not start within %.0f s" % self.service_timeout)
 
     def wait_services(self, names):
         deadline = time.monotonic() + self.service_timeout
@@ -382,7 +449,10 @@ class LoadFrame:
                                        shape="disc" if p["test_type"] == "brazilian" else "rectangle",
                                        diameter=p["diameter"])
             t = time.monotonic()
-            rs = self.call("generate_sample", GenerateSample, rq)
+            rs = self.act("generate_sample", GenerateSampleAction,
+                          GenerateSampleGoal(width=rq.width, height=rq.height, rmin=rq.rmin, seed=rq.seed,
+                                             material_file=rq.material_file, shape=rq.shape, diameter=rq.diameter),
+                          "generate_sample", GenerateSample, rq)
             self.record["sample"] = {"particles": rs.particles, "bonds": rs.bonds, "porosity": rs.porosity,
                                      "genesis_seconds": round(time.monotonic() - t, 3)}
         if p["flaws_layout"]:
@@ -406,7 +476,8 @@ class LoadFrame:
                                 axial_stress=p["corrosion_axial_stress"])
             t = time.monotonic()
             mark = self.nmr_mark()
-            rs = self.call("corrode", Corrode, rq)
+            goal = CorrodeGoal(**{k: getattr(rq, k) for k in rq.__slots__})
+            rs = self.act("corrode", CorrodeAction, goal, "corrode", Corrode, rq)
             self.record["corrosion"] = {"bond_damage": rs.bond_damage, "corrosion_cracks": rs.corrosion_cracks,
                                         "corrosion_seconds": round(time.monotonic() - t, 3)}
             if p["corrosion_axial_stress"] > 0:  # corrosion under load
@@ -433,15 +504,7 @@ class LoadFrame:
         self.record["test_type"] = p["test_type"]
         if p["creep_stress_ratio"] > 0:
             return self.run_creep(p, t0, t_test, confining)
-        self.call("set_confinement", SetConfinement, confining)
-        try:
-            self.call("start_loading", StartLoading,
-                      StartLoadingRequest(strain_rate=p["axial_strain_rate"],
-                                          stop_peak_fraction=p["stop_peak_fraction"],
-                                          max_axial_strain=p["max_axial_strain"]))
-        except TestFailed:
-            self.try_stop()
-            raise
+        self.start_test(p, confining, prev_id)
 
         # 4. monitor lab_status until done / error / timeout
         timed_out = self.monitor(prev_id, t_test)
@@ -464,9 +527,10 @@ class LoadFrame:
     def run_creep(self, p, t0, t_test, confining):
         """A creep test (creep_test, blocking): the held stress in simulated time; its summary is the creep JSON."""
         self.set_phase("creeping")
-        rs = self.call("creep_test", CreepTest,
-                       CreepTestRequest(stress_ratio=p["creep_stress_ratio"], solution=p["solution"].strip() or "air",
-                                        max_days=p["creep_max_days"], peak_deviatoric_stress=p["creep_peak"]))
+        rq = CreepTestRequest(stress_ratio=p["creep_stress_ratio"], solution=p["solution"].strip() or "air",
+                              max_days=p["creep_max_days"], peak_deviatoric_stress=p["creep_peak"])
+        rs = self.act("creep_test", CreepTestAction, CreepTestGoal(**{k: getattr(rq, k) for k in rq.__slots__}),
+                      "creep_test", CreepTest, rq)
         try:
             summary = json.loads(rs.json)
         except ValueError as e:
@@ -478,6 +542,12 @@ class LoadFrame:
         return summary
 
     def try_stop(self):
+        if self.test_goal is not None:  # the test runs as run_test_action: its cancel is stop_loading
+            try:
+                self.test_goal.cancel_goal()
+                return
+            except Exception:  # noqa: BLE001 (best effort: the service below)
+                pass
         try:
             rospy.ServiceProxy("stop_loading", Trigger)()
         except Exception:  # noqa: BLE001 (best effort)

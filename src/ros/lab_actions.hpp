@@ -150,7 +150,11 @@ class RunTestAction {
     pcc_lab::LabStatus s;
     while (ros::ok()) {
       s = hooks_.status();
-      if (s.test_id == id && (s.phase == pcc_lab::LabStatus::DONE || s.phase == pcc_lab::LabStatus::ERROR)) break;
+      // the test is over when its status leaves the test phases, or a newer test (or sample) follows at once
+      // (a client that starts the next sample within one poll: the `done` status may never be seen here)
+      const bool running = s.phase == pcc_lab::LabStatus::CONFINING || s.phase == pcc_lab::LabStatus::CONFINED ||
+                           s.phase == pcc_lab::LabStatus::LOADING || s.phase == pcc_lab::LabStatus::POST_PEAK;
+      if (s.test_id > id || (s.test_id == id && !running)) break;
       if (server_.isPreemptRequested() && !stopped) {
         Stop stop;
         ros::service::call(nh_.resolveName("stop_loading"), stop);
@@ -165,7 +169,7 @@ class RunTestAction {
     }
     Summary sum;
     ros::service::call(nh_.resolveName("get_summary"), sum);
-    r.success = s.phase == pcc_lab::LabStatus::DONE && sum.response.success;
+    r.success = s.phase != pcc_lab::LabStatus::ERROR && sum.response.success;
     r.message = s.message;
     r.json = sum.response.json;
     if (!r.json.empty()) from_summary_(r.json, r);
