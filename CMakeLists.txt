@@ -22,7 +22,7 @@ add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
 add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=>)
 
 find_package(catkin REQUIRED COMPONENTS roscpp std_msgs std_srvs geometry_msgs visualization_msgs tf2_msgs rosgraph_msgs
-  actionlib actionlib_msgs message_generation)
+  actionlib actionlib_msgs diagnostic_updater diagnostic_msgs dynamic_reconfigure message_generation)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -39,6 +39,8 @@ add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfin
 # the long phases as actions (issue 31): genesis, corrosion, a loading test, a creep test
 add_action_files(FILES GenerateSample.action Corrode.action RunTest.action CreepTest.action)
 generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
+# the visualisation parameters of pcc_sim_node, reconfigurable while it runs (issue 31)
+generate_dynamic_reconfigure_options(cfg/Visualisation.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -135,7 +137,7 @@ add_library(pcc_loopback SHARED src/ros/loopback_bind.cpp)
 add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(pcc_sim_node -Wl,--no-as-needed pcc_loopback -Wl,--as-needed pcc_core ${catkin_LIBRARIES})
-add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 catkin_install_python(PROGRAMS nodes/bag_recorder.py nodes/characterisation_node.py nodes/data_logger_node.py nodes/load_frame_node.py
   nodes/nmr_probe_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -196,7 +198,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # ROSTESTS-BEGIN
   # test/ros/<name>.test + <name>.py (rostest), small sample (~750 disks), one thread each; label "ros"
   foreach(t lab_cli_equality logger_hdf5 bad_service_calls logger_sigkill rosbag_replay markers nmr_probe responsive_lab
-            two_labs test_types characterisation_pipeline time_processes frames actions)
+            two_labs test_types characterisation_pipeline time_processes frames actions diagnostics)
     add_test(NAME rostest_${t} COMMAND bash ${PROJECT_SOURCE_DIR}/test/ros/run_rostest.sh ${t} ${CMAKE_BINARY_DIR})
     set_tests_properties(rostest_${t} PROPERTIES LABELS ros TIMEOUT 300)
   endforeach()

@@ -24,6 +24,11 @@
   <!-- the long phases as actions (GenerateSample, Corrode, RunTest, CreepTest) -->
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
+  <!-- /diagnostics of the sim node and the data logger -->
+  <depend>diagnostic_updater</depend>
+  <depend>diagnostic_msgs</depend>
+  <!-- the visualisation parameters, reconfigurable while the node runs -->
+  <depend>dynamic_reconfigure</depend>
   <depend>rosgraph_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>

@@ -90,6 +90,8 @@ class DataLogger(object):
         self.written = []                 # closed file paths
         self.failed_ids = set()           # tests whose file could not be written (disk full): not reopened
         self.pub_status = rospy.Publisher("~status", String, queue_size=10, latch=True)
+        self.rows = collections.Counter()   # rows stored per table (this run), for /diagnostics
+        self.setup_diagnostics()
 
         sub = lambda topic, typ, kind: rospy.Subscriber(  # noqa: E731
             topic, typ, lambda m, k=kind: self.q.append((k, m, rospy.get_rostime())),
@@ -242,7 +244,39 @@ class DataLogger(object):
                 self.close_reason = reason
             self.closing_at = time.monotonic() + self.close_grace
 
+    def setup_diagnostics(self):
+        """/diagnostics (diagnostic_updater, issue 31): the open file, rows per table, the queue depth, the
+        seq_no gaps (dropped messages), the files that failed, and the free space of output_dir."""
+        import diagnostic_updater
+        from diagnostic_msgs.msg import DiagnosticStatus
+        self.diag = diagnostic_updater.Updater()
+        self.diag.setHardwareID("pcc_lab data_logger " + rospy.get_namespace())
+
+        def task(st):
+            try:
+                v = os.statvfs(self.output_dir)
+                free = v.f_bavail * v.f_frsize
+            except OSError:
+                free = -1
+            gaps = self.rows.get("gaps", 0)
+            level = DiagnosticStatus.ERROR if self.failed_ids or 0 <= free < 1e8 else \
+                DiagnosticStatus.WARN if gaps or 0 <= free < 1e9 else DiagnosticStatus.OK
+            st.summary(level, "write errors" if self.failed_ids else "messages lost" if gaps else
+                       "little free space" if 0 <= free < 1e9 else ("logging" if self.log is not None else "waiting for a test"))
+            st.add("file", self.path or "")
+            st.add("queue_depth", len(self.q))
+            for g in ("stress_strain", "cracks", "porosity", "gaps"):
+                st.add("rows_" + g, self.rows.get(g, 0))
+            st.add("dropped_messages", gaps)
+            st.add("files_written", len(self.written))
+            st.add("files_failed", len(self.failed_ids))
+            st.add("free_bytes", free)
+            return st
+        self.diag.add("data_logger", task)
+        self.diag_timer = rospy.Timer(rospy.Duration(1.0), lambda _e: self.diag.update())
+
     def add(self, group, row):
+        self.rows[group] += 1
         if self.log is not None:
             self.log.add(group, row)
         else:
@@ -331,6 +365,7 @@ class DataLogger(object):
         if seq != self.ss_expected:
             self.gap("stress_strain", self.ss_expected, seq, stamp)
         self.ss_expected = seq + 1
+        self.rows["stress_strain"] += 1
         self.log.add("stress_strain", (
             m.step, m.time, m.axial_strain, m.lateral_strain, m.volumetric_strain, m.axial_stress,
             m.lateral_stress, m.deviatoric_stress, m.tensile_cracks, m.shear_cracks, seq, stamp))

@@ -11,7 +11,8 @@ build=${PCC_BUILD_DIR:-$(dirname "$repo")/$(basename "$repo")_build}
 
 pkgs=(build-essential cmake pkg-config git iproute2
       ros-core-dev rosbash python3-rospy python3-rosbag python3-roslaunch python3-rostest
-      python3-rosservice python3-rostopic python3-visualization-msgs libtf2-msgs-dev python3-tf2-msgs libactionlib-dev python3-actionlib
+      python3-rosservice python3-rostopic python3-visualization-msgs libtf2-msgs-dev python3-tf2-msgs libactionlib-dev python3-actionlib libdiagnostic-updater-dev python3-diagnostic-updater
+      libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
       libeigen3-dev libhdf5-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libssl-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       python3-h5py python3-numpy python3-matplotlib python3-yaml python3-rospkg python3-std-srvs

@@ -68,6 +68,11 @@ class TaskQueue {
     return t;
   }
   void wake() { cv_.notify_all(); }
+  /// Tasks waiting for the worker (/diagnostics: queue depth).
+  std::size_t depth() {
+    std::lock_guard<std::mutex> l(mx_);
+    return tasks_.size();
+  }
 
  private:
   std::mutex mx_;

@@ -2,6 +2,9 @@
 // become Lab calls on one worker thread, the Lab's state becomes topics. The procedure, its preconditions
 // and the summary live in the Lab, so the same config and seed give the same numbers as `pcc_lab biaxial`.
 #include <ros/ros.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <sys/statvfs.h>
 #include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -22,6 +25,7 @@
 #include "lab_actions.hpp"
 #include "lab_msgs.hpp"
 #include "pcc_lab/CorrodeAction.h"
+#include "pcc_lab/VisualisationConfig.h"
 #include "pcc_lab/CreepTestAction.h"
 #include "pcc_lab/GenerateSampleAction.h"
 #include "pcc_lab/RunTestAction.h"
@@ -66,6 +70,26 @@ class SimNode {
     serve_test_services();
     serve_copies();
     serve_actions();
+    setup_diagnostics();
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<pcc_lab::VisualisationConfig>>(reconfigure_mx_, pnh_);
+    {
+      pcc_lab::VisualisationConfig now;  // the parameters given at start-up are the server's first values
+      now.color_field = color_field_;
+      now.marker_period = marker_period_;
+      reconfigure_->updateConfig(now);
+    }
+    reconfigure_->setCallback([this](pcc_lab::VisualisationConfig& c, std::uint32_t) {
+      {
+        std::lock_guard<std::mutex> l(mx_);
+        if (c.color_field != "displacement" && c.color_field != "stress" && c.color_field != "damage") {
+          ROS_WARN_STREAM("pcc_sim_node: color_field '" << c.color_field << "' is not displacement, stress or damage: kept " << color_field_);
+          c.color_field = color_field_;  // the server answers with the value kept
+        }
+        color_field_ = c.color_field;
+        marker_period_ = c.marker_period;
+      }
+      markers_wanted_ = true;  // the next frame in the new colours
+    });
     status("no sample: call generate_sample or load_sample");
     warn_omp_policy();
     worker_ = std::thread([this] { work(); });
@@ -287,6 +311,47 @@ class SimNode {
         });
   }
 
+  /// /diagnostics (diagnostic_updater, issue 31): the lab's phase, progress, step rate [cycles/s] and
+  /// worker queue depth; the free space of files_dir (a warning below 1 GB, an error below 100 MB).
+  void setup_diagnostics() {
+    diag_.setHardwareID("pcc_lab " + ros::this_node::getNamespace());
+    diag_.add("lab", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+      pcc_lab::LabStatus s;
+      {
+        std::lock_guard<std::mutex> l(mx_);
+        s = last_status_;
+      }
+      const auto now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - diag_t_).count();
+      const double rate = dt > 0 && s.step >= diag_step_ ? static_cast<double>(s.step - diag_step_) / dt : 0.0;
+      diag_t_ = now;
+      diag_step_ = s.step;
+      const bool bad = s.phase == pcc_lab::LabStatus::ERROR;
+      st.summary(bad ? diagnostic_msgs::DiagnosticStatus::ERROR : diagnostic_msgs::DiagnosticStatus::OK,
+                 bad ? "error: " + s.message : s.phase);
+      st.add("phase", s.phase);
+      st.add("progress", s.progress);
+      st.add("test_id", s.test_id);
+      st.add("step", s.step);
+      st.add("step_rate_per_s", rate);
+      st.add("queue_depth", tasks_.depth());
+      st.add("message", s.message);
+    });
+    diag_.add("disk", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+      struct statvfs v {};
+      if (::statvfs(files_dir_.c_str(), &v) != 0) {
+        st.summary(diagnostic_msgs::DiagnosticStatus::WARN, "files_dir " + files_dir_ + " not found");
+        return;
+      }
+      const double free_b = static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize);
+      const auto level = free_b < 1e8 ? diagnostic_msgs::DiagnosticStatus::ERROR
+                         : free_b < 1e9 ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+      st.summary(level, level == diagnostic_msgs::DiagnosticStatus::OK ? "ok" : "little free space in files_dir");
+      st.add("files_dir", files_dir_);
+      st.add("free_bytes", free_b);
+    });
+  }
+
   void warn_omp_policy() {
     // OpenMP threads that spin at a barrier (libgomp's default) lose whole scheduler time slices when the
     // node's cores are shared with other processes: lab.launch sets OMP_WAIT_POLICY=PASSIVE (docs/ros.md)
@@ -474,7 +539,12 @@ class SimNode {
     const auto now = Clock::now();
     if (!force && std::chrono::duration<double>(now - last_markers_).count() < marker_period_) return;
     last_markers_ = now;
-    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, ref_, color_field_, frame_, pcc_ros::stamp()));
+    std::string field;
+    {
+      std::lock_guard<std::mutex> l(mx_);  // dynamic_reconfigure may change it
+      field = color_field_;
+    }
+    pub_markers_.publish(pcc_ros::lab_markers(lab_.sim(), lab_.record().flaws, ref_, field, frame_, pcc_ros::stamp()));
   }
 
   // ------------------------------------------------------------ worker: tasks first, else 100 test cycles
@@ -492,6 +562,7 @@ class SimNode {
         last_status = Clock::now();
         tick_sim_clock();
         status("");
+        diag_.update();  // publishes at its own ~diagnostic_period (1 s)
       }
     }
   }
@@ -538,6 +609,11 @@ class SimNode {
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_, pub_creep_;
   ros::Publisher pub_tf_, pub_clock_;
   pcc_lab::LabStatus last_status_;
+  boost::recursive_mutex reconfigure_mx_;
+  std::unique_ptr<dynamic_reconfigure::Server<pcc_lab::VisualisationConfig>> reconfigure_;
+  diagnostic_updater::Updater diag_;
+  Clock::time_point diag_t_ = Clock::now();
+  std::int64_t diag_step_ = 0;
   using RunTestServer = pcc_ros::RunTestAction<pcc_lab::RunTestAction, pcc_lab::SetConfinement, pcc_lab::StartLoading,
                                                std_srvs::Trigger, pcc_lab::GetSummary>;
   std::unique_ptr<pcc_ros::ServiceAction<pcc_lab::GenerateSampleAction, pcc_lab::GenerateSample>> gen_action_;
