@@ -262,26 +262,40 @@ def run_pool(a, todo, labs, attempts=3):
     lock = threading.Lock()
     state = {"done": 0, "failed": [], "running": {}, "left": len(todo), "t0": time.monotonic()}
     fails = {}  # failed cases in a row, per lab
-    # the progress also as a ROS topic: /campaign_progress (std_msgs/String JSON, latched)
+    # the progress also on ROS: /campaign_progress (pcc_lab/CampaignProgress, latched; issue 31), and the last
+    # state as the parameter /campaign_progress (it outlives the dispatcher, which a latched topic does not)
     pub = None
     try:
         import rospy
-        from std_msgs.msg import String
+        from pcc_lab.msg import CampaignProgress
         rospy.init_node("campaign_dispatcher", anonymous=True, disable_signals=True)
-        pub = rospy.Publisher("/campaign_progress", String, queue_size=10, latch=True)
+        pub = rospy.Publisher("/campaign_progress", CampaignProgress, queue_size=10, latch=True)
     except Exception as e:  # noqa: BLE001 (no rospy: the lines on stdout only)
         print("run_campaign: no /campaign_progress topic (%s)" % e, flush=True)
 
+    def publish(msg, final=None):
+        done, left = state["done"], state["left"]
+        el = time.monotonic() - state["t0"]
+        eta = el / done * left if done else -1.0
+        d = {"cases": len(todo), "done": done, "left": left, "failed": list(state["failed"]),
+             "running": dict(state["running"]), "elapsed_s": round(el, 1), "eta_s": round(eta, 1) if done else None,
+             "event": msg, "state": final or "running"}
+        if pub is not None:
+            m = CampaignProgress(state=final or "running", total=len(todo), done=done, failed=len(state["failed"]),
+                                 skipped=0, elapsed=el, eta=eta if final is None else 0.0,
+                                 current=", ".join("%s=%s" % kv for kv in sorted(state["running"].items())),
+                                 output_dir=a.output_dir, json=json.dumps(d))
+            m.header.stamp = rospy.Time.now()
+            pub.publish(m)
+            try:
+                rospy.set_param("/campaign_progress", d)
+            except Exception:  # noqa: BLE001 (best effort)
+                pass
+        return done, left, el, eta
+
     def progress(msg):
         with lock:
-            done, left = state["done"], state["left"]
-            el = time.monotonic() - state["t0"]
-            eta = el / done * left if done else float("nan")
-            if pub is not None:
-                pub.publish(String(data=json.dumps({
-                    "cases": len(todo), "done": done, "left": left, "failed": list(state["failed"]),
-                    "running": dict(state["running"]), "elapsed_s": round(el, 1),
-                    "eta_s": round(eta, 1) if done else None, "event": msg})))
+            done, left, el, eta = publish(msg)
             print("run_campaign: pool %s (%d done, %d left, elapsed %.0f s, ETA %s s; running: %s)" % (
                 msg, done, left, el, "%.0f" % eta if done else "?",
                 ", ".join("%s=%s" % kv for kv in sorted(state["running"].items())) or "-"), flush=True)
@@ -360,6 +374,8 @@ def run_pool(a, todo, labs, attempts=3):
     if lost:  # every lab stopped answering
         print("run_campaign: pool: %d case(s) not run: no lab answers" % lost, file=sys.stderr)
         state["failed"].append("%d case(s) not run" % lost)
+    with lock:
+        publish("campaign over", final="failed" if state["failed"] else "done")
     return state["failed"]
 
 

@@ -214,6 +214,27 @@ std::atomic<bool> g_sim_clock{false};
 std::atomic<double> g_sim_time{0.0};
 }  // namespace
 
+pcc_lab::TestInfo info_msg(const nlohmann::ordered_json& j, const std::string& frame) {
+  pcc_lab::TestInfo m;
+  m.header.stamp = stamp();
+  m.header.frame_id = frame;
+  m.test_id = j.value("test_id", 0u);
+  m.program = j.value("program", std::string());
+  m.version = j.value("version", std::string());
+  m.seed = j.value("seed", static_cast<std::int64_t>(0));
+  m.solution = j.value("solution", std::string());
+  m.days = j.value("days", 0.0);
+  m.bond_damage = j.value("bond_damage", 0.0);
+  m.confining_stress = j.value("confining_stress", 0.0);
+  m.test_type = j.value("test_type", std::string());
+  m.shape = j.value("shape", std::string());
+  m.particles = j.value("particles", 0u);
+  m.bonds = j.value("bonds", 0u);
+  m.flaws = j.value("flaws", 0u);
+  m.config_yaml = j.value("config", std::string());
+  return m;
+}
+
 void use_sim_clock(bool on) { g_sim_clock = on; }
 bool sim_clock() { return g_sim_clock; }
 void set_sim_time(double seconds) {

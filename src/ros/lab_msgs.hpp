@@ -11,6 +11,7 @@
 #include "pcc_lab/CrackEvent.h"
 #include "pcc_lab/CrackEventArray.h"
 #include "pcc_lab/TestSummary.h"
+#include "pcc_lab/TestInfo.h"
 #include "pcc_lab/LabStatus.h"
 #include "pcc_lab/Porosity.h"
 #include "pcc_lab/StressStrain.h"
@@ -91,6 +92,8 @@ pcc_lab::StressStrain to_msg(const pcc::StressStrainSample& s, std::uint64_t seq
 pcc_lab::CreepSample to_msg(const pcc::CreepSample& s, std::uint64_t seq, const std::string& frame);
 /// The typed summary (SI units) of a summary JSON (pcc::Lab::summary() plus test_id).
 pcc_lab::TestSummary summary_msg(const nlohmann::ordered_json& j, const std::string& frame);
+/// The typed test_info (pcc_lab/TestInfo) of Lab::test_info()'s JSON plus its test_id.
+pcc_lab::TestInfo info_msg(const nlohmann::ordered_json& j, const std::string& frame);
 pcc_lab::CrackEvent to_msg(const pcc::CrackEvent& e, std::uint64_t seq, const std::string& frame);
 /// A virtual NMR probe reading of the DEM sample (source "dem") with the sample's treatment.
 pcc_lab::Porosity to_msg(const pcc::PorosityMeasurement& m, const pcc::LabRecord& r, const std::string& frame);

@@ -105,6 +105,7 @@ class SimNode {
     pub_info_ = nh_.advertise<std_msgs::String>("test_info", 1, true);
     pub_summary_ = nh_.advertise<std_msgs::String>("summary", 1, true);
     pub_typed_summary_ = nh_.advertise<pcc_lab::TestSummary>("test_summary", 1, true);
+    pub_typed_info_ = nh_.advertise<pcc_lab::TestInfo>("test_info_typed", 1, true);
     pub_creep_ = nh_.advertise<pcc_lab::CreepSample>("creep", 1000);
     publish_static_tf();
     if (pcc_ros::sim_clock()) pub_clock_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -244,6 +245,12 @@ class SimNode {
           std::lock_guard<std::mutex> l(mx_);
           rs.success = !summary_.empty();
           rs.json = summary_;
+          if (rs.success) {
+            try {  // typed as on test_summary (issue 31); the JSON stays for tools
+              rs.summary = pcc_ros::summary_msg(nlohmann::ordered_json::parse(summary_), frame_);
+            } catch (const std::exception&) {
+            }
+          }
           rs.message = rs.success ? "ok" : std::string("get_summary: no finished test yet (phase ") + pcc::phase_name(lab_.phase()) + ")";
           return true;
         }));
@@ -533,6 +540,7 @@ class SimNode {
     std_msgs::String m;
     m.data = j.dump();
     pub_info_.publish(m);
+    pub_typed_info_.publish(pcc_ros::info_msg(j, frame_));  // typed beside the JSON (issue 31)
   }
   void publish_markers(bool force) {
     if (!lab_.has_sample() || pub_markers_.getNumSubscribers() == 0) return;
@@ -607,7 +615,7 @@ class SimNode {
   pcc::Config base_;
   pcc::Lab lab_;
   ros::Publisher pub_ss_, pub_crack_, pub_counts_, pub_status_, pub_info_, pub_summary_, pub_typed_summary_, pub_markers_, pub_creep_;
-  ros::Publisher pub_tf_, pub_clock_;
+  ros::Publisher pub_tf_, pub_clock_, pub_typed_info_;
   pcc_lab::LabStatus last_status_;
   boost::recursive_mutex reconfigure_mx_;
   std::unique_ptr<dynamic_reconfigure::Server<pcc_lab::VisualisationConfig>> reconfigure_;

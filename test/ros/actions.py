@@ -4,7 +4,8 @@ with feedback, and cancels each long phase:
   generate_sample_action (feedback in genesis) -> corrode_action cancelled (rolled back: no damage) ->
   corrode_action pH3 20 d -> run_test_action to its end (the result's peak is get_summary's) ->
   a new sample, run_test_action cancelled mid-loading (preempted, operator_stop) ->
-  a new sample, creep_test_action cancelled (preempted)."""
+  a new sample, creep_test_action cancelled (preempted).
+The typed GetSummary response and test_info_typed carry the same test."""
 import json
 import os
 import sys
@@ -22,7 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
 from pcc_lab.msg import (CorrodeAction, CorrodeGoal, CreepTestAction, CreepTestGoal, GenerateSampleAction,  # noqa: E402
-                         GenerateSampleGoal, LabStatus, RunTestAction, RunTestGoal)
+                         GenerateSampleGoal, LabStatus, RunTestAction, RunTestGoal, TestInfo)
 from pcc_lab.srv import GetSummary, MeasurePorosity, MeasurePorosityRequest  # noqa: E402
 
 
@@ -71,8 +72,17 @@ class Actions(unittest.TestCase):
         self.assertEqual(state, GoalStatus.SUCCEEDED, res.message)
         self.assertTrue(any(f.phase in (LabStatus.LOADING, LabStatus.POST_PEAK) and f.axial_strain > 0 for f in fb),
                         "no loading feedback")
-        summary = json.loads(H.call("get_summary", GetSummary).json)
+        gs = H.call("get_summary", GetSummary)
+        summary = json.loads(gs.json)
         self.assertEqual(res.peak_axial_stress, summary["peak_axial_stress_mpa"] * 1e6)
+        # typed beside the JSON (issue 31): GetSummary.summary and the latched test_info_typed
+        self.assertEqual(gs.summary.peak_axial_stress, res.peak_axial_stress)
+        self.assertEqual(gs.summary.test_id, res.test_id)
+        info = rospy.wait_for_message("test_info_typed", TestInfo, timeout=10.0)
+        self.assertEqual(info.test_id, res.test_id)
+        self.assertEqual(info.header.frame_id, "sample")
+        self.assertIn("sample:", info.config_yaml)
+        self.assertEqual((info.solution, info.days), ("pH3", 20.0))
         self.assertEqual(json.loads(res.json)["peak_axial_stress_mpa"], summary["peak_axial_stress_mpa"])
         # cancelled mid-loading: preempted, the test ended by the operator
         state, res, fb = self.run_goal(gen, GenerateSampleGoal(seed=2))

@@ -81,11 +81,13 @@ def main(cli):
         import rospy
         from pcc_lab.msg import LabStatus
         rospy.init_node("pool_test", anonymous=True, disable_signals=True)
-        from std_msgs.msg import String
+        from pcc_lab.msg import CampaignProgress
         phase = {"p": None}
         rospy.Subscriber("/lab_0/lab_status", LabStatus, lambda m: phase.__setitem__("p", m.phase), queue_size=10)
         prog = []
-        rospy.Subscriber("/campaign_progress", String, lambda m: prog.append(json.loads(m.data)), queue_size=100)
+        typed = []
+        rospy.Subscriber("/campaign_progress", CampaignProgress,
+                         lambda m: (prog.append(json.loads(m.json)), typed.append(m)), queue_size=100)
         out = os.path.join(tmp, "out")
         log1 = open(os.path.join(tmp, "dispatch1.log"), "w")
         t0 = time.monotonic()
@@ -121,6 +123,11 @@ def main(cli):
               bool(prog) and prog[-1]["done"] == len(ref) and prog[-1]["left"] == 0
               and any(p["running"] for p in prog) and any(p["eta_s"] is not None for p in prog),
               prog[-1:] if prog else "no message")
+        check("/campaign_progress is typed (pcc_lab/CampaignProgress): the last says state done, %d of %d" % (len(ref), len(ref)),
+              bool(typed) and typed[-1].state == "done" and typed[-1].done == typed[-1].total == len(ref),
+              typed[-1:] if typed else "no message")
+        check("the last progress outlives the dispatcher: the parameter /campaign_progress says done",
+              rospy.get_param("/campaign_progress", {}).get("state") == "done", rospy.get_param("/campaign_progress", None))
 
         # 2. a dispatcher killed after some cases, then restarted: only the cases left run
         out2 = os.path.join(tmp, "out2")
