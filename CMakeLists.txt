@@ -137,6 +137,9 @@ set_target_properties(pcc_lab_cli PROPERTIES OUTPUT_NAME pcc_lab
 add_library(pcc_loopback SHARED src/ros/loopback_bind.cpp)
 add_executable(pcc_sim_node src/ros/sim_node.cpp src/ros/lab_msgs.cpp)
 target_include_directories(pcc_sim_node PRIVATE ${catkin_INCLUDE_DIRS})
+# the generated dynamic_reconfigure header names itself by __FILE__: no build or source path in the binary
+target_compile_options(pcc_sim_node PRIVATE -fmacro-prefix-map=${CATKIN_DEVEL_PREFIX}/=
+                       -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 target_link_libraries(pcc_sim_node -Wl,--no-as-needed pcc_loopback -Wl,--as-needed pcc_core ${catkin_LIBRARIES})
 add_dependencies(pcc_sim_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 catkin_install_python(PROGRAMS nodes/bag_recorder.py nodes/characterisation_node.py nodes/data_logger_node.py nodes/load_frame_node.py

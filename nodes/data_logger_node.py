@@ -191,7 +191,22 @@ class DataLogger(object):
     # -------------------------------------------------------------------------------- files
     def file_path(self, tid):
         self.files += 1
-        if self.test_name:
+        # the name the test's load frame asked for (~next_test_name, set per case by a pool's load frame:
+        # issue 31, the pool's files were only test_<id>_<UTC>.h5), taken once
+        nxt = str(rospy.get_param("~next_test_name", "") or "").strip()
+        if nxt:
+            try:
+                rospy.delete_param("~next_test_name")
+            except KeyError:
+                pass
+            try:
+                check_file_name(nxt, "data_logger ~next_test_name")
+            except ValueError as e:
+                rospy.logwarn("data_logger: %s: not used", e)
+                nxt = ""
+        if nxt:
+            base = nxt  # as ~test_name: a rerun of the case (a retry) replaces its earlier file
+        elif self.test_name:
             base = self.test_name if self.files == 1 else "%s_%d" % (self.test_name, self.files)
         else:
             utc = datetime.datetime.utcnow().strftime("%Y%m%dT%H%M%SZ")

@@ -502,6 +502,8 @@ class LoadFrame:
             rospy.loginfo("load_frame: %s is unconfined: confining_stress %g Pa not used", p["test_type"],
                           p["confining_stress"])
         self.record["test_type"] = p["test_type"]
+        if self.test_name:  # the lab's data logger names the test's file after it (a pool's labs: issue 31)
+            rospy.set_param("data_logger/next_test_name", self.test_name)
         if p["creep_stress_ratio"] > 0:
             return self.run_creep(p, t0, t_test, confining)
         self.start_test(p, confining, prev_id)

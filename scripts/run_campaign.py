@@ -339,10 +339,11 @@ def run_pool(a, todo, labs, attempts=3):
                 fails[ns] = 0
                 j["lab"] = ns
                 j["lab_attempt"] = tries + 1
-                where = lab_files(ns)  # the logger's file: <h5_dir>/test_<test_id>_<UTC>.h5 on h5_host
+                where = lab_files(ns)  # the logger's file: <h5_dir>/<case>.h5 on h5_host (the load frame names it)
                 if where:
                     j.update(where)
-                    j["h5_pattern"] = "test_%s_*.h5" % j.get("test_id")
+                    j["h5_file"] = os.path.join(where["h5_dir"], name + ".h5")
+                    j["h5_pattern"] = name + ".h5"
                 with open(os.path.join(a.output_dir, name + ".json"), "w") as f:
                     json.dump(j, f, indent=1)
                 with lock:

@@ -52,7 +52,7 @@ def main(cli):
     master = "http://localhost:%d" % port
     env = dict(os.environ, ROS_MASTER_URI=master, ROS_HOSTNAME="localhost")
     pool = subprocess.Popen(["roslaunch", "-p", str(port), "pcc_lab", "lab_pool.launch", "workers:=2",
-                             "overrides:=" + TINY, "logger:=false", "output_dir:=" + os.path.join(tmp, "labs")],
+                             "overrides:=" + TINY, "logger:=true", "output_dir:=" + os.path.join(tmp, "labs")],
                             stdout=open(os.path.join(tmp, "pool.log"), "w"), stderr=subprocess.STDOUT, env=env,
                             start_new_session=True)
     try:
@@ -118,6 +118,10 @@ def main(cli):
         check("both labs ran cases", set(j.get("lab") for j in got.values()) == {"lab_0", "lab_1"},
               [j.get("lab") for j in got.values()])
         check("table8.csv written", os.path.exists(os.path.join(out, "table8.csv")))
+        # issue 31: each case's HDF5 is named after the case on its lab's host, and its JSON says where
+        files = [(n, j.get("h5_file")) for n, j in got.items()]
+        check("every case's HDF5 is <output_dir>/<lab>/<case>.h5, named in its JSON (h5_file), and exists",
+              all(f and os.path.basename(f) == n + ".h5" and os.path.exists(f) for n, f in files), files)
         time.sleep(0.5)
         check("/campaign_progress: cases done, running per lab, ETA; the last says 6 done, 0 left",
               bool(prog) and prog[-1]["done"] == len(ref) and prog[-1]["left"] == 0
