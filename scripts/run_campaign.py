@@ -225,6 +225,32 @@ def lab_alive(ns):
         return False
 
 
+def plot_case(h5, png, host):
+    """<output_dir>/<case>.png from the case's HDF5 when this host can read it (a local lab, or a shared file
+    system; issue 31: a pool wrote no plots). The path, or None (the file is on another host). A local lab's
+    logger closes its file a moment after the test (its close grace): waited for, up to 30 s."""
+    local = host in ("localhost", "127.0.0.1", "::1", socket.gethostname(), socket.getfqdn())
+    deadline = time.monotonic() + (30.0 if local else 0.0)
+    while not os.path.isfile(h5) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    if not os.path.isfile(h5):
+        return None
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot_result.py")
+    while True:  # the logger may still hold the file open (HDF5 locks it): tried again until the deadline
+        try:
+            r = subprocess.run([sys.executable, script, h5, "-o", png], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, universal_newlines=True, timeout=120)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            print("run_campaign: no plot of %s: %s" % (h5, e), flush=True)
+            return None
+        if r.returncode == 0:
+            return png
+        if time.monotonic() >= deadline:
+            print("run_campaign: no plot of %s: %s" % (h5, r.stderr.strip()[-200:]), flush=True)
+            return None
+        time.sleep(1.0)
+
+
 def lab_files(ns):
     """Where the lab's data logger writes (its host and folder): the HDF5 files stay there."""
     import rosgraph
@@ -344,6 +370,9 @@ def run_pool(a, todo, labs, attempts=3):
                     j.update(where)
                     j["h5_file"] = os.path.join(where["h5_dir"], name + ".h5")
                     j["h5_pattern"] = name + ".h5"
+                    png = plot_case(j["h5_file"], os.path.join(a.output_dir, name + ".png"), where.get("h5_host", ""))
+                    if png:
+                        j["png_file"] = png
                 with open(os.path.join(a.output_dir, name + ".json"), "w") as f:
                     json.dump(j, f, indent=1)
                 with lock:

@@ -122,6 +122,9 @@ def main(cli):
         files = [(n, j.get("h5_file")) for n, j in got.items()]
         check("every case's HDF5 is <output_dir>/<lab>/<case>.h5, named in its JSON (h5_file), and exists",
               all(f and os.path.basename(f) == n + ".h5" and os.path.exists(f) for n, f in files), files)
+        check("every case has its plot <output-dir>/<case>.png (the labs are local)",
+              all(os.path.exists(os.path.join(out, n + ".png")) and j.get("png_file") for n, j in got.items()),
+              [n for n, j in got.items() if not os.path.exists(os.path.join(out, n + ".png"))])
         time.sleep(0.5)
         check("/campaign_progress: cases done, running per lab, ETA; the last says 6 done, 0 left",
               bool(prog) and prog[-1]["done"] == len(ref) and prog[-1]["left"] == 0
