@@ -39,6 +39,7 @@ from std_msgs.msg import String
 from pcc_lab import nmr  # Eq. 1, the Table 2 reader and the Eq. 2 fit: the core's, via `pcc_lab nmr`
 from pcc_lab.compat import Trigger, TriggerResponse
 
+from pcc_lab.msg import PorosityFit  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity
 from pcc_lab.srv import MeasurePorosity, MeasurePorosityRequest
 
@@ -56,6 +57,7 @@ class NmrProbe(object):
 
         self.pub = rospy.Publisher("porosity", Porosity, queue_size=100)
         self.pub_fit = rospy.Publisher("porosity_fit", String, queue_size=20, latch=True)
+        self.pub_fit_typed = rospy.Publisher("porosity_fit_typed", PorosityFit, queue_size=20, latch=True)
         self.lock = threading.Lock()
         self.series = {}          # (source, solution) -> [(days, n0, n)]
         self.measurements = []    # every Porosity message published, in order
@@ -139,6 +141,12 @@ class NmrProbe(object):
             fit.update({"law": "D = a1*t^2 + a2*t + c (paper Eq. 2, t in days, D of Eq. 1)",
                         "source": key[0], "solution": key[1], "units": {"a1": "1/d^2", "a2": "1/d", "c": "-"}})
             self.pub_fit.publish(String(data=json.dumps(fit)))
+            typed = PorosityFit(source=key[0], solution=key[1], a1=fit["a1"], a2=fit["a2"], c=fit["c"],
+                                rms_residual=fit["rms_residual"], max_abs_residual=fit["max_abs_residual"], n=fit["n"],
+                                t=list(fit["t"]), D=list(fit["D"]), fitted=list(fit["fitted"]))
+            typed.header.stamp = rospy.Time.now()
+            typed.header.frame_id = m.header.frame_id
+            self.pub_fit_typed.publish(typed)
             rospy.loginfo("nmr_probe: Eq. 2 fit %s/%s: a1 %.5g, a2 %.5g, c %.5g (%d points)", key[0], key[1],
                           fit["a1"], fit["a2"], fit["c"], fit["n"])
 

@@ -16,7 +16,7 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
-from pcc_lab.msg import Porosity  # noqa: E402
+from pcc_lab.msg import Porosity, PorosityFit  # noqa: E402
 from pcc_lab.srv import Corrode, CorrodeRequest, GenerateSample, GenerateSampleRequest  # noqa: E402
 
 
@@ -72,6 +72,21 @@ class NmrProbe(unittest.TestCase):
         time.sleep(0.5)
         with self.cv:
             self.assertEqual(len(self.msgs), 2, "extra porosity messages: %s" % [(m.solution, m.days) for m in self.msgs])
+        # the Eq. 2 fit, typed beside the JSON (issue 31): the Table 2 replay gives every solution its series
+        fits = []
+        fsub = rospy.Subscriber("porosity_fit_typed", PorosityFit, fits.append, queue_size=100)
+        H.wait_connected(fsub)
+        rs = rospy.ServiceProxy("/nmr_probe/replay", H.Trigger)()
+        self.assertTrue(rs.success, rs.message)
+        t1 = time.monotonic()
+        while time.monotonic() - t1 < 20 and not any(f.source == "lab_table2" and f.solution == "pH3" and f.n >= 4 for f in fits):
+            time.sleep(0.2)
+        last = [f for f in fits if f.source == "lab_table2" and f.solution == "pH3"]
+        self.assertTrue(last, "no typed porosity_fit for the replayed pH3 series: %s" % [(f.source, f.solution) for f in fits])
+        f = last[-1]
+        self.assertEqual(len(f.t), f.n)
+        self.assertEqual(len(f.D), f.n)
+        self.assertAlmostEqual(f.a1 * 60 ** 2 + f.a2 * 60 + f.c, f.fitted[list(f.t).index(60.0)], delta=1e-9)
         rospy.loginfo("nmr_probe: n0 %.5f -> n %.5f after pH3 60 d (D %.5f, D_p %.4f), %.1f s", n0, n, after.damage,
                       after.bond_damage, time.monotonic() - t0)
 
