@@ -26,6 +26,15 @@ struct ActionHooks {
   std::function<void()> cancel;                ///< genesis / corrosion / creep: the lab's cancel
 };
 
+/// The types of an actionlib action, named once for both servers below.
+template <class Action>
+struct ActionTypes {
+  using Server = actionlib::SimpleActionServer<Action>;
+  using Goal = typename Action::_action_goal_type::_goal_type;
+  using Result = typename Action::_action_result_type::_result_type;
+  using Feedback = typename Action::_action_feedback_type::_feedback_type;
+};
+
 template <class F>
 void fill_common(F& fb, const pcc_lab::LabStatus& s) {
   fb.phase = s.phase;
@@ -40,10 +49,10 @@ void fill_common(F& fb, const pcc_lab::LabStatus& s) {
 template <class Action, class Srv>
 class ServiceAction {
  public:
-  using Server = actionlib::SimpleActionServer<Action>;
-  using Goal = typename Action::_action_goal_type::_goal_type;
-  using Result = typename Action::_action_result_type::_result_type;
-  using Feedback = typename Action::_action_feedback_type::_feedback_type;
+  using Server = typename ActionTypes<Action>::Server;
+  using Goal = typename ActionTypes<Action>::Goal;
+  using Result = typename ActionTypes<Action>::Result;
+  using Feedback = typename ActionTypes<Action>::Feedback;
 
   ServiceAction(ros::NodeHandle& nh, const std::string& name, const std::string& service, ActionHooks hooks,
                 std::function<void(const Goal&, typename Srv::Request&)> to_request,
@@ -109,10 +118,10 @@ class ServiceAction {
 template <class Action, class Confine, class Start, class Stop, class Summary>
 class RunTestAction {
  public:
-  using Server = actionlib::SimpleActionServer<Action>;
-  using Goal = typename Action::_action_goal_type::_goal_type;
-  using Result = typename Action::_action_result_type::_result_type;
-  using Feedback = typename Action::_action_feedback_type::_feedback_type;
+  using Server = typename ActionTypes<Action>::Server;
+  using Goal = typename ActionTypes<Action>::Goal;
+  using Result = typename ActionTypes<Action>::Result;
+  using Feedback = typename ActionTypes<Action>::Feedback;
 
   RunTestAction(ros::NodeHandle& nh, const std::string& name, ActionHooks hooks, std::function<std::uint32_t()> test_id,
                 std::function<void(const std::string& json, Result&)> from_summary)
