@@ -3,8 +3,8 @@
 // name, run with feedback and a working cancel) and run_test_action (set_confinement, start_loading, to the
 // test's end). One implementation of each phase: an action calls the node's own service, so the checks,
 // the worker and the records are the service's; the action adds the feedback (lab_status: phase,
-// progress, elapsed, ETA) and turns a cancel into the lab's cancel (genesis, corrosion, creep: rolled back
-// or ended where they are) or stop (a loading test: operator_stop, its summary the result).
+// progress, elapsed, ETA) and turns a cancel into the lab's cancel (genesis: the previous sample kept;
+// corrosion: rolled back; creep: ended where it is) or stop (a loading test: operator_stop, its summary the result).
 #pragma once
 #include <actionlib/server/simple_action_server.h>
 #include <ros/ros.h>

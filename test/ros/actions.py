@@ -4,7 +4,7 @@ with feedback, and cancels each long phase:
   generate_sample_action (feedback in genesis) -> corrode_action cancelled (rolled back: no damage) ->
   corrode_action pH3 20 d -> run_test_action to its end (the result's peak is get_summary's) ->
   a new sample, run_test_action cancelled mid-loading (preempted, operator_stop) ->
-  a new sample, creep_test_action cancelled (preempted).
+  a new sample, creep_test_action cancelled (preempted); a larger genesis cancelled (the previous sample kept).
 The typed GetSummary response and test_info_typed carry the same test."""
 import json
 import os
@@ -101,6 +101,17 @@ class Actions(unittest.TestCase):
         st = status.wait(lambda m: m.phase not in (LabStatus.CONFINING, LabStatus.CONFINED, LabStatus.LOADING), 30.0,
                          "the lab after the cancelled creep")
         self.assertNotEqual(st.phase, LabStatus.ERROR, st.message)
+        # a genesis cancelled in progress (issue 31: Ctrl-C on the service did not stop it): preempted, and the
+        # previous sample is kept, in the phase it was in
+        before = status.wait(lambda m: True, 5.0, "a lab_status").phase
+        por0 = H.call("measure_porosity", MeasurePorosity, MeasurePorosityRequest()).measurement.porosity
+        state, res, fb = self.run_goal(gen, GenerateSampleGoal(seed=4, width=0.05, height=0.1, rmin=0.0003),
+                                       cancel_when=lambda f: f.phase == LabStatus.GENESIS and f.progress > 0.0)
+        self.assertEqual(state, GoalStatus.PREEMPTED, "cancelled genesis: state %d, %s" % (state, res.message))
+        st = status.wait(lambda m: m.phase != LabStatus.GENESIS, 30.0, "the lab after the cancelled genesis")
+        self.assertEqual(st.phase, before, "after a cancelled genesis: %s (%s)" % (st.phase, st.message))
+        por1 = H.call("measure_porosity", MeasurePorosity, MeasurePorosityRequest()).measurement.porosity
+        self.assertEqual(por1, por0, "the previous sample was not kept")
 
 
 if __name__ == "__main__":
