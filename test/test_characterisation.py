@@ -10,6 +10,7 @@ the resumed run and the one-condition summary, then the figures' content (circle
 Last line printed: "N passed, M failed" (unittest); exit status 0 only if nothing failed.
 """
 import csv
+import glob
 import json
 import os
 import shutil
@@ -46,6 +47,13 @@ def body():
         rep = last_json(p.stdout)
         check("49 cases (7 conditions x 7 tests) ran, 2 samples (a rectangle, a disc)",
               rep.get("cases") == 49 and rep.get("ran") == 49 and rep.get("samples_generated") == 2, str(rep))
+        # where each run's time went (issue 29): phase_seconds, its parts >= 0 and within the run's wall time
+        runs = [json.load(open(q)) for q in glob.glob(os.path.join(out, "runs", "*.json")) if not q.endswith(".failed.json")]
+        ps = [r.get("phase_seconds") or {} for r in runs]
+        check("every run JSON has phase_seconds (sample, flaws, corrosion, test), each >= 0, summing to about wall_seconds (the lab's own clock, 0.1 s)",
+              runs and all(set(p) == {"sample", "flaws", "corrosion", "test"} and min(p.values()) >= 0 and
+                           sum(p.values()) <= r["wall_seconds"] + 0.1 for p, r in zip(ps, runs)) and
+              any(p.get("corrosion", 0) > 0 for p in ps), str(ps[:2]))
         with open(os.path.join(out, "characterisation.csv")) as f:
             header = f.readline().strip()
             rows = list(csv.DictReader([header] + f.read().splitlines()))

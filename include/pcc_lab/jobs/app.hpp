@@ -51,7 +51,12 @@ void refuse_output_over_input(const std::string& out, const std::string& in, con
 void refuse_ignored_sample_keys(const std::string& sample_file, const Config& cfg, const std::vector<std::string>& assignments,
                                 bool seed_given);
 /// Genesis -> confinement -> loading -> analysis; returns the result JSON (keys documented in README).
-nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress = {});
+/// Where a run's wall time goes [s] (a campaign's run JSON `phase_seconds`; issue 29): the sample (genesis or
+/// load), the flaws, the corrosion, and the test (confinement and loading).
+struct PhaseSeconds {
+  double sample = 0, flaws = 0, corrosion = 0, test = 0;
+};
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress = {}, PhaseSeconds* times = nullptr);
 /// Genesis only; writes the sample file; returns a JSON summary.
 nlohmann::ordered_json run_genesis_job(const Config& cfg, const std::string& out, const AppProgress& progress = {});
 

@@ -151,7 +151,13 @@ void refuse_ignored_sample_keys(const std::string& sample_file, const Config& cf
   }
 }
 
-nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress) {
+nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress& progress, PhaseSeconds* times) {
+  auto clock = std::chrono::steady_clock::now();
+  auto lap = [&](double* slot) {  // the seconds since the last lap into *slot (when timed)
+    const auto now = std::chrono::steady_clock::now();
+    if (times && slot) *slot += std::chrono::duration<double>(now - clock).count();
+    clock = now;
+  };
   refuse_output_over_input(job.result_file, job.sample_file, "--out");
   refuse_output_over_input(job.result_file, job.resume_file, "--out");
   // The lab procedure (pcc::Lab, lab.hpp), in the order of the paper's experiments: sample, flaws,
@@ -164,8 +170,11 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
   } else {
     if (!job.sample_file.empty()) lab.load(job.sample_file);
     else lab.generate(job.config);
+    lap(times ? &times->sample : nullptr);
     if (!job.flaw_layout.empty() || !job.flaws.empty()) lab.cut_flaws(job.flaw_layout, job.flaws);
+    lap(times ? &times->flaws : nullptr);
     lab.corrode(job.config.corrosion);
+    lap(times ? &times->corrosion : nullptr);
     lab.confine(job.config.test.confining_stress);
     lab.start_loading();
   }
@@ -190,6 +199,7 @@ nlohmann::ordered_json run_biaxial_job(const BiaxialJob& job, const AppProgress&
     };
   if (lab.holding()) lab.start_loading();  // a checkpoint of a test held at the confinement (the ROS load frame)
   lab.advance(ctl);                        // to the end of the test
+  lap(times ? &times->test : nullptr);
   auto j = lab.summary();
   if (!job.result_file.empty()) {
     write_result(job.result_file, lab.sim(), lab.config(), lab.test(), j, lab.record().flaws);

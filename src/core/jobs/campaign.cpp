@@ -576,7 +576,10 @@ struct CampaignRun {
     if (sample_error.count(sample_stem(c))) return fail(c, stem, sample_stem(c) + ": " + sample_error.at(sample_stem(c)));
     try {
       BiaxialJob job = make_job(c, stem);
-      auto j = run_biaxial_job(job);
+      PhaseSeconds ps;
+      auto j = run_biaxial_job(job, {}, &ps);
+      // where the run's time went (issue 29; wall time, like wall_seconds: not part of the results)
+      j["phase_seconds"] = {{"sample", ps.sample}, {"flaws", ps.flaws}, {"corrosion", ps.corrosion}, {"test", ps.test}};
       j["case"] = c.name();
       j["config_hash"] = run_hash(job);
       j["beta_deg"] = c.beta_deg;
