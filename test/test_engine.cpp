@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 
 #include <algorithm>
 #include <cmath>
@@ -419,6 +420,18 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   ASSERT_GT(spatial_disorder(b.particles, 0.6e-3), Simulation::kSpatialDisorderLimit);
   std::vector<int> seen;
   b.on_reorder = [&](const std::vector<int>& perm) { seen = perm; };
+  struct Holder : BondHolder {  // a holder of per-bond data (as the creep test's damage) is told each new order
+    std::vector<std::size_t> order, name;  // the last order; name[k]: the first name of the bond now at k
+    void bonds_reordered(const std::vector<std::size_t>& o) override {
+      order = o;
+      std::vector<std::size_t> g(o.size());
+      for (std::size_t k = 0; k < o.size(); ++k) g[k] = name[o[k]];
+      name.swap(g);
+    }
+  } holder;
+  holder.name.resize(b.bonds.size());
+  std::iota(holder.name.begin(), holder.name.end(), std::size_t{0});
+  b.bond_holders.push_back(&holder);
   b.keep_spatial_order = true;
   a.update_lists();
   b.update_lists();
@@ -436,22 +449,33 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
     ASSERT_EQ(a.particles.w[k], b.particles.w[q]);
   }
   ASSERT_EQ(a.bonds.size(), b.bonds.size());
+  // the bonds were put in (i, j) order again (order_bonds): bond k of a is bond kb[k] of b
+  ASSERT_EQ(holder.order.size(), b.bonds.size());
+  std::vector<std::size_t> kb(b.bonds.size(), b.bonds.size());
+  for (std::size_t k = 0; k < holder.order.size(); ++k) kb[holder.order[k]] = k;
+  for (std::size_t k = 0; k < kb.size(); ++k) ASSERT_LT(kb[k], b.bonds.size()) << "not a permutation";
+  for (std::size_t k = 1; k < b.bonds.size(); ++k)
+    ASSERT_TRUE(b.bonds.i[k - 1] < b.bonds.i[k] || (b.bonds.i[k - 1] == b.bonds.i[k] && b.bonds.j[k - 1] < b.bonds.j[k]));
+  std::size_t renamed = 0;
+  for (std::size_t k = 0; k < kb.size(); ++k) renamed += kb[k] != k;
+  EXPECT_GT(renamed, 10u);
   auto same_bond = [&](std::size_t k, double tol) {
-    const auto ai = a.particles.id[a.bonds.i[k]], bi = b.particles.id[b.bonds.i[k]], bj = b.particles.id[b.bonds.j[k]];
+    const std::size_t q = kb[k];
+    const auto ai = a.particles.id[a.bonds.i[k]], bi = b.particles.id[b.bonds.i[q]], bj = b.particles.id[b.bonds.j[q]];
     const auto aj = a.particles.id[a.bonds.j[k]];
     ASSERT_TRUE((ai == bi && aj == bj) || (ai == bj && aj == bi)) << "bond " << k;
-    ASSERT_LT(b.bonds.i[k], b.bonds.j[k]);
+    ASSERT_LT(b.bonds.i[q], b.bonds.j[q]);
     const double sgn = ai == bi ? 1.0 : -1.0;
     const double scale = std::max({std::fabs(a.bonds.fn[k]), std::fabs(a.bonds.fs[k]), 1e-6});
-    EXPECT_NEAR(a.bonds.fn[k], b.bonds.fn[k], tol * scale);
-    EXPECT_NEAR(a.bonds.fs[k], b.bonds.fs[k], tol * scale);
-    EXPECT_NEAR(a.bonds.mom[k], sgn * b.bonds.mom[k], tol * std::max(std::fabs(a.bonds.mom[k]), 1e-9));
-    EXPECT_EQ(a.bonds.intact[k], b.bonds.intact[k]);
+    EXPECT_NEAR(a.bonds.fn[k], b.bonds.fn[q], tol * scale);
+    EXPECT_NEAR(a.bonds.fs[k], b.bonds.fs[q], tol * scale);
+    EXPECT_NEAR(a.bonds.mom[k], sgn * b.bonds.mom[q], tol * std::max(std::fabs(a.bonds.mom[k]), 1e-9));
+    EXPECT_EQ(a.bonds.intact[k], b.bonds.intact[q]);
   };
   std::size_t swapped = 0, loaded = 0;
   for (std::size_t k = 0; k < a.bonds.size(); ++k) {
     same_bond(k, 0.0);
-    swapped += a.particles.id[a.bonds.i[k]] != b.particles.id[b.bonds.i[k]];
+    swapped += a.particles.id[a.bonds.i[k]] != b.particles.id[b.bonds.i[kb[k]]];
     loaded += a.bonds.intact[k] && std::fabs(a.bonds.mom[k]) > 0 && std::fabs(a.bonds.fs[k]) > 0;
   }
   EXPECT_GT(swapped, 10u);  // the test exercises swapped ends
@@ -489,13 +513,13 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   EXPECT_GT(wall_history, 0u);
   EXPECT_TRUE(std::is_sorted(b.walls[kBottom].cand.begin(), b.walls[kBottom].cand.end()));
   EXPECT_TRUE(std::is_sorted(b.walls[kTop].cand.begin(), b.walls[kTop].cand.end()));
-  // then the same motion, and the same cracks (by bond index): weaken some bonds now, so that they break
-  // after the re-sort
+  // then the same motion, and the same cracks (by bond, renamed): weaken some bonds now, so that they
+  // break after the re-sort
   double smax = 0;
   for (std::size_t k = 0; k < a.bonds.size(); ++k) smax = std::max(smax, std::fabs(a.bonds.fn[k]) / a.bonds.area[k]);
   for (std::size_t k = 0; k < a.bonds.size(); k += 5) {
-    a.bonds.sigma_c[k] = b.bonds.sigma_c[k] = 0.2 * smax;
-    a.bonds.tau_c[k] = b.bonds.tau_c[k] = 0.2 * smax;
+    a.bonds.sigma_c[k] = b.bonds.sigma_c[kb[k]] = 0.2 * smax;
+    a.bonds.tau_c[k] = b.bonds.tau_c[kb[k]] = 0.2 * smax;
   }
   a.bonds_changed();
   b.bonds_changed();
@@ -507,10 +531,18 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
     EXPECT_NEAR(a.particles.x[k], b.particles.x[q], 1e-15);
     EXPECT_NEAR(a.particles.y[k], b.particles.y[q], 1e-15);
   }
+  for (std::size_t k = 0; k < kb.size(); ++k) kb[holder.name[k]] = k;  // renamed again by later re-sorts
   for (std::size_t k = 0; k < a.bonds.size(); ++k) same_bond(k, 1e-6);  // chaos grows rounding ~1e-8 in 300 cycles
   ASSERT_EQ(a.cracks.size(), b.cracks.size());
   EXPECT_GT(a.cracks.size(), 5u);
-  for (std::size_t k = 0; k < a.cracks.size(); ++k) EXPECT_EQ(a.cracks[k].bond, b.cracks[k].bond);
+  // the same bonds broke in the same cycles (in a cycle the log lists its breaks by bond index)
+  std::multiset<std::pair<std::int64_t, std::int64_t>> ca, cb;
+  for (std::size_t k = 0; k < a.cracks.size(); ++k) {
+    ca.insert({a.cracks[k].step, a.cracks[k].bond});
+    cb.insert({b.cracks[k].step, static_cast<std::int64_t>(holder.name.at(b.cracks[k].bond))});
+  }
+  EXPECT_EQ(ca, cb);
+  b.bond_holders.clear();
 }
 
 TEST(Sort, SpatialSortKeepsThePhysics) {

@@ -78,7 +78,7 @@ const char* kUsage =
     "      paper's inverse analysis: D_p per (solution, days) from target peaks, then Eq. 9 fit\n"
     "  pcc_lab campaign --matrix characterisation --out DIR [--seeds 3] [--workers 2]: UCS, Brazilian, direct\n"
     "      tension and the envelope (5-30 MPa) of air and the solutions at 60 d, pH3 at 20/40 d -> characterisation.csv\n"
-    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--confining-stress PA] [--config FILE] [--set ...]\n"
+    "  pcc_lab campaign --matrix table7 --out DIR [--seeds 5] [--workers 2] [--threads T] [--confining-stress PA] [--config FILE] [--set ...]\n"
     "      the paper's Table 7 flawed-sample matrix -> DIR/table8.csv, table8.md (resumable); one virgin sample\n"
     "      per seed (DIR/samples/seed_N.h5); --confining-stress: in Pa (default 0: uniaxial, docs/model.md; --confinement: deprecated alias);\n"
     "      --summary-only [--runs RUNS]: the tables from the run JSONs already in DIR/runs (or RUNS: any folder of run\n"
@@ -198,7 +198,7 @@ const std::map<std::string, OptionSpec>& option_specs() {
       {"--seeds", {"--seeds", "number of seeds (samples) per case", false}},
       {"--max-iter", {"--max-iter", "calibration iterations at most", false}},
       {"--tolerance", {"--tolerance", "calibration tolerance, relative on peak and E, absolute on nu (0, 0.5)", false}},
-      {"--workers", {"--workers", "runs at a time (one thread each)", false}},
+      {"--workers", {"--workers", "runs at a time (each on --threads threads: 1 unless given; 0: the cores shared out)", false}},
       {"--base-measured", {"--base-measured", "PEAK_MPA,E_GPA,NU: the base config's 5-seed means, already measured", false}},
       {"--targets", {"--targets", "targets file (inverse: CSV solution,days,peak_mpa; nmr: Table 2 CSV; probe: reference sample)", false}},
       {"--forward-check", {"--forward-check", "inverse: targets made by the forward model itself (round trip)", true}},
@@ -568,6 +568,7 @@ Reply cmd_damage(const Args& a) { return json(pcc::run_damage_job(load_config(a)
 
 Reply cmd_campaign(const Args& a) {
   pcc::Config c = load_config(a);
+  if (a.threads < 0) c.simulation.threads = 1;  // one thread per run unless --threads (0: cores / workers)
   if (a.out.empty()) throw pcc::InputError("campaign needs --out DIR");
   if (!a.runs.empty() && !a.summary_only) throw pcc::InputError("--runs goes with --summary-only");
   if (a.summary_only && !a.runs.empty()) {  // any folder of run JSONs (the ROS campaign's): every flawed run in it
@@ -631,7 +632,8 @@ Reply cmd_campaign(const Args& a) {
 }
 
 Reply cmd_envelope(const Args& a) {
-  const pcc::Config c = load_config(a);
+  pcc::Config c = load_config(a);
+  if (a.threads < 0) c.simulation.threads = 1;  // one thread per run unless --threads (0: cores / workers)
   if (a.out.empty()) throw pcc::InputError("envelope needs --out DIR (its runs, envelope.json and envelope_points.csv)");
   const std::vector<double> conf = a.confinements.empty() ? std::vector<double>{0, 5e6, 10e6, 20e6, 30e6} : a.confinements;
   const bool quiet = !c.output.progress;

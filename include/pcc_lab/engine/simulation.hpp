@@ -127,6 +127,13 @@ int block_count(std::size_t particles, int configured = 0);
 /// Engine backends this CPU runs, narrowest first ("scalar", then "avx2", "avx512" where present).
 std::vector<std::string> available_backends();
 
+/// A holder of per-bond arrays across cycles (Simulation::bond_holders): told when the bonds are put in a
+/// new order (order[k]: the old index of the bond now at k), it gathers its arrays the same way.
+struct BondHolder {
+  virtual ~BondHolder() = default;
+  virtual void bonds_reordered(const std::vector<std::size_t>& order) = 0;
+};
+
 namespace detail {
 struct EngineLists;  // src/core/engine/engine_lists.hpp
 struct Backend;
@@ -188,14 +195,22 @@ class Simulation : public SimState {
   void update_timestep();
   /// Reorder particles along spatial_curve (cache locality; neighbor.hpp spatial_order), ties by id;
   /// bonds, pairs (with their contact history) and wall candidates are renumbered, and the bonds put in
-  /// (i, j) order. For setup: a bond's index is its name from then on.
+  /// (i, j) order (order_bonds).
   void sort_spatially();
+  /// Put the bonds in (i, j) order of their ends, so that the link chunks (in order of the first particle)
+  /// read and write the bond state of consecutive bonds with one load and store instead of gathers. The
+  /// crack log and every registered BondHolder follow; the physics is unchanged (a bond's forces are
+  /// added in link order, which does not depend on its index). A bond's index is its name in the crack
+  /// log and in files: a result names bonds in the order its file holds them.
+  void order_bonds();
+  /// Holders of per-bond arrays across cycles (e.g. the creep test's damage), told of every order_bonds.
+  std::vector<BondHolder*> bond_holders;
   /// The curve of sort_spatially and of the in-run re-sorts (neighbor.hpp; rows unless a benchmark asks).
   SpatialCurve spatial_curve = SpatialCurve::rows;
   /// Keep particles in curve order during a run: at each neighbour-list rebuild, when more than
   /// kSpatialDisorderLimit of consecutive particles are out of curve order, they are re-sorted
-  /// (bonds keep their index, so the crack log stays valid; pairs and wall candidates follow with their
-  /// history). Off by default (genesis, corrosion and flaws hold per-particle arrays); whoever holds
+  /// (pairs and wall candidates follow with their history; the bonds are put in order again by
+  /// order_bonds, the crack log renamed with them). Off by default (genesis, corrosion and flaws hold per-particle arrays); whoever holds
   /// per-particle arrays across cycles sets on_reorder. Particles keep their stable id (particles.id).
   bool keep_spatial_order = false;
   static constexpr double kSpatialDisorderLimit = 0.05;

@@ -113,11 +113,13 @@ struct CreepSummary {
 
 /// The held load as a fix (fix.hpp): confining, ramping (platens servo-loaded at most at the test's platen
 /// speed), holding (chemical steps and equilibria), done.
-class HeldLoadTest : public Fix {
+class HeldLoadTest : public Fix, public BondHolder {
  public:
   enum class Phase { confining, ramping, holding, done };
   HeldLoadTest(Simulation& sim, const Config& cfg, const HeldLoad& load);
   ~HeldLoadTest() override;
+  HeldLoadTest(const HeldLoadTest&) = delete;  // registered in sim.bond_holders by address
+  HeldLoadTest& operator=(const HeldLoadTest&) = delete;
   std::string name() const override;
   bool proceed(Simulation&) override { return phase_ != Phase::done; }
   void pre_cycle(Simulation&) override;
@@ -128,6 +130,7 @@ class HeldLoadTest : public Fix {
   Phase phase() const { return phase_; }
   const std::vector<CreepSample>& record() const { return record_; }
   CreepSummary summarize() const;
+  void bonds_reordered(const std::vector<std::size_t>& order) override;
 
  private:
   double ratio() const;  ///< max unbalanced force / max contact force

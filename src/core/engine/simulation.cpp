@@ -216,7 +216,11 @@ void Simulation::sort_spatially() {
   if (n == 0) return;
   const std::vector<int> perm = spatial_order(particles, 2 * largest_radius(particles), spatial_curve);
   permute_particles(perm);
-  // at setup the bonds are also put in (i, j) order (a bond's index is its name in files from here on)
+  order_bonds();
+  if (on_reorder) on_reorder(perm);
+}
+
+void Simulation::order_bonds() {
   const std::size_t nbnd = bonds.size();
   std::vector<std::size_t> order(nbnd);
   std::iota(order.begin(), order.end(), 0);
@@ -228,7 +232,7 @@ void Simulation::sort_spatially() {
   for (std::size_t k = 0; k < nbnd; ++k) renamed[order[k]] = static_cast<std::int64_t>(k);
   for (auto& c : cracks)
     if (c.bond >= 0 && static_cast<std::size_t>(c.bond) < nbnd) c.bond = renamed[c.bond];
-  if (on_reorder) on_reorder(perm);
+  for (BondHolder* h : bond_holders) h->bonds_reordered(order);
 }
 
 // ---------------------------------------------------------------- time step
@@ -349,6 +353,7 @@ void Simulation::rebuild_lists() {
     if (spatial_disorder(particles, cell, spatial_curve) > kSpatialDisorderLimit) {
       const std::vector<int> perm = spatial_order(particles, cell, spatial_curve);
       permute_particles(perm);
+      order_bonds();  // the link chunks then read and write the bond state contiguously
       if (on_reorder) on_reorder(perm);
     }
   }

@@ -338,6 +338,9 @@ struct CampaignRun {
   std::atomic<int> ran{0}, skipped{0}, failed{0}, generated{0};
   std::mutex log_mx;
   std::map<std::string, std::string> sample_error;  // by sample stem (sample_stem)
+  /// Threads of each run: simulation.threads of the base (the CLI sets 1 unless --threads is given; 0: the
+  /// cores shared out among the workers). The results do not depend on it (bit-identical on any count).
+  int run_threads = 1;
 
   CampaignRun(const Config& b, std::string m, std::string out, std::string flaws, std::vector<CampaignCase> c,
               std::function<void(const std::string&)> l)
@@ -407,7 +410,7 @@ struct CampaignRun {
     Config cfg = base;
     cfg.seed = c.seed;
     cfg.sample.shape = c.shape();
-    cfg.simulation.threads = 1;
+    cfg.simulation.threads = run_threads;
     cfg.output.progress = false;
     return cfg;
   }
@@ -492,7 +495,7 @@ struct CampaignRun {
     job.config = base;
     job.sample_file = out_dir + "/" + sample_stem(c) + ".h5";
     job.config.seed = c.seed;
-    job.config.simulation.threads = 1;
+    job.config.simulation.threads = run_threads;
     job.config.output.progress = false;
     job.config.corrosion.solution = c.solution;
     job.config.corrosion.days = c.days;
@@ -614,6 +617,8 @@ CampaignReport run_cases(const Config& base, const std::string& label, const std
                          const std::string& out_dir, int workers, const std::string& flaw_layout,
                          const std::function<void(const std::string&)>& log) {
   CampaignRun run(base, label, out_dir, flaw_layout, cases, log);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  run.run_threads = base.simulation.threads > 0 ? base.simulation.threads : std::max(1, cores / std::max(1, workers));
   make_campaign_dirs(out_dir);
   run.check_condition();
   run.make_samples(workers);

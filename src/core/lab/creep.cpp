@@ -117,9 +117,22 @@ HeldLoadTest::HeldLoadTest(Simulation& sim, const Config& cfg, const HeldLoad& l
   chem_ = sim.bonds.damage;  // the damage the sample came with
   vmax_ = cfg.test.axial_strain_rate * sim.height() / 2;  // the test's platen speed
   cracks0_ = static_cast<std::int64_t>(sim.cracks.size());
+  sim_.bond_holders.push_back(this);
 }
 
-HeldLoadTest::~HeldLoadTest() = default;
+HeldLoadTest::~HeldLoadTest() {
+  auto& h = sim_.bond_holders;
+  h.erase(std::remove(h.begin(), h.end(), static_cast<BondHolder*>(this)), h.end());
+}
+
+void HeldLoadTest::bonds_reordered(const std::vector<std::size_t>& order) {
+  for (std::vector<double>* v : {&dsc_, &chem_}) {
+    if (v->size() != order.size()) continue;
+    std::vector<double> g(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) g[k] = (*v)[order[k]];
+    v->swap(g);
+  }
+}
 
 std::string HeldLoadTest::name() const {
   switch (phase_) {
