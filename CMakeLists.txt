@@ -34,7 +34,7 @@ find_package(OpenSSL REQUIRED)  # SHA-256 content digests of checkpoints (libssl
 catkin_python_setup()
 
 add_message_files(FILES StressStrain.msg CrackEvent.msg CrackEventArray.msg CrackCounts.msg LabStatus.msg Porosity.msg TestSummary.msg CreepSample.msg
-  TestInfo.msg CampaignProgress.msg PorosityFit.msg)
+  TestInfo.msg CampaignProgress.msg PorosityFit.msg Protocol.msg)
 add_service_files(FILES GenerateSample.srv CreateFlaws.srv Corrode.srv SetConfinement.srv StartLoading.srv
   GetSummary.srv SampleFile.srv MeasurePorosity.srv SetTestType.srv CreepTest.srv)
 # the long phases as actions (issue 31): genesis, corrosion, a loading test, a creep test

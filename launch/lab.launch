@@ -72,6 +72,7 @@
     <param name="plot" value="$(arg plot)"/>
     <param name="wait_for_logger" value="$(arg logger)"/>
     <param name="wait_for_nmr" value="$(arg nmr)"/>
+    <param name="frame_id" type="str" value="$(arg frame_id)"/>
   </node>
 
   <node clear_params="true" if="$(arg logger)" pkg="pcc_lab" type="data_logger_node.py" name="data_logger" output="screen" machine="$(eval machine.strip())">

@@ -89,7 +89,7 @@
   <node clear_params="true" if="$(arg record)" pkg="pcc_lab" type="bag_recorder.py" name="recorder" output="log">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
-    <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, test_info_typed, summary, test_summary, porosity, porosity_fit, porosity_fit_typed, creep, load_frame/status, load_frame/protocol]</rosparam>
+    <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, test_info_typed, summary, test_summary, porosity, porosity_fit, porosity_fit_typed, creep, load_frame/status, load_frame/protocol, load_frame/protocol_typed]</rosparam>
   </node>
 
   <node clear_params="true" if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>

@@ -49,7 +49,7 @@ from std_msgs.msg import String
 
 from pcc_lab.compat import Trigger  # noqa: E402
 from pcc_lab.paths import check_file_name, find_cli, package_dir  # noqa: E402
-from pcc_lab.msg import LabStatus, Porosity
+from pcc_lab.msg import LabStatus, Porosity, Protocol
 from pcc_lab.msg import (CorrodeAction, CorrodeGoal, CreepTestAction, CreepTestGoal, GenerateSampleAction,  # noqa: E402
                          GenerateSampleGoal, RunTestAction, RunTestGoal)
 from pcc_lab.srv import (Corrode, CorrodeRequest, CreateFlaws, CreateFlawsRequest, CreepTest, CreepTestRequest, GenerateSample,
@@ -233,6 +233,8 @@ class LoadFrame:
     def __init__(self):
         self.pub = rospy.Publisher("load_frame/status", String, queue_size=10, latch=True)
         self.pub_protocol = rospy.Publisher("load_frame/protocol", String, queue_size=1, latch=True)
+        self.pub_protocol_typed = rospy.Publisher("load_frame/protocol_typed", Protocol, queue_size=1, latch=True)
+        self.frame_id = str(rospy.get_param("~frame_id", "sample"))
         self.phase = None
         self.set_phase("idle")
         self.cv = threading.Condition()
@@ -253,6 +255,19 @@ class LoadFrame:
         self.record = {}          # what goes into <test_name>.json besides the summary
 
     # ---------------------------------------------------------------- helpers
+    def publish_protocol(self, path, protocol):
+        """The protocol as JSON on load_frame/protocol (tools, bags, the logger) and typed on
+        load_frame/protocol_typed (pcc_lab/Protocol: one field per PROTOCOL_KEYS key)."""
+        text = json.dumps({"test_name": self.test_name, "protocol_file": path, "protocol": protocol})
+        self.pub_protocol.publish(String(data=text))
+        m = Protocol()
+        m.header.stamp = rospy.Time.now()
+        m.header.frame_id = self.frame_id
+        m.test_name, m.protocol_file, m.json = self.test_name, path or "", text
+        for key in PROTOCOL_KEYS:
+            setattr(m, key, protocol[key])
+        self.pub_protocol_typed.publish(m)
+
     def set_phase(self, phase):
         if phase != self.phase:
             self.phase = phase
@@ -781,9 +796,10 @@ def main():
             bad_name = lf.test_name
             lf.test_name = ""  # write nothing under a name that is not one
             raise ProtocolError("%s (got %r)" % (e, bad_name))
-        rospy.loginfo("load_frame: protocol %s: %s", protocol_path, json.dumps(protocol))
-        lf.pub_protocol.publish(String(data=json.dumps({"test_name": lf.test_name, "protocol_file": protocol_path,
-                                                        "protocol": protocol})))
+        rospy.loginfo("load_frame: protocol %s: %s %s, %s %s d, confining %g Pa (all keys: load_frame/protocol)",
+                      protocol_path, protocol["test_type"], protocol["flaws_layout"] or "intact", protocol["solution"],
+                      fmt_days(protocol["days"]), protocol["confining_stress"])
+        lf.publish_protocol(protocol_path, protocol)
         summary = lf.run(protocol)
         message = "done"
     except ProtocolError as e:

@@ -3,7 +3,9 @@
 through load_frame_node (test_type, diameter) writes a summary equal, key for key, to the CLI's `pcc_lab ucs`,
 `pcc_lab brazilian`, `pcc_lab tension` for the same config and seed; lab_status and test_summary carry the test
 type; the stress_strain messages carry the type's own stress (their maximum is the summary's peak); and
-set_test_type refuses an unknown type and a type the specimen does not suit (success: false)."""
+set_test_type refuses an unknown type and a type the specimen does not suit (success: false). The load frame's
+protocol comes typed on load_frame/protocol_typed (pcc_lab/Protocol), one field per key of the JSON on
+load_frame/protocol, with the same values, and frame_id `sample` (issue 31)."""
 import json
 import os
 import shutil
@@ -20,7 +22,8 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import rostest_helpers as H  # noqa: E402
 
-from pcc_lab.msg import CrackCounts, LabStatus, StressStrain, TestSummary  # noqa: E402
+from pcc_lab.msg import CrackCounts, LabStatus, Protocol, StressStrain, TestSummary  # noqa: E402
+from std_msgs.msg import String  # noqa: E402
 from pcc_lab.srv import GenerateSample, GenerateSampleRequest, SetTestType  # noqa: E402
 
 SAME_KEYS = ["particles", "bonds", "steps", "seed", "peak_axial_stress_mpa", "youngs_modulus_gpa", "poisson_ratio",
@@ -78,8 +81,10 @@ class TestTypes(unittest.TestCase):
         sub = rospy.Subscriber("stress_strain", StressStrain, self.on_ss, queue_size=100000)
         st_sub = rospy.Subscriber("lab_status", LabStatus, self.on_status, queue_size=1000)
         ts_sub = rospy.Subscriber("test_summary", TestSummary, self.typed.append, queue_size=10)
-        self.counts = []
+        self.counts, self.protocols, self.protocol_json = [], [], []
         cc_sub = rospy.Subscriber("crack_counts", CrackCounts, self.counts.append, queue_size=1000)
+        pr_sub = rospy.Subscriber("load_frame/protocol_typed", Protocol, self.protocols.append, queue_size=10)
+        pj_sub = rospy.Subscriber("load_frame/protocol", String, self.protocol_json.append, queue_size=10)
         rospy.wait_for_service("set_test_type", timeout=30.0)
         H.wait_connected(sub)
         for test_type, command, cli_extra, lf_params in CASES:
@@ -107,8 +112,29 @@ class TestTypes(unittest.TestCase):
             # crack_counts counts the loading's cracks, as the summary (issue 30: it included the confinement's)
             c = self.counts[-1]
             self.assertEqual((c.tensile, c.shear), (lab["tensile_cracks"], lab["shear_cracks"]), test_type)
-        for s in (sub, st_sub, ts_sub, cc_sub):
+            self.check_protocol("lab_" + test_type, test_type)
+        for s in (sub, st_sub, ts_sub, cc_sub, pr_sub, pj_sub):
             s.unregister()
+
+    def check_protocol(self, name, test_type):
+        deadline = time.monotonic() + 5.0
+        typed = texts = []
+        while time.monotonic() < deadline:
+            typed = [m for m in self.protocols if m.test_name == name]
+            texts = [m.data for m in self.protocol_json if json.loads(m.data)["test_name"] == name]
+            if typed and texts:
+                break
+            time.sleep(0.1)
+        self.assertTrue(typed and texts, "%s: no load_frame/protocol_typed or load_frame/protocol" % name)
+        m, text = typed[-1], texts[-1]
+        self.assertEqual(m.header.frame_id, "sample")
+        self.assertEqual(m.json, text)
+        protocol = json.loads(text)["protocol"]
+        fields = set(Protocol.__slots__) - {"header", "test_name", "protocol_file", "json"}
+        self.assertEqual(fields, set(protocol), "Protocol.msg fields and the protocol keys differ")
+        bad = [(k, getattr(m, k), v) for k, v in protocol.items() if getattr(m, k) != v]
+        self.assertEqual(bad, [], "typed fields differing from the JSON (key, typed, json)")
+        self.assertEqual(m.test_type, test_type)
 
     def test_set_test_type_refuses_what_does_not_fit(self):
         rospy.wait_for_service("set_test_type", timeout=30.0)
