@@ -8,4 +8,7 @@ repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$("$repo/scripts/setup.sh" | tail -n 1)
 cd "$build"
 if [ $# -eq 0 ]; then set -- -LE heavy; fi
+# the tests run side by side, one per core (each rostest has its own roscore on a free port);
+# CTEST_PARALLEL_LEVEL=1 runs them one after the other
+export CTEST_PARALLEL_LEVEL=${CTEST_PARALLEL_LEVEL:-$(nproc)}
 ctest --output-on-failure "$@"

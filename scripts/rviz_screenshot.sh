@@ -20,6 +20,7 @@
 #                       docks hidden, the window the size of the screen and the scale PCC_SHOT_SCALE
 #   PCC_SHOT_SCALE      TopDownOrtho scale [pixels per metre] [9000: the 100 mm sample is 900 px tall]
 #   PCC_SHOT_KEEP_LOGS  1: keep the temp folder with all logs [0; kept anyway on failure]
+#   PCC_SHOT_DOCKS      1: keep rviz's Displays panel (Global Status: a missing transform shows as Warn) [0]
 # Needs: rviz xvfb imagemagick x11-utils (apt), and the built package sourced
 # (source <build>/devel/setup.bash) so that `rosrun pcc_lab pcc_sim_node` works.
 set -uo pipefail
@@ -168,10 +169,13 @@ call /generate_sample "{seed: $seed}"
 # ------------------------------------------------------------------ rviz (subscribed before the test ends)
 # a copy of the config for a bare picture: full screen (no menu/tool bar), docks hidden, screenshot scale
 # (the window geometry must match the screen: without a window manager it is not resized to it)
-sed -e 's/^\(  Hide \(Left\|Right\) Dock:\).*/\1 true/' -e "s/^\(      Scale:\).*/\1 $scale/" \
+hide_left=true
+[ "${PCC_SHOT_DOCKS:-0}" = 1 ] && hide_left=false  # keep the Displays panel: its Global Status shows TF trouble
+sed -e "s/^\(  Hide Left Dock:\).*/\1 $hide_left/" -e 's/^\(  Hide Right Dock:\).*/\1 true/' -e "s/^\(      Scale:\).*/\1 $scale/" \
   -e "s/^\(  Width:\).*/\1 ${screen%x*}/" -e "s/^\(  Height:\).*/\1 ${screen#*x}/" \
   -e 's/^\(  [XY]:\).*/\1 0/' "$rviz_cfg" >"$tmp/shot.rviz" || die "cannot copy $rviz_cfg"
 rviz_args=(-d "$tmp/shot.rviz" --fullscreen)
+[ "$hide_left" = false ] && rviz_args=(-d "$tmp/shot.rviz")  # full screen hides the docks
 start rviz env LIBGL_ALWAYS_SOFTWARE=1 rviz "${rviz_args[@]}"
 t_rviz=$SECONDS
 subscribed() { rostopic info /markers 2>/dev/null | sed -n '/^Subscribers:/,$p' | grep -q '\*'; }
@@ -210,7 +214,9 @@ alive_or_die rviz
 import -window root "$tmp/raw.png" || die "import -window root failed on $DISPLAY"
 # trim the white around the sample, keep a small margin, and store as a 256-colour PNG (a third of the
 # size of the RGB one, no visible difference: the picture has few distinct colours)
-convert "$tmp/raw.png" -fuzz 2% -trim +repage -bordercolor white -border 12 -strip -dither None -colors 256 \
+trim=(-fuzz 2% -trim +repage -bordercolor white -border 12)
+[ "$hide_left" = false ] && trim=()  # the whole window: the Displays panel beside the sample
+convert "$tmp/raw.png" "${trim[@]}" -strip -dither None -colors 256 \
   "PNG8:$out" || die "convert failed"
 colors=$(convert "$out" -format '%k' info:) || die "cannot read $out"
 [ "${colors:-0}" -gt 50 ] || die "screenshot looks blank ($colors colours): rviz drew nothing? see $tmp/rviz.log"

@@ -4,7 +4,9 @@
   - every case's result equals `pcc_lab biaxial` of the same case, bit for bit (peak, E, n1);
   - killing lab_0's pcc_sim_node mid-case requeues that case (the lab respawns and is used again), and no
     case is lost or counted twice;
-  - a dispatcher killed (SIGKILL) after some cases and restarted runs only the cases left.
+  - a dispatcher killed (SIGKILL) after some cases and restarted runs only the cases left;
+  - the labs write their HDF5 on another file system (/dev/shm) than the dispatcher's output, which still
+    names each file (h5_file) and plots it.
   test/ros/run_with_ros.sh BUILD_DIR /usr/bin/python3 test/ros/lab_pool.py PCC_LAB_BINARY   (CTest: ros_lab_pool)
 Every check is a unittest subTest (test/pychecks.py); exit 0 only if every check passed."""
 import glob
@@ -46,13 +48,27 @@ def jsons(out):
     return {os.path.basename(p)[:-5]: json.load(open(p)) for p in glob.glob(os.path.join(out, "air_*.json"))}
 
 
+def labs_dir(tmp):
+    """The labs' output_dir: on another file system than tmp where one can be had (the tmpfs /dev/shm), so
+    that "the HDF5 stays on the lab's host" is tried across file systems (issue 31); else tmp/labs."""
+    try:
+        d = tempfile.mkdtemp(prefix="ros_lab_pool_labs_", dir="/dev/shm")
+        if os.stat(d).st_dev != os.stat(tmp).st_dev:
+            return d
+        os.rmdir(d)
+    except OSError:
+        pass
+    return os.path.join(tmp, "labs")
+
+
 def main(cli):
     tmp = tempfile.mkdtemp(prefix="ros_lab_pool_")
+    labs = labs_dir(tmp)
     port = free_port()
     master = "http://localhost:%d" % port
     env = dict(os.environ, ROS_MASTER_URI=master, ROS_HOSTNAME="localhost")
     pool = subprocess.Popen(["roslaunch", "-p", str(port), "pcc_lab", "lab_pool.launch", "workers:=2",
-                             "overrides:=" + TINY, "logger:=true", "output_dir:=" + os.path.join(tmp, "labs")],
+                             "overrides:=" + TINY, "logger:=true", "output_dir:=" + labs],
                             stdout=open(os.path.join(tmp, "pool.log"), "w"), stderr=subprocess.STDOUT, env=env,
                             start_new_session=True)
     try:
@@ -122,6 +138,8 @@ def main(cli):
         files = [(n, j.get("h5_file")) for n, j in got.items()]
         check("every case's HDF5 is <output_dir>/<lab>/<case>.h5, named in its JSON (h5_file), and exists",
               all(f and os.path.basename(f) == n + ".h5" and os.path.exists(f) for n, f in files), files)
+        check("the labs' HDF5 files lie on another file system than the dispatcher's output (tmpfs /dev/shm)",
+              labs == os.path.join(tmp, "labs") or os.stat(labs).st_dev != os.stat(out).st_dev, (labs, out))
         check("every case has its plot <output-dir>/<case>.png (the labs are local)",
               all(os.path.exists(os.path.join(out, n + ".png")) and j.get("png_file") for n, j in got.items()),
               [n for n, j in got.items() if not os.path.exists(os.path.join(out, n + ".png"))])
@@ -182,6 +200,7 @@ def main(cli):
             os.killpg(pool.pid, signal.SIGKILL)
         if not os.environ.get("PCC_ROSTEST_KEEP"):
             shutil.rmtree(tmp, ignore_errors=True)
+            shutil.rmtree(labs, ignore_errors=True)
 
 
 if __name__ == "__main__":
