@@ -15,4 +15,5 @@ float64 orientation    # crack-line direction from +x [rad], in [0, pi)
 float64 size           # crack length 2*Rbar [m]
 uint8 mode             # TENSILE or SHEAR
 uint8 cause            # CAUSE_LOAD or CAUSE_CORROSION
-int64 bond_id          # bond index in the sample
+int64 bond_id          # index of the broken bond in the lab's state at the break (a test re-sorts the bonds:
+                       # the result file's /cracks names each bond by its index in that file's /bonds)
