@@ -71,6 +71,25 @@ class LogFileTest(unittest.TestCase):
             self.assertEqual(json.loads(f["summary"].attrs["summary_json"]), summary)
             self.assertEqual(f["cracks/bond_id"][()].tolist(), [17])
 
+    def test_final_state_renames_the_crack_bonds(self):
+        # a test re-sorts the bonds (issue 29): each crack message carried its bond's index at the break; with
+        # the final state copied in, /cracks/bond_id points at the rows of the copied /bonds
+        path = os.path.join(self.dir, "t.h5")
+        log = logfile.LogFile(path, test_id=1, info={"seed": 1, "particles": 2}, protocol="p")
+        log.add("cracks", (5, 1e-3, 0.001, 2e7, 0.01, 0.02, 0.3, 4e-4, 1, 17, 0, 0, 1.5))
+        log.add("cracks", (9, 2e-3, 0.002, 3e7, 0.03, 0.04, 0.3, 4e-4, 2, 4, 0, 1, 1.6))
+        log.flush()
+        sample = os.path.join(self.dir, "final.h5")
+        with h5py.File(sample, "w") as f:
+            f["particles/radius"] = [1e-3, 1e-3]
+            f["bonds/intact"] = [0, 0]
+            for k, v in {"step": [9, 5], "x": [0.03, 0.01], "y": [0.04, 0.02], "bond_id": [0, 1]}.items():
+                f["cracks/" + k] = v
+        self.assertEqual(log.add_state(sample, {"particles": 2, "intact_bonds": 0}), "")
+        log.close("summary")
+        with h5py.File(path, "r") as f:
+            self.assertEqual(f["cracks/bond_id"][()].tolist(), [1, 0])
+
     def test_without_summary_the_file_is_incomplete(self):
         path = os.path.join(self.dir, "u.h5")
         log = logfile.LogFile(path)

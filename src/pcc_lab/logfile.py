@@ -309,8 +309,26 @@ class LogFile(object):
             for name in s:
                 if name not in self.f:
                     s.copy(s[name], self.f, name=name)
+            self._rename_crack_bonds(s)
         self.f["particles"].attrs["source"] = "pcc_sim_node save_sample at the end of the test (final state)"
         return ""
+
+    def _rename_crack_bonds(self, s):
+        """/cracks/bond_id as indices into the copied /bonds. A test re-sorts the bonds and renames them in the
+        sim's crack log, while each crack message carried the index at its break: every logged crack is found
+        in the saved sample's log by (step, x, y), exact floats from the same numbers, and takes its final index."""
+        if "cracks" not in s or "cracks" not in self.f or "bond_id" not in s["cracks"]:
+            return
+        src, dst = s["cracks"], self.f["cracks"]
+        if any(k not in src or k not in dst for k in ("step", "x", "y")) or "bond_id" not in dst:
+            return
+        final = {}
+        for st, x, y, b in zip(src["step"][...], src["x"][...], src["y"][...], src["bond_id"][...]):
+            final[(int(st), float(x), float(y))] = int(b)
+        ids = dst["bond_id"][...]
+        for r, (st, x, y) in enumerate(zip(dst["step"][...], dst["x"][...], dst["y"][...])):
+            ids[r] = final.get((int(st), float(x), float(y)), ids[r])
+        dst["bond_id"][...] = ids
 
     def write_summary(self, j, text):
         """/summary attributes, as the CLI's result file (numbers, strings, JSON of lists), plus summary_json."""

@@ -133,6 +133,12 @@ struct BondHolder {
   virtual ~BondHolder() = default;
   virtual void bonds_reordered(const std::vector<std::size_t>& order) = 0;
 };
+/// The holders registered with one Simulation: not copied with it (a copy or an assignment keeps its own).
+struct BondHolderList : std::vector<BondHolder*> {
+  BondHolderList() = default;
+  BondHolderList(const BondHolderList&) : std::vector<BondHolder*>() {}
+  BondHolderList& operator=(const BondHolderList&) { return *this; }
+};
 
 namespace detail {
 struct EngineLists;  // src/core/engine/engine_lists.hpp
@@ -197,21 +203,16 @@ class Simulation : public SimState {
   /// bonds, pairs (with their contact history) and wall candidates are renumbered, and the bonds put in
   /// (i, j) order (order_bonds).
   void sort_spatially();
-  /// Put the bonds in (i, j) order of their ends, so that the link chunks (in order of the first particle)
-  /// read and write the bond state of consecutive bonds with one load and store instead of gathers. The
-  /// crack log and every registered BondHolder follow; the physics is unchanged (a bond's forces are
-  /// added in link order, which does not depend on its index). A bond's index is its name in the crack
-  /// log and in files: a result names bonds in the order its file holds them.
-  void order_bonds();
   /// Holders of per-bond arrays across cycles (e.g. the creep test's damage), told of every order_bonds.
-  std::vector<BondHolder*> bond_holders;
+  /// A copy of the Simulation starts with none (a holder belongs to the object it registered with).
+  BondHolderList bond_holders;
   /// The curve of sort_spatially and of the in-run re-sorts (neighbor.hpp; rows unless a benchmark asks).
   SpatialCurve spatial_curve = SpatialCurve::rows;
   /// Keep particles in curve order during a run: at each neighbour-list rebuild, when more than
   /// kSpatialDisorderLimit of consecutive particles are out of curve order, they are re-sorted
   /// (pairs and wall candidates follow with their history; the bonds are put in order again by
-  /// order_bonds, the crack log renamed with them). Off by default (genesis, corrosion and flaws hold per-particle arrays); whoever holds
-  /// per-particle arrays across cycles sets on_reorder. Particles keep their stable id (particles.id).
+  /// order_bonds, the crack log renamed with them). Off by default (genesis, corrosion and flaws hold
+  /// per-particle arrays); whoever holds per-particle arrays across cycles sets on_reorder. Particles keep their stable id (particles.id).
   bool keep_spatial_order = false;
   static constexpr double kSpatialDisorderLimit = 0.05;
   /// Called after the particles were re-ordered (perm[new] = old).
@@ -279,6 +280,12 @@ class Simulation : public SimState {
   double porosity() const;
 
  private:
+  /// Put the bonds in (i, j) order of their ends, so that the link chunks (in order of the first particle)
+  /// read and write the bond state of consecutive bonds with one load and store instead of gathers. The
+  /// crack log and every registered BondHolder follow; the physics is unchanged (a bond's forces are
+  /// added in link order, which does not depend on its index). A bond's index is its name in the crack
+  /// log and in files: a result names bonds in the order its file holds them.
+  void order_bonds();
   // The cycle: lists (serial), then inside one parallel region: per block (one thread each), tile by
   // tile along the particle index: packed state, contacts and bonds, walls, and the integration of the
   // particles whose resultant is complete; serially the boundary items, crack events and wall sums;

@@ -121,13 +121,19 @@ void gather(std::vector<T>& v, const std::vector<std::size_t>& order) {
 void Simulation::remove_particles(const std::vector<char>& keep) {
   auto map = particles.compact(keep);
   std::vector<std::size_t> kept;  // the bonds whose two ends stay, in order
-  for (std::size_t k = 0; k < bonds.size(); ++k)
+  const std::size_t nbnd = bonds.size();
+  for (std::size_t k = 0; k < nbnd; ++k)
     if (map[bonds.i[k]] >= 0 && map[bonds.j[k]] >= 0) kept.push_back(k);
   bonds.for_each_array([&](auto& v) { gather(v, kept); });
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     bonds.i[k] = map[bonds.i[k]];
     bonds.j[k] = map[bonds.j[k]];
   }
+  // the crack log names bonds by index: renamed with them, -1 for a bond that went with its particles
+  std::vector<std::int64_t> renamed(nbnd, -1);
+  for (std::size_t k = 0; k < kept.size(); ++k) renamed[kept[k]] = static_cast<std::int64_t>(k);
+  for (auto& c : cracks)
+    c.bond = c.bond >= 0 && static_cast<std::size_t>(c.bond) < renamed.size() ? renamed[c.bond] : -1;
   // pair indices are stale: drop history (only used during setup)
   pairs = PairList{};
   for (auto& w : walls) { w.cand.clear(); w.cand_fs.clear(); }
@@ -140,8 +146,8 @@ void Simulation::permute_particles(const std::vector<int>& perm) {
   std::vector<int> inv(n);
   for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<int>(k);
   particles.for_each_array([&](auto& v) { permute(v, perm); });
-  // bonds keep their index (crack events and files name bonds by it); their ends are renumbered with
-  // i < j kept. Swapping the ends flips the normal n and the tangent t = perp(n) together, so Fn and Fs
+  // bonds keep their index here (the callers put them in order again: order_bonds); their ends are
+  // renumbered with i < j kept. Swapping the ends flips the normal n and the tangent t = perp(n) together, so Fn and Fs
   // (components along n and t) are unchanged, while the moment, carried as the one on end i, changes sign.
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     int a = inv[bonds.i[k]], b = inv[bonds.j[k]];

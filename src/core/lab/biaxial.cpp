@@ -20,7 +20,8 @@ BiaxialTest::BiaxialTest(Simulation& sim, const TestConfig& tc) : sim_(sim), tc_
     throw InputError(type_ == TestType::brazilian ? "test.type brazilian needs a disc specimen (sample.shape: disc)"
                                                   : "test.type " + tc.type + " needs a rectangular specimen (sample.shape: rectangle; a disc is for the brazilian test)");
   // the particles stay in spatial order through the test (re-sorted at a list rebuild once out of order;
-  // the test holds no per-particle arrays, outputs name particles by id and bonds by their fixed index)
+  // the test holds no per-particle or per-bond arrays; outputs name particles by id, and bonds by their
+  // index in the saved state: the re-sorts put them in order again and rename them in the crack log)
   sim_.keep_spatial_order = true;
   s_.spatial_sorts0 = sim_.spatial_sorts();
   s_.start_step = sim_.step_count;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "pcc_lab/engine/servo.hpp"
 #include "pcc_lab/pcc/front.hpp"
@@ -127,7 +128,9 @@ HeldLoadTest::~HeldLoadTest() {
 
 void HeldLoadTest::bonds_reordered(const std::vector<std::size_t>& order) {
   for (std::vector<double>* v : {&dsc_, &chem_}) {
-    if (v->size() != order.size()) continue;
+    if (v->size() != order.size())
+      throw std::logic_error("HeldLoadTest: per-bond arrays of " + std::to_string(v->size()) + " bonds, the sample has " +
+                             std::to_string(order.size()));
     std::vector<double> g(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) g[k] = (*v)[order[k]];
     v->swap(g);
