@@ -545,6 +545,24 @@ TEST(Sort, ResortDuringARunKeepsTheHistoryAndThePhysics) {
   b.bond_holders.clear();
 }
 
+TEST(Sort, BondHoldersStayWithTheirSimulation) {
+  // a holder registers with one Simulation (by address): a copy, or the Simulation an assignment overwrites,
+  // keeps its own list, so a rollback copy never re-orders the holder's arrays
+  struct Holder : BondHolder {
+    void bonds_reordered(const std::vector<std::size_t>&) override {}
+  } h, g;
+  Simulation a(engine_params(quiet_config()));
+  a.bond_holders.push_back(&h);
+  Simulation b(a);
+  EXPECT_TRUE(b.bond_holders.empty());
+  b.bond_holders.push_back(&g);
+  b = a;
+  ASSERT_EQ(b.bond_holders.size(), 1u);
+  EXPECT_EQ(b.bond_holders[0], &g);
+  ASSERT_EQ(a.bond_holders.size(), 1u);
+  EXPECT_EQ(a.bond_holders[0], &h);
+}
+
 TEST(Sort, SpatialSortKeepsThePhysics) {
   Config c = quiet_config();
   c.simulation.damping = 0.7;
