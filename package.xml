@@ -37,6 +37,8 @@
   <exec_depend>roslib</exec_depend>
   <exec_depend>rostopic</exec_depend>
   <exec_depend>rosservice</exec_depend>
+  <!-- rosrun: run_campaign.py starts each pool case's load frame with it; `rosrun pcc_lab bag_to_csv` -->
+  <exec_depend>rosbash</exec_depend>
   <exec_depend>genpy</exec_depend>
   <!-- roslaunch <machine> launches over ssh (lab_pool.launch machines:=...) -->
   <exec_depend>python3-paramiko</exec_depend>

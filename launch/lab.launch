@@ -81,6 +81,8 @@
     <param name="flush_period" type="double" value="$(arg flush_period)"/>
   </node>
 
-  <node clear_params="true" if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(eval machine.strip())"/>
+  <node clear_params="true" if="$(arg nmr)" pkg="pcc_lab" type="nmr_probe_node.py" name="nmr_probe" output="screen" machine="$(eval machine.strip())">
+    <param name="frame_id" type="str" value="$(arg frame_id)"/>
+  </node>
   </group>
 </launch>

@@ -49,6 +49,7 @@ from std_msgs.msg import String
 
 from pcc_lab.compat import Trigger  # noqa: E402
 from pcc_lab.paths import check_file_name, find_cli, package_dir  # noqa: E402
+from actionlib_msgs.msg import GoalStatus  # noqa: E402
 from pcc_lab.msg import LabStatus, Porosity, Protocol
 from pcc_lab.msg import (CorrodeAction, CorrodeGoal, CreepTestAction, CreepTestGoal, GenerateSampleAction,  # noqa: E402
                          GenerateSampleGoal, RunTestAction, RunTestGoal)
@@ -235,6 +236,10 @@ class LoadFrame:
         self.pub_protocol = rospy.Publisher("load_frame/protocol", String, queue_size=1, latch=True)
         self.pub_protocol_typed = rospy.Publisher("load_frame/protocol_typed", Protocol, queue_size=1, latch=True)
         self.frame_id = str(rospy.get_param("~frame_id", "sample"))
+        self.via = {}            # phase -> "action" or "service": how each long phase ran (the result JSON's `via`)
+        self.feedback = {}       # phase -> action feedback messages received (`action_feedback`)
+        self.active_goal = None  # the action client of the phase in progress (cancelled at shutdown)
+        rospy.on_shutdown(self.cancel_active_goal)
         self.phase = None
         self.set_phase("idle")
         self.cv = threading.Condition()
@@ -319,17 +324,37 @@ class LoadFrame:
         response): success false raises TestFailed."""
         client = self.action_client(name, action)
         if client is None:
+            self.via[name] = "service"
             return self.call(service, typ, request)
-        client.send_goal(goal)
-        while not client.wait_for_result(rospy.Duration(0.2)):
-            if rospy.is_shutdown():  # the launch is ending: the phase is cancelled, not left running
-                client.cancel_goal()
-                raise TestFailed("%s: cancelled (shutdown)" % rospy.resolve_name(name))
+        self.via[name] = "action"
+        self.feedback.setdefault(name, 0)
+
+        def on_feedback(fb):
+            self.feedback[name] += 1
+
+        self.active_goal = client
+        try:
+            client.send_goal(goal, feedback_cb=on_feedback)
+            while not client.wait_for_result(rospy.Duration(0.2)):
+                if rospy.is_shutdown():  # the launch is ending: cancelled by on_shutdown (cancel_active_goal)
+                    raise TestFailed("%s: cancelled (shutdown)" % rospy.resolve_name(name))
+        finally:
+            self.active_goal = None
         rs = client.get_result()
         if rs is None or not rs.success:
             raise TestFailed("%s: %s" % (rospy.resolve_name(name), rs.message if rs is not None else "no result"))
         rospy.loginfo("load_frame: %s: %s", name, rs.message)
         return rs
+
+    def cancel_active_goal(self):
+        """rospy.on_shutdown hook: cancel the phase in progress. The hooks run before rospy closes the node's
+        topics, so the cancel still reaches the sim node (after is_shutdown() it would be dropped silently)."""
+        for client in (self.active_goal, self.test_goal):
+            if client is None or client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+                continue
+            rospy.logwarn("load_frame: shutting down: cancelling the phase in progress")
+            client.cancel_goal()
+            time.sleep(0.2)  # the cancel message is on its way before the topic closes
 
     def action_client(self, name, action):
         if not _to_bool(rospy.get_param("~use_actions", True)):
@@ -346,6 +371,7 @@ class LoadFrame:
         """set_confinement and start_loading: through run_test_action (its cancel is stop_loading) or the two
         services. Returns when the test has started; a refusal raises TestFailed."""
         client = self.action_client("run_test", RunTestAction)
+        self.via["run_test"] = "service" if client is None else "action"
         if client is None:
             self.call("set_confinement", SetConfinement, confining)
             try:
@@ -357,8 +383,14 @@ class LoadFrame:
                 raise
             return
         self.test_goal = client
+        self.feedback.setdefault("run_test", 0)
+
+        def on_feedback(fb):
+            self.feedback["run_test"] += 1
+
         client.send_goal(RunTestGoal(confining_stress=confining, strain_rate=p["axial_strain_rate"],
-                                     stop_peak_fraction=p["stop_peak_fraction"], max_axial_strain=p["max_axial_strain"]))
+                                     stop_peak_fraction=p["stop_peak_fraction"], max_axial_strain=p["max_axial_strain"]),
+                         feedback_cb=on_feedback)
         deadline = time.monotonic() + self.service_timeout
         while not rospy.is_shutdown() and time.monotonic() < deadline:
             with self.cv:
@@ -813,6 +845,8 @@ def main():
         lf.test_name = "test"
     result = dict(summary or {})
     result["test_name"] = lf.test_name
+    result["via"] = dict(lf.via)
+    result["action_feedback"] = dict(lf.feedback)
     result["result"] = "done" if code == 0 else ("timeout" if code == 3 else "error")
     result["message"] = message
     result["protocol_file"] = protocol_path

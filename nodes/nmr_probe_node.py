@@ -48,6 +48,7 @@ class NmrProbe(object):
     def __init__(self):
         self.interval = float(rospy.get_param("~interval", 0.0))
         self.replay_table2 = bool(rospy.get_param("~replay_table2", False))
+        self.frame_id = str(rospy.get_param("~frame_id", "sample"))  # of the replayed Table 2 points (lab.launch: the lab's)
         self.replay_delay = float(rospy.get_param("~replay_delay", 1.0))
         self.table2_file = str(rospy.get_param("~table2_file", "") or "")
         self.pixel_size = float(rospy.get_param("~pixel_size", 0.0))
@@ -165,6 +166,7 @@ class NmrProbe(object):
         for sol, days, n0, n, d_eq1 in rows:
             m = Porosity()
             m.header.stamp = rospy.Time.now()
+            m.header.frame_id = self.frame_id
             m.source = "lab_table2"
             m.solution = sol
             m.days = days

@@ -204,7 +204,7 @@ def pool_command(a, ns, solution, days, seed, name, flaws):
            "_solution:=%s" % solution, "_days:=%r" % float(days), "_seed:=%d" % seed, "_test_name:=%s" % name,
            "_output_dir:=%s" % a.output_dir, "_confining_stress:=%r" % float(a.confinement),
            "_shutdown_on_done:=true", "_plot:=false", "_wait_for_logger:=false", "_wait_for_nmr:=false",
-           "_max_test_seconds:=%r" % float(a.timeout)]
+           "_max_test_seconds:=%r" % float(a.timeout), "_frame_id:=%s/sample" % ns.strip("/")]
     if flaws or a.flaws:
         cmd.append("_flaws_layout:=%s" % (flaws or a.flaws))
     if a.resolution:
@@ -312,6 +312,7 @@ def run_pool(a, todo, labs, attempts=3):
                                  current=", ".join("%s=%s" % kv for kv in sorted(state["running"].items())),
                                  output_dir=a.output_dir, json=json.dumps(d))
             m.header.stamp = rospy.Time.now()
+            m.header.frame_id = "map"  # the campaign is no place in one sample: the labs' common fixed frame
             pub.publish(m)
             try:
                 rospy.set_param("/campaign_progress", d)

@@ -22,6 +22,14 @@ echo "[main] air reference (the calibrated limestone, 10 MPa confinement), seed 
 echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
 "$repo/scripts/loopback" "$repo/scripts/run_test" solution:=pH3 days:=60 seed:="$seed" output_dir:="$out" test_name:=pH3_60d_seed"$seed" record:=true "$@"
 /usr/bin/python3 "$repo/scripts/bag_to_csv" "$out/pH3_60d_seed$seed.bag"   # flat CSVs of the recorded test
+/usr/bin/python3 - "$out/pH3_60d_seed${seed}_csv/stress_strain.csv" "$out/pH3_60d_seed$seed.json" <<'PY'
+import csv, json, sys
+peak = max(float(r["axial_stress"]) for r in csv.DictReader(open(sys.argv[1])))
+want = json.load(open(sys.argv[2]))["peak_axial_stress_mpa"] * 1e6
+if peak != want:
+    sys.exit("[main] the bag's stress_strain.csv peaks at %r Pa, the summary at %r Pa" % (peak, want))
+print("[main] the bag's CSV peak equals the summary's: %.6g Pa" % peak, file=sys.stderr)
+PY
 /usr/bin/python3 "$repo/scripts/plot_result.py" "$out/air_seed$seed.h5" "$out/pH3_60d_seed$seed.h5" -o "$out/pH3_vs_air.png" \
   --label "air" --label "pH3, 60 d"
 /usr/bin/python3 - "$out/air_seed$seed.json" "$out/pH3_60d_seed$seed.json" <<'PY' | tee "$out/pH3_vs_air.txt"

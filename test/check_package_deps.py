@@ -29,7 +29,10 @@ ALWAYS = ("python3-paramiko",)
 # tools run by the scripts -> rosdep key
 TOOLS = {"Xvfb": "xvfb", "xvfb-run": "xvfb", "convert": "imagemagick", "import -window": "imagemagick",
          "xdpyinfo": "x11-utils", "rostopic": "rostopic", "rosservice": "rosservice", "rviz": "rviz",
-         "sbatch": "slurm-wlm"}
+         "sbatch": "slurm-wlm", "rosrun": "rosbash"}
+# tools the Python code runs as an argument list (subprocess): the quoted program name -> rosdep key
+PY_TOOLS = {"rosrun": "rosbash", "roslaunch": "roslaunch", "rosbag": "rosbag", "rostopic": "rostopic",
+            "rosservice": "rosservice", "sbatch": "slurm-wlm"}
 STDLIB = set(sys.stdlib_module_names) if hasattr(sys, "stdlib_module_names") else set()
 
 
@@ -79,6 +82,11 @@ def main(src):
         text = open(p).read()
         for tool, key in TOOLS.items():
             if re.search(r"(^|[\s;|&(])%s\s" % re.escape(tool).replace("\\ ", " "), text, re.M) and key not in have:
+                bad.append("%s: runs %s, but package.xml does not declare %s" % (p, tool, key))
+    for p in python_files(src):
+        text = open(p).read()
+        for tool, key in PY_TOOLS.items():
+            if re.search(r"\[\s*[\"']%s[\"']" % re.escape(tool), text) and key not in have:
                 bad.append("%s: runs %s, but package.xml does not declare %s" % (p, tool, key))
     for key in ALWAYS:
         if key not in have:

@@ -114,6 +114,9 @@ class SimNode {
         "markers", 2, [this](const ros::SingleSubscriberPublisher&) { markers_wanted_ = true; });
     lab_.progress = [this](const pcc::AppStatus& s) {
       if (s.phase != "done") status(s.phase + ": " + s.detail, s.fraction, s.force);  // the end: step_test() reports it
+      // a long task (genesis, corrosion, a creep hold) blocks the worker's loop: /clock and /diagnostics go on here
+      tick_sim_clock();
+      diag_.update();
     };
     lab_.on_sample = [this](const pcc::StressStrainSample& s) { publish_sample(s); };
     lab_.interrupt = [this] { publish_new_cracks(); };

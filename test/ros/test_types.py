@@ -5,10 +5,12 @@ through load_frame_node (test_type, diameter) writes a summary equal, key for ke
 type; the stress_strain messages carry the type's own stress (their maximum is the summary's peak); and
 set_test_type refuses an unknown type and a type the specimen does not suit (success: false). The load frame's
 protocol comes typed on load_frame/protocol_typed (pcc_lab/Protocol), one field per key of the JSON on
-load_frame/protocol, with the same values, and frame_id `sample` (issue 31)."""
+load_frame/protocol, with the same values, and frame_id `sample`; the load frame runs its long phases as
+actions with feedback, and its Ctrl-C cancels the test in the sim node (issue 31)."""
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -113,6 +115,12 @@ class TestTypes(unittest.TestCase):
             c = self.counts[-1]
             self.assertEqual((c.tensile, c.shear), (lab["tensile_cracks"], lab["shear_cracks"]), test_type)
             self.check_protocol("lab_" + test_type, test_type)
+            # the load frame ran the long phases as actions, with feedback (issue 31)
+            self.assertEqual(lab["via"].get("generate_sample"), "action", lab["via"])
+            self.assertEqual(lab["via"].get("run_test"), "action", lab["via"])
+            self.assertGreater(lab["action_feedback"].get("run_test", 0), 0, lab["action_feedback"])
+            log = open(os.path.join(self.dir, "lab_" + test_type + ".log")).read()
+            self.assertNotIn('"protocol": {', log, "the whole protocol JSON went to the log")
         for s in (sub, st_sub, ts_sub, cc_sub, pr_sub, pj_sub):
             s.unregister()
 
@@ -135,6 +143,34 @@ class TestTypes(unittest.TestCase):
         bad = [(k, getattr(m, k), v) for k, v in protocol.items() if getattr(m, k) != v]
         self.assertEqual(bad, [], "typed fields differing from the JSON (key, typed, json)")
         self.assertEqual(m.test_type, test_type)
+
+    def test_ctrl_c_of_the_load_frame_cancels_the_test(self):
+        # SIGINT of the load frame mid-loading cancels run_test_action (rospy.on_shutdown, before the topics
+        # close): the sim node stops the test (operator_stop) instead of loading on alone
+        status, summaries = [], []
+        st_sub = rospy.Subscriber("lab_status", LabStatus, status.append, queue_size=1000)
+        ts_sub = rospy.Subscriber("test_summary", TestSummary, summaries.append, queue_size=10)
+        p = {"output_dir": self.dir, "test_name": "lab_cancel", "seed": H.SEED, "solution": "air", "test_type": "ucs",
+             "plot": False, "shutdown_on_done": True, "wait_for_logger": False, "wait_for_nmr": False,
+             "max_test_seconds": 100, "axial_strain_rate": 0.05}
+        lf = H.rosrun("load_frame_node.py", "load_frame_cancel", p, os.path.join(self.dir, "lab_cancel.log"))
+        try:
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and not any(m.phase == LabStatus.LOADING for m in status):
+                time.sleep(0.1)
+            self.assertTrue(any(m.phase == LabStatus.LOADING for m in status), "the test never loaded")
+            n = len(summaries)
+            lf.signal(signal.SIGINT)
+            deadline = time.monotonic() + 15
+            while time.monotonic() < deadline and len(summaries) == n:
+                time.sleep(0.1)
+            self.assertGreater(len(summaries), n, "no test summary after the load frame's Ctrl-C: the test loads on")
+            self.assertEqual(summaries[-1].stop_reason, "operator_stop")
+            self.assertNotEqual(status[-1].phase, LabStatus.LOADING)
+        finally:
+            lf.stop()
+            st_sub.unregister()
+            ts_sub.unregister()
 
     def test_set_test_type_refuses_what_does_not_fit(self):
         rospy.wait_for_service("set_test_type", timeout=30.0)
