@@ -139,7 +139,7 @@ def main(cli):
         check("every case's HDF5 is <output_dir>/<lab>/<case>.h5, named in its JSON (h5_file), and exists",
               all(f and os.path.basename(f) == n + ".h5" and os.path.exists(f) for n, f in files), files)
         check("the labs' HDF5 files lie on another file system than the dispatcher's output (tmpfs /dev/shm)",
-              labs == os.path.join(tmp, "labs") or os.stat(labs).st_dev != os.stat(out).st_dev, (labs, out))
+              labs == os.path.join(tmp, "labs") or os.stat(labs).st_dev != os.stat(out).st_dev, "%s, %s" % (labs, out))
         check("every case has its plot <output-dir>/<case>.png (the labs are local)",
               all(os.path.exists(os.path.join(out, n + ".png")) and j.get("png_file") for n, j in got.items()),
               [n for n, j in got.items() if not os.path.exists(os.path.join(out, n + ".png"))])
