@@ -25,8 +25,8 @@ echo "[main] pH3, 60 days of corrosion, same sample, recorded with rosbag" >&2
 /usr/bin/python3 - "$out/pH3_60d_seed${seed}_csv/stress_strain.csv" "$out/pH3_60d_seed$seed.json" <<'PY'
 import csv, json, sys
 peak = max(float(r["axial_stress"]) for r in csv.DictReader(open(sys.argv[1])))
-want = json.load(open(sys.argv[2]))["peak_axial_stress_mpa"] * 1e6
-if peak != want:
+want = json.load(open(sys.argv[2]))["peak_axial_stress_mpa"] * 1e6  # MPa in the JSON: rounding of the * 1e6
+if abs(peak - want) > 1e-12 * abs(want):
     sys.exit("[main] the bag's stress_strain.csv peaks at %r Pa, the summary at %r Pa" % (peak, want))
 print("[main] the bag's CSV peak equals the summary's: %.6g Pa" % peak, file=sys.stderr)
 PY
