@@ -68,7 +68,7 @@ EOF
     echo
     perf record -q -F 999 -o "$work/bench.data" "$bin" bench --case "$case_dir" --threads 1 --steps "$steps" >/dev/null 2>&1 || true
     echo '```'
-    perf report -q -i "$work/bench.data" --no-children --sort symbol 2>/dev/null | grep '%' | head -n 8 || true
+    perf report -q -i "$work/bench.data" --no-children --sort symbol 2>/dev/null | grep '%' | sed 's/ *- *- *$//' | head -n 8 || true
     echo '```'
     if [ -f "$sample" ]; then
       echo
@@ -78,7 +78,7 @@ EOF
         --sample "$sample" --flaws two_flaw_beta45 --set test.confining_stress=0 --threads 1 --quiet \
         --out "$work/run.h5" >/dev/null 2>&1 || true
       echo '```'
-      perf report -q -i "$work/run.data" --no-children --sort symbol 2>/dev/null | grep '%' | head -n 8 || true
+      perf report -q -i "$work/run.data" --no-children --sort symbol 2>/dev/null | grep '%' | sed 's/ *- *- *$//' | head -n 8 || true
       echo '```'
     fi
   fi
