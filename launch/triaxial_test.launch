@@ -25,6 +25,7 @@
   <arg name="test_name" default="$(eval solution + '_' + str(days) + 'd_seed' + str(seed) + ('_' + flaws.strip() if flaws.strip() else '') + ('' if test_type == 'biaxial' else '_' + test_type) + (('_creep' + str(creep_stress_ratio)) if float(creep_stress_ratio) > 0 else ''))"
        doc="base name of the result files (default &lt;solution&gt;_&lt;days&gt;d_seed&lt;seed&gt;[_&lt;flaws&gt;])"/>
   <arg name="record" default="false" doc="rosbag record the lab topics (not markers) to &lt;output_dir&gt;/&lt;test_name&gt;.bag"/>
+  <arg name="use_sim_clock" default="false" doc="pcc_sim_node publishes /clock in simulated time and stamps its messages with it; record:=true then records /clock too (replay: rosparam set use_sim_time true; rosbag play BAG)"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/pcc_lab.rviz"/>
   <arg name="threads" default="0" doc="OpenMP threads of pcc_sim_node (0 = all cores)"/>
   <arg name="omp_wait_policy" default="PASSIVE" doc="OMP_WAIT_POLICY of pcc_sim_node: PASSIVE or ACTIVE (see lab.launch)"/>
@@ -54,6 +55,7 @@
     <arg name="test_name" value="$(arg test_name)"/>
     <arg name="logger" value="$(arg logger)"/>
     <arg name="nmr" value="$(arg nmr)"/>
+    <arg name="use_sim_clock" value="$(arg use_sim_clock)"/>
   </include>
 
   <group ns="$(eval ns if ns else '/')">
@@ -89,7 +91,7 @@
   <node clear_params="true" if="$(arg record)" pkg="pcc_lab" type="bag_recorder.py" name="recorder" output="log">
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="test_name" type="str" value="$(arg test_name)"/>
-    <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, test_info_typed, summary, test_summary, porosity, porosity_fit, porosity_fit_typed, creep, load_frame/status, load_frame/protocol, load_frame/protocol_typed]</rosparam>
+    <rosparam param="topics">[stress_strain, cracks, crack_counts, lab_status, test_info, test_info_typed, summary, test_summary, porosity, porosity_fit, porosity_fit_typed, creep, load_frame/status, load_frame/protocol, load_frame/protocol_typed, /clock]</rosparam>
   </node>
 
   <node clear_params="true" if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find pcc_lab)/rviz/pcc_lab.rviz"/>
