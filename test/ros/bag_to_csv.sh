@@ -5,14 +5,7 @@
 # summary is in the bag; a bad bag exits 2.
 #   test/ros/bag_to_csv.sh BUILD_DIR      (CTest: ros_bag_to_csv)
 set -u
-build=${1:?usage: bag_to_csv.sh BUILD_DIR}
-src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-set +u; source "$build/devel/setup.bash"; set -u
-export ROS_HOSTNAME=localhost
-unset ROS_MASTER_URI ROS_IP
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-fail=0
+source "$(dirname "${BASH_SOURCE[0]}")/shell_test_env.sh" "$@"
 "$src/scripts/run_test" -p 11562 solution:=pH3 days:=20 \
   "overrides:=sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5" \
   threads:=1 nmr:=false plot:=false logger:=false record:=true output_dir:="$out" test_name:=rec >"$out/run.log" 2>&1 \

@@ -6,15 +6,9 @@
 #  3. PCC_LAB_LISTEN=all: pcc_sim_node listens on 0.0.0.0 again (so 1 and 2 are the library's doing).
 #   test/ros/loopback_lab.sh BUILD_DIR      (CTest: ros_loopback_lab)
 set -u
-build=${1:?usage: loopback_lab.sh BUILD_DIR}
-src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 command -v ss >/dev/null || { echo "SKIP: ss (iproute2) is missing; nothing to check"; exit 0; }
-set +u; source "$build/devel/setup.bash"; set -u
-export ROS_HOSTNAME=localhost
-unset ROS_MASTER_URI ROS_IP PCC_LAB_LISTEN
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-fail=0
+source "$(dirname "${BASH_SOURCE[0]}")/shell_test_env.sh" "$@"
+unset PCC_LAB_LISTEN
 
 descendants() {  # PIDs of $1 and all its descendants
   local p=$1 c

@@ -3,14 +3,7 @@
 # normal finish prints no "REQUIRED process ... has died" (roslaunch itself always exits 0).
 #   test/ros/run_test_exit.sh BUILD_DIR      (CTest: ros_run_test_exit)
 set -u
-build=${1:?usage: run_test_exit.sh BUILD_DIR}
-src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-set +u; source "$build/devel/setup.bash"; set -u
-export ROS_HOSTNAME=localhost
-unset ROS_MASTER_URI ROS_IP
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-fail=0
+source "$(dirname "${BASH_SOURCE[0]}")/shell_test_env.sh" "$@"
 small='overrides:=sample.width=0.016 sample.height=0.032 sample.rmin=0.0004 test.axial_strain_rate=5'
 common=(threads:=1 nmr:=false plot:=false logger:=false output_dir:="$out")
 rt() { local name=$1; shift; "$src/scripts/run_test" -p 11541 "$@" "${sample:-$small}" "${common[@]}" test_name:="$name" \
