@@ -138,6 +138,10 @@ def main(cli):
         files = [(n, j.get("h5_file")) for n, j in got.items()]
         check("every case's HDF5 is <output_dir>/<lab>/<case>.h5, named in its JSON (h5_file), and exists",
               all(f and os.path.basename(f) == n + ".h5" and os.path.exists(f) for n, f in files), files)
+        check("every case ran its long phases as actions, with feedback (the load frame's via, action_feedback)",
+              all(j.get("via", {}).get("generate_sample") == "action" and j.get("via", {}).get("run_test") == "action"
+                  and j.get("action_feedback", {}).get("run_test", 0) > 0 for j in got.values()),
+              str({n: (j.get("via"), j.get("action_feedback")) for n, j in got.items()}))
         check("the labs' HDF5 files lie on another file system than the dispatcher's output (tmpfs /dev/shm)",
               labs == os.path.join(tmp, "labs") or os.stat(labs).st_dev != os.stat(out).st_dev, "%s, %s" % (labs, out))
         check("every case has its plot <output-dir>/<case>.png (the labs are local)",
