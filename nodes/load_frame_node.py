@@ -327,14 +327,9 @@ class LoadFrame:
             self.via[name] = "service"
             return self.call(service, typ, request)
         self.via[name] = "action"
-        self.feedback.setdefault(name, 0)
-
-        def on_feedback(fb):
-            self.feedback[name] += 1
-
         self.active_goal = client
         try:
-            client.send_goal(goal, feedback_cb=on_feedback)
+            client.send_goal(goal, feedback_cb=self.feedback_counter(name))
             while not client.wait_for_result(rospy.Duration(0.2)):
                 if rospy.is_shutdown():  # the launch is ending: cancelled by on_shutdown (cancel_active_goal)
                     raise TestFailed("%s: cancelled (shutdown)" % rospy.resolve_name(name))
@@ -345,6 +340,14 @@ class LoadFrame:
             raise TestFailed("%s: %s" % (rospy.resolve_name(name), rs.message if rs is not None else "no result"))
         rospy.loginfo("load_frame: %s: %s", name, rs.message)
         return rs
+
+    def feedback_counter(self, name):
+        """An action feedback callback that counts the phase's feedback messages (the JSON's action_feedback)."""
+        self.feedback.setdefault(name, 0)
+
+        def on_feedback(fb):
+            self.feedback[name] += 1
+        return on_feedback
 
     def cancel_active_goal(self):
         """rospy.on_shutdown hook: cancel the phase in progress. The hooks run before rospy closes the node's
@@ -383,14 +386,9 @@ class LoadFrame:
                 raise
             return
         self.test_goal = client
-        self.feedback.setdefault("run_test", 0)
-
-        def on_feedback(fb):
-            self.feedback["run_test"] += 1
-
         client.send_goal(RunTestGoal(confining_stress=confining, strain_rate=p["axial_strain_rate"],
                                      stop_peak_fraction=p["stop_peak_fraction"], max_axial_strain=p["max_axial_strain"]),
-                         feedback_cb=on_feedback)
+                         feedback_cb=self.feedback_counter("run_test"))
         deadline = time.monotonic() + self.service_timeout
         while not rospy.is_shutdown() and time.monotonic() < deadline:
             with self.cv:

@@ -116,6 +116,16 @@ void gather(std::vector<T>& v, const std::vector<std::size_t>& order) {
   for (std::size_t k = 0; k < order.size(); ++k) q[k] = v[order[k]];
   v.swap(q);
 }
+
+/// The bonds gathered (new bond k is old bond from[k]) and the crack log, which names bonds by index,
+/// renamed with them; a crack whose bond is gone names bond -1.
+void gather_bonds(Bonds& bonds, std::vector<CrackEvent>& cracks, const std::vector<std::size_t>& from) {
+  const std::size_t nold = bonds.size();
+  bonds.for_each_array([&](auto& v) { gather(v, from); });
+  std::vector<std::int64_t> renamed(nold, -1);
+  for (std::size_t k = 0; k < from.size(); ++k) renamed[from[k]] = static_cast<std::int64_t>(k);
+  for (auto& c : cracks) c.bond = c.bond >= 0 && static_cast<std::size_t>(c.bond) < nold ? renamed[c.bond] : -1;
+}
 }  // namespace
 
 void Simulation::remove_particles(const std::vector<char>& keep) {
@@ -124,16 +134,11 @@ void Simulation::remove_particles(const std::vector<char>& keep) {
   const std::size_t nbnd = bonds.size();
   for (std::size_t k = 0; k < nbnd; ++k)
     if (map[bonds.i[k]] >= 0 && map[bonds.j[k]] >= 0) kept.push_back(k);
-  bonds.for_each_array([&](auto& v) { gather(v, kept); });
+  gather_bonds(bonds, cracks, kept);  // a crack of a bond that went with its particles names bond -1
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     bonds.i[k] = map[bonds.i[k]];
     bonds.j[k] = map[bonds.j[k]];
   }
-  // the crack log names bonds by index: renamed with them, -1 for a bond that went with its particles
-  std::vector<std::int64_t> renamed(nbnd, -1);
-  for (std::size_t k = 0; k < kept.size(); ++k) renamed[kept[k]] = static_cast<std::int64_t>(k);
-  for (auto& c : cracks)
-    c.bond = c.bond >= 0 && static_cast<std::size_t>(c.bond) < renamed.size() ? renamed[c.bond] : -1;
   // pair indices are stale: drop history (only used during setup)
   pairs = PairList{};
   for (auto& w : walls) { w.cand.clear(); w.cand_fs.clear(); }
@@ -233,11 +238,7 @@ void Simulation::order_bonds() {
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return bonds.i[a] != bonds.i[b] ? bonds.i[a] < bonds.i[b] : bonds.j[a] < bonds.j[b];
   });
-  bonds.for_each_array([&](auto& v) { gather(v, order); });
-  std::vector<std::int64_t> renamed(nbnd);
-  for (std::size_t k = 0; k < nbnd; ++k) renamed[order[k]] = static_cast<std::int64_t>(k);
-  for (auto& c : cracks)
-    if (c.bond >= 0 && static_cast<std::size_t>(c.bond) < nbnd) c.bond = renamed[c.bond];
+  gather_bonds(bonds, cracks, order);
   for (BondHolder* h : bond_holders) h->bonds_reordered(order);
 }
 
