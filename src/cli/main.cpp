@@ -83,7 +83,8 @@ const char* kUsage =
     "      per seed (DIR/samples/seed_N.h5); --confining-stress: in Pa (default 0: uniaxial, docs/model.md; --confinement: deprecated alias);\n"
     "      --summary-only [--runs RUNS]: the tables from the run JSONs already in DIR/runs (or RUNS: any folder of run\n"
     "      JSONs, e.g. the ROS campaign's), nothing run\n"
-    "      --slurm [--submit] [--sbatch-option OPT]...: a Slurm job array under DIR/slurm (one task per run,\n"
+    "      --slurm [--submit] [--sbatch-option OPT]... [--threads T]: a Slurm job array under DIR/slurm (one task per run\n"
+    "      on T threads and T CPUs, 1 unless given,\n"
     "      `--task K`), and a summary job after it; --submit submits both (docs/cli.md \"Campaigns on a cluster\")\n"
     "  pcc_lab cracks --result RESULT.h5 [--tip-distance M] [--link-distance M] [--bridge-halfwidth M]\n"
     "                 [--touch-distance M] [--early-cracks N]\n"
@@ -618,6 +619,8 @@ Reply cmd_campaign(const Args& a) {
     rq.sbatch_options = a.sbatch_options;
     rq.cli = std::filesystem::read_symlink("/proc/self/exe").string();
     rq.submit = a.submit;
+    if (a.has_workers) throw pcc::InputError("--workers does not go with --slurm: Slurm runs the tasks side by side (--threads T: each task's threads and CPUs)");
+    rq.threads = c.simulation.threads;  // --threads T: each task's threads and --cpus-per-task (1 unless given)
     pcc::campaign_matrix(a.matrix, rq.seeds, c.seed);  // a bad matrix name fails before any file
     return json(pcc::slurm_json(pcc::write_slurm_campaign(c, rq)));
   }

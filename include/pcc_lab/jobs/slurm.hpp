@@ -20,6 +20,7 @@ struct SlurmRequest {
   std::vector<std::string> sbatch_options;  ///< extra #SBATCH lines, e.g. "--partition=short", "--time=02:00:00"
   std::string cli;                          ///< the pcc_lab binary the tasks run (absolute; on a shared file system)
   bool submit = false;
+  int threads = 1;  ///< threads per task: `--threads T` and `#SBATCH --cpus-per-task=T` (>= 1)
 };
 
 struct SlurmPlan {

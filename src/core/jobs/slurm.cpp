@@ -97,11 +97,11 @@ void write_file(const std::string& path, const std::string& text, bool executabl
   if (executable) fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add);
 }
 
-std::string sbatch_header(const std::string& name, const std::string& logs, const std::vector<std::string>& options) {
+std::string sbatch_header(const std::string& name, const std::string& logs, int cpus, const std::vector<std::string>& options) {
   std::ostringstream os;
   os << "#!/bin/bash\n"
      << "#SBATCH --job-name=" << name << "\n"
-     << "#SBATCH --cpus-per-task=1\n"
+     << "#SBATCH --cpus-per-task=" << cpus << "\n"
      << "#SBATCH --output=" << logs << "\n";
   for (const auto& o : options) os << "#SBATCH " << o << "\n";
   return os.str();
@@ -116,9 +116,14 @@ SlurmPlan write_slurm_campaign(const Config& base, const SlurmRequest& rq) {
     shell_quote(o, "--sbatch-option");  // control characters (a newline would start a new script line)
     if (o.rfind("--", 0) != 0 && o.rfind("-", 0) != 0)
       throw InputError("--sbatch-option: an sbatch option starting with '-' (e.g. --partition=short), got '" + o + "'");
-    if (o.rfind("--array", 0) == 0 || o.rfind("--output", 0) == 0 || o.rfind("-a", 0) == 0)
-      throw InputError("--sbatch-option: " + o + " is set by pcc_lab (the pending tasks; slurm/logs)");
+    // set by pcc_lab: the pending tasks, slurm/logs, the CPUs of a task's threads (long and short forms)
+    for (const char* own : {"--array", "--output", "--cpus-per-task", "-a", "-o", "-c"})
+      if (o == own || o.rfind(std::string(own) + (own[1] == '-' ? "=" : ""), 0) == 0)
+        throw InputError("--sbatch-option: " + o + " is set by pcc_lab (--array: the pending tasks; --output: slurm/logs; "
+                         "--cpus-per-task: campaign --threads)");
   }
+  if (rq.threads < 1 || rq.threads > 1024)
+    throw InputError("campaign --slurm --threads: threads per task in [1, 1024], got " + std::to_string(rq.threads));
   const auto cases = campaign_matrix(rq.matrix, rq.seeds, base.seed);
   SlurmPlan p;
   p.folder = out + "/slurm";
@@ -146,16 +151,16 @@ SlurmPlan write_slurm_campaign(const Config& base, const SlurmRequest& rq) {
   conf << base.test.confining_stress;
   const std::string common = " campaign --matrix " + shell_quote(rq.matrix, "--matrix") + " --out " + shell_quote(out, "--out") +
                              " --config " + shell_quote(p.config_file, "--config") + " --seeds " + std::to_string(rq.seeds) +
-                             " --confining-stress " + conf.str() + " --threads 1 --quiet";
+                             " --confining-stress " + conf.str() + " --threads " + std::to_string(rq.threads) + " --quiet";
   const std::string q_cli = shell_quote(cli, "pcc_lab binary");
-  std::string cs = sbatch_header("pcc_" + rq.matrix, p.folder + "/logs/case_%A_%a.out", rq.sbatch_options);
+  std::string cs = sbatch_header("pcc_" + rq.matrix, p.folder + "/logs/case_%A_%a.out", rq.threads, rq.sbatch_options);
   cs += "#SBATCH --array=" + (p.array.empty() ? std::string("0") : p.array) + "\n";
   cs += "# one run of the matrix per task (slurm/cases.txt: index and case); a done run is skipped, so resubmitting\n"
         "# the array (or `pcc_lab campaign ... --slurm` again, which lists only the pending tasks) resumes it\n"
         "set -euo pipefail\n"
         "exec " + q_cli + common + " --task \"$SLURM_ARRAY_TASK_ID\"\n";
   write_file(p.cases_script, cs, false);
-  std::string ss = sbatch_header("pcc_" + rq.matrix + "_summary", p.folder + "/logs/summary_%j.out", rq.sbatch_options);
+  std::string ss = sbatch_header("pcc_" + rq.matrix + "_summary", p.folder + "/logs/summary_%j.out", 1, rq.sbatch_options);
   ss += "# the tables from the run JSONs present (after the array: afterany)\nset -euo pipefail\nexec " + q_cli + common +
         " --summary-only\n";
   write_file(p.summary_script, ss, false);

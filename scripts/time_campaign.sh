@@ -1,0 +1,22 @@
+#!/bin/bash
+# Time the whole 0.15 mm Table 7 matrix in one `pcc_lab campaign` (issue 29, scope item 3), from nothing, with
+# the idle peer bench before and after it (the host's speed varies; see docs/benchmark.md):
+#   bash scripts/time_campaign.sh OUT [BUILD]     (OUT must not hold runs yet; BUILD: ../main_build)
+# writes OUT/{bench_before,bench_after}.txt, start.txt, end.txt, time.txt (/usr/bin/time -v), rc.txt,
+# campaign_stdout.json and the campaign's own files; then scripts/campaign_time_summary.py OUT.
+set -eu
+out=${1:?usage: time_campaign.sh OUT [BUILD]}
+bin=${2:-../main_build}/devel/lib/pcc_lab/pcc_lab
+case_dir=../shared/bench/peer-2d-bonded/lammps
+mkdir -p "$out"
+bench() { date -u +%FT%TZ; "$bin" bench --case "$case_dir" --threads 1 --steps 4000 | tail -1; }
+[ -d "$case_dir" ] && bench > "$out/bench_before.txt" 2>&1 || echo "no peer case: no bench" > "$out/bench_before.txt"
+date -u +%FT%TZ > "$out/start.txt"
+set +e
+/usr/bin/time -v -o "$out/time.txt" "$bin" campaign --matrix table7 --config config/limestone_r015.yaml --seeds 5 \
+  --out "$out" --workers 1 --threads 2 > "$out/campaign_stdout.json"
+echo $? > "$out/rc.txt"
+set -e
+date -u +%FT%TZ > "$out/end.txt"
+[ -d "$case_dir" ] && bench > "$out/bench_after.txt" 2>&1 || true
+/usr/bin/python3 scripts/campaign_time_summary.py "$out" > /dev/null
