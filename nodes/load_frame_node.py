@@ -440,8 +440,10 @@ class LoadFrame:
             cmd += ["--flaws", p["flaws_layout"]]
         cmd += self.sim_config_args(p)
         try:
+            # its own session: a launch that shuts down (a sim node that refused the same config, SIGINT
+            # to the process group) does not kill the check before it names the bad input
             r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60,
-                               universal_newlines=True)
+                               universal_newlines=True, start_new_session=True)
         except (OSError, subprocess.TimeoutExpired) as e:
             rospy.logwarn("load_frame: could not run %s (%s): inputs not checked before genesis", cli, e)
             return
