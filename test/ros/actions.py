@@ -87,7 +87,9 @@ class Actions(unittest.TestCase):
         # cancelled mid-loading: preempted, the test ended by the operator
         state, res, fb = self.run_goal(gen, GenerateSampleGoal(seed=2))
         self.assertEqual(state, GoalStatus.SUCCEEDED, res.message)
-        state, res, fb = self.run_goal(run, RunTestGoal(confining_stress=10e6),
+        # at a twentieth of this test's rate (5 /s): on a fast host the small test could reach its end before the
+        # cancel sent at strain 1e-4 arrived (seen once: SUCCEEDED, post_peak)
+        state, res, fb = self.run_goal(run, RunTestGoal(confining_stress=10e6, strain_rate=0.25),
                                        cancel_when=lambda f: f.phase == LabStatus.LOADING and f.axial_strain > 1e-4)
         self.assertEqual(state, GoalStatus.PREEMPTED, "cancelled test: state %d, %s" % (state, res.message))
         self.assertEqual(res.stop_reason, "operator_stop", res.json[:300])
