@@ -36,7 +36,7 @@ def main():
     for p in sorted(glob.glob(os.path.join(a.dir, "samples", "seed_*.json"))):
         with open(p) as f:
             g = json.load(f)
-        w = (g.get("genesis") or {}).get("wall_seconds", g.get("wall_seconds"))
+        w = (g.get("genesis") or {}).get("wall_seconds")
         if w is not None:
             geneses.append(w)
     walls = [r["wall_seconds"] for r in runs]

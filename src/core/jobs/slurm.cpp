@@ -114,7 +114,7 @@ SlurmPlan write_slurm_campaign(const Config& base, const SlurmRequest& rq) {
   const std::string cli = fs::absolute(rq.cli).lexically_normal().string();
   for (const auto& o : rq.sbatch_options) {
     shell_quote(o, "--sbatch-option");  // control characters (a newline would start a new script line)
-    if (o.rfind("--", 0) != 0 && o.rfind("-", 0) != 0)
+    if (o.rfind("-", 0) != 0)
       throw InputError("--sbatch-option: an sbatch option starting with '-' (e.g. --partition=short), got '" + o + "'");
     // set by pcc_lab: the pending tasks, slurm/logs, the CPUs of a task's threads (long and short forms)
     for (const char* own : {"--array", "--output", "--cpus-per-task", "-a", "-o", "-c"})
