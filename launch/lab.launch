@@ -14,6 +14,7 @@
 
   <arg name="host_share" default="1" doc="labs sharing this host (lab_pool.launch): with threads 0 each sim node takes cores / host_share threads"/>
   <arg name="sim_respawn" default="false" doc="restart pcc_sim_node when it dies (a lab of a pool comes back) instead of ending the launch"/>
+  <arg name="sim_required" default="true" doc="end the launch when pcc_sim_node dies (scripts/run_test sets false: a node that refused its config must not end the launch before the load frame has written why)"/>
 
   <!-- simulation node -->
   <arg name="config" default="default" doc="pcc_sim_node ~config: YAML config file ('default' = the package's config/default.yaml, on the node's host)"/>
@@ -46,7 +47,7 @@
 
   <group ns="$(eval ns if ns else '/')">
   <node clear_params="true" pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(eval machine.strip())"
-        required="$(eval not sim_respawn)" respawn="$(arg sim_respawn)" respawn_delay="1">
+        required="$(eval sim_required and not sim_respawn)" respawn="$(arg sim_respawn)" respawn_delay="1">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
     <param name="overrides" type="str" value="$(arg overrides)"/>

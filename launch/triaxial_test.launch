@@ -39,6 +39,7 @@
   <arg name="ns" default="/" doc="namespace of the whole lab ('/' = the root namespace); see lab.launch"/>
   <arg name="load_frame_required" default="true" doc="end the launch when the load frame ends (scripts/run_test sets false and ends it itself, with the load frame's exit status)"/>
   <arg name="color_field" default="displacement" doc="marker colour: displacement, stress or damage"/>
+  <arg name="sim_required" default="true" doc="end the launch when pcc_sim_node dies (scripts/run_test sets false and waits for the load frame's verdict)"/>
 
   <env name="ROS_HOSTNAME" value="$(optenv ROS_HOSTNAME localhost)"/>
 
@@ -50,6 +51,7 @@
     <arg name="threads" value="$(arg threads)"/>
     <arg name="omp_wait_policy" value="$(arg omp_wait_policy)"/>
     <arg name="color_field" value="$(arg color_field)"/>
+    <arg name="sim_required" value="$(arg sim_required)"/>
     <arg name="load_frame" value="false"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
     <arg name="test_name" value="$(arg test_name)"/>

@@ -31,6 +31,12 @@ done
 sample='overrides:=nosuch.key=1' rt bad_override solution:=air
 check "bad override (nosuch.key): exit 2, named, before genesis" \
   '[ "$(cat $out/bad_override.rc)" = 2 ] && res bad_override message | grep -qF nosuch.key && ! grep -q "sample ready" "$out/bad_override.log"' bad_override
+# a sim node that refused its config does not end the launch (run_test passes sim_required:=false): the load frame
+# writes the refusal into the JSON even when its start is slow (a loaded machine lost it: the launch ended first)
+for name in bad_override bad_config___etc_passwd_; do
+  check "the sim node's refusal ($name) leaves the load frame its verdict: no REQUIRED-process line" \
+    '[ -f "$out/$name.log" ] && grep -q "pcc_sim_node.*process has died" "$out/$name.log" && ! grep -q "REQUIRED process" "$out/$name.log"' "$name"
+done
 
 # stale parameters (issue 31): what an earlier launch left under /load_frame on the same master does not reach
 # the next test (clear_params on every node): the protocol's default strain rate (0: the config's) is used
