@@ -4,8 +4,10 @@ simulation.density_scaling_factor F: the time step F x the critical one, the mas
 constant-rate test of today, at the same platen strain rate, on the same saved samples (seeds 1-5, 0.27 mm,
 10 MPa), intact and flawed (two_flaw_beta45). Accepted only if the 5-seed means of the peak, E, nu, the crack
 initiation stress and the cracks at the peak move less than 1 % (the halving tolerance). Resumable (runs/*.json).
+A second way (--safeties): a larger time step at the same masses (simulation.timestep_safety S instead of 0.8).
+--rates 0.625 adds the constant rate halved: how far the reference itself moves each measure.
 Usage: /usr/bin/python3 scripts/cycle_saving_study.py --cli PCC_LAB --out studies/cycle_saving [--workers 2]
-       [--factors 1.5,2] -> OUT/cycle_saving.csv, OUT/summary.md (and --docs DIR: a copy of both)
+       [--factors 1.5,2] [--safeties 1.0] [--rates 0.625] -> OUT/cycle_saving.csv, OUT/summary.md (and --docs DIR: a copy of both)
 """
 import argparse
 import csv
@@ -50,6 +52,10 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--factors", default="1.5,2")
+    ap.add_argument("--safeties", default="", help="also simulation.timestep_safety S (mode tsS: the time step S x "
+                    "the critical estimate, the masses unchanged; the constant runs use 0.8), e.g. 1.0")
+    ap.add_argument("--rates", default="", help="also the constant rate R [1/s] (mode rateR), e.g. 0.625: the "
+                    "halving, to show how far the reference itself moves each measure")
     ap.add_argument("--docs", default="")
     a = ap.parse_args()
     runs, samples = os.path.join(a.out, "runs"), os.path.join(a.out, "samples")
@@ -67,6 +73,9 @@ def main():
         paths = dict(zip(seeds, ex.map(sample, seeds)))
     modes = [("constant", [])] + [("ds%s" % f, ["--set", "simulation.density_scaling=true", "--set",
                                                 "simulation.density_scaling_factor=" + f]) for f in a.factors.split(",")]
+    modes += [("ts%s" % f, ["--set", "simulation.timestep_safety=" + f]) for f in a.safeties.split(",") if f]
+    # the reference's own resolution: the constant rate halved (what the protocol's 1 % halving test accepts)
+    modes += [("rate%s" % f, ["--set", "test.axial_strain_rate=" + f]) for f in a.rates.split(",") if f]
     jobs = []
     for s in seeds:
         for kind, extra_k in (("intact", []), ("flawed", ["--flaws", "two_flaw_beta45"])):
