@@ -12,7 +12,6 @@ Usage: /usr/bin/python3 scripts/cycle_saving_study.py --cli PCC_LAB --out studie
 import argparse
 import csv
 import json
-import math
 import os
 import shutil
 import subprocess
