@@ -217,10 +217,20 @@ struct Move512 {
   V8 knA() const { return V8(_mm512_load_pd(C.knA)); }
   V8 ksA() const { return V8(_mm512_load_pd(C.ksA)); }
   V8 knI() const { return V8(_mm512_load_pd(C.knI)); }
-  V8 ia() const { return V8(_mm512_load_pd(K.ia)); }
-  V8 roi() const { return V8(_mm512_load_pd(K.roi)); }
-  V8 sc() const { return V8(_mm512_load_pd(K.sc)); }
-  V8 tc() const { return V8(_mm512_load_pd(K.tc)); }
+  // the exact check's bond values, gathered from the bond arrays (0 in lanes without a bond)
+  const LinkArgs& A;
+  __m512d bond_gather(const double* base) const {
+    const __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(K.kb));
+    return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), static_cast<__mmask8>(C.bmask), k, base, 8);
+  }
+  V8 ia() const {
+    return V8(_mm512_maskz_div_pd(static_cast<__mmask8>(C.bmask), _mm512_set1_pd(1.0), bond_gather(A.bond_area)));
+  }
+  V8 roi() const {
+    return V8(_mm512_maskz_div_pd(static_cast<__mmask8>(C.bmask), bond_gather(A.bond_rbar), bond_gather(A.bond_inertia)));
+  }
+  V8 sc() const { return V8(bond_gather(A.bond_sc)); }
+  V8 tc() const { return V8(bond_gather(A.bond_tc)); }
   V8 pair_fs() const { return V8(load_state(pfs, C.pmask, C.kp0, C.pcompact, K.kp)); }
   void store_pair(const V8& fs, const V8& fn) const {
     store_state(pfs, C.pmask, C.kp0, C.pcompact, K.kp, fs.v);
@@ -300,7 +310,7 @@ void links_avx512(const LinkArgs& A, std::size_t c0, std::size_t c1, std::vector
       }
       return;
     }
-    Move512 mv{C, cold[c], pfs, pfn, bfn, bfs, bmom, broken};
+    Move512 mv{C, cold[c], pfs, pfn, bfn, bfs, bmom, broken, A};
     V8 fx, fy, ma, mb;
     const unsigned act = link_group(mv, f.k, pm, touch, lb, h, mu, fx, fy, ma, mb);
     if (!act) return;

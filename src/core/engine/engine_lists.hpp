@@ -40,9 +40,10 @@ struct alignas(64) LinkChunk {
   double mom_lim, fn_lim, fs_lim, pad2_;
   double kn[8], ks[8], knA[8], ksA[8], knI[8];  // contact kn, ks [N/m]; bond kbar_n*A, kbar_s*A [N/m], kbar_n*I [N m]
 };
-struct alignas(64) LinkCold {  // read for scattered indices and when a bond may break
+/// The lanes' pair and bond indices (every lane; 0 where it has none): read for scattered state and, when a
+/// bond may break, to fetch its 1/A, Rbar/I and strengths from the bond arrays (LinkArgs), the one copy.
+struct alignas(64) LinkCold {
   std::int32_t kp[8], kb[8];
-  double ia[8], roi[8], sc[8], tc[8];  // 1/A [1/m^2], Rbar/I [1/m^3], sigma_c, tau_c [Pa]
 };
 
 inline namespace PCC_ISA_NAMESPACE {  // inline code compiled per instruction set: one copy each
@@ -95,6 +96,13 @@ struct LinkArgs {
   double* bond_fn;
   double* bond_fs;
   double* bond_mom;
+  // the exact breakage check (Eq. 5-6) of a lane that may break: 1/A = 1/area, Rbar/I = rbar/inertia, the
+  // strengths sigma_c, tau_c [m^2, m, m^4, Pa] (Bonds; rebuilt lists whenever they change: bonds_changed)
+  const double* bond_area;
+  const double* bond_rbar;
+  const double* bond_inertia;
+  const double* bond_sc;
+  const double* bond_tc;
   std::int64_t bonds;
   double dt, mu;
 };

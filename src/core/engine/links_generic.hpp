@@ -99,10 +99,17 @@ struct GenericMove {
   V knA() const { return vload_as<V>(C.knA + g); }
   V ksA() const { return vload_as<V>(C.ksA + g); }
   V knI() const { return vload_as<V>(C.knI + g); }
-  V ia() const { return vload_as<V>(K.ia + g); }
-  V roi() const { return vload_as<V>(K.roi + g); }
-  V sc() const { return vload_as<V>(K.sc + g); }
-  V tc() const { return vload_as<V>(K.tc + g); }
+  // the exact check's bond values, lane by lane from the bond arrays (0 in lanes without a bond)
+  V ia() const { return bond_lanes([this](std::int32_t k) { return 1.0 / a.bond_area[k]; }); }
+  V roi() const { return bond_lanes([this](std::int32_t k) { return a.bond_rbar[k] / a.bond_inertia[k]; }); }
+  V sc() const { return bond_lanes([this](std::int32_t k) { return a.bond_sc[k]; }); }
+  V tc() const { return bond_lanes([this](std::int32_t k) { return a.bond_tc[k]; }); }
+  template <class Fn>
+  V bond_lanes(Fn f) const {
+    alignas(64) double v[W];
+    for (int q = 0; q < W; ++q) v[q] = ((bm >> q) & 1u) ? f(kb[q]) : 0.0;
+    return vlanes_as<V>(v);
+  }
   static constexpr unsigned kAll = (1u << W) - 1;
   /// Every lane of the group is an item and the chunk's items are contiguous (compact): the group's first
   /// item, else -1. Then the state moves in one W-wide load or store (the same values as lane by lane).

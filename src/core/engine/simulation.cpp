@@ -590,10 +590,6 @@ void emit_chunk(const std::vector<Link>& links, std::size_t l0, int n, const Pai
       ch.knA[l] = bonds.kn[k] * bonds.area[k];
       ch.ksA[l] = bonds.ks[k] * bonds.area[k];
       ch.knI[l] = bonds.kn[k] * bonds.inertia[k];
-      cc.ia[l] = 1.0 / bonds.area[k];
-      cc.roi[l] = bonds.rbar[k] / bonds.inertia[k];
-      cc.sc[l] = bonds.sigma_c[k];
-      cc.tc[l] = bonds.tau_c[k];
     }
     if (l >= n) continue;
     if (L.kp >= 0) {
@@ -607,10 +603,11 @@ void emit_chunk(const std::vector<Link>& links, std::size_t l0, int n, const Pai
       if (nb_l == 0) ch.kb0 = L.kb;
       else if (L.kb != ch.kb0 + nb_l) ch.bcompact = 0;
       ++nb_l;
-      ia_max = std::max(ia_max, cc.ia[l]);
-      roi_max = std::max(roi_max, cc.roi[l]);
-      sc_min = std::min(sc_min, cc.sc[l]);
-      tc_min = std::min(tc_min, cc.tc[l]);
+      const std::int32_t k = L.kb;  // the values the kernels fetch for the exact check (LinkArgs)
+      ia_max = std::max(ia_max, 1.0 / bonds.area[k]);
+      roi_max = std::max(roi_max, bonds.rbar[k] / bonds.inertia[k]);
+      sc_min = std::min(sc_min, bonds.sigma_c[k]);
+      tc_min = std::min(tc_min, bonds.tau_c[k]);
     }
   }
   // Breakage limits. With |M| <= mom_lim and -Fn <= -fn_lim each term of sigma_max = -Fn/A +
@@ -761,6 +758,11 @@ void Simulation::links(int blk, std::size_t c0, std::size_t c1, std::vector<Crac
   a.bond_fn = bonds.fn.data();
   a.bond_fs = bonds.fs.data();
   a.bond_mom = bonds.mom.data();
+  a.bond_area = bonds.area.data();
+  a.bond_rbar = bonds.rbar.data();
+  a.bond_inertia = bonds.inertia.data();
+  a.bond_sc = bonds.sigma_c.data();
+  a.bond_tc = bonds.tau_c.data();
   a.bonds = static_cast<std::int64_t>(bonds.size());
   a.dt = dt;
   a.mu = params.friction;
