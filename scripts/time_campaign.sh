@@ -9,6 +9,10 @@ set -eu
 out=${1:?usage: time_campaign.sh OUT [BUILD]}
 bin=${2:-../main_build}/devel/lib/pcc_lab/pcc_lab
 case_dir=../shared/bench/peer-2d-bonded/lammps
+if [ -n "${PCC_MAX_BENCH_NS:-}" ]; then
+  /usr/bin/python3 -c "import math, sys; v = float(sys.argv[1]); sys.exit(0 if math.isfinite(v) and v > 0 else 1)" \
+    "$PCC_MAX_BENCH_NS" 2>/dev/null || { echo "time_campaign: PCC_MAX_BENCH_NS must be a positive number of ns, got '$PCC_MAX_BENCH_NS'" >&2; exit 2; }
+fi
 mkdir -p "$out"
 bench() { date -u +%FT%TZ; "$bin" bench --case "$case_dir" --threads 1 --steps 4000 | tail -1; }
 [ -d "$case_dir" ] && bench > "$out/bench_before.txt" 2>&1 || echo "no peer case: no bench" > "$out/bench_before.txt"
