@@ -47,7 +47,7 @@
 
   <group ns="$(eval ns if ns else '/')">
   <node clear_params="true" pkg="pcc_lab" type="pcc_sim_node" name="pcc_sim_node" output="$(arg sim_output)" machine="$(eval machine.strip())"
-        required="$(eval bool(sim_required and not sim_respawn) if sim_required in (True, False) and sim_respawn in (True, False) else 'sim_required and sim_respawn must be true or false, got %r and %r' % (sim_required, sim_respawn))" respawn="$(arg sim_respawn)" respawn_delay="1">
+        required="$(eval bool(sim_required and not sim_respawn) if isinstance(sim_required, bool) and isinstance(sim_respawn, bool) else 'sim_required and sim_respawn must be true or false, got %r and %r' % (sim_required, sim_respawn))" respawn="$(arg sim_respawn)" respawn_delay="1">
     <env name="OMP_WAIT_POLICY" value="$(arg omp_wait_policy)"/>
     <param name="config" type="str" value="$(arg config)"/>
     <param name="overrides" type="str" value="$(arg overrides)"/>

@@ -158,9 +158,9 @@ struct GenericMove {
     mo = vlanes_as<V>(s2);
   }
   /// The intact lanes that may break: all but those inside the chunk's conservative limits (engine_lists.hpp:
-  /// |M| <= mom_lim, Fn >= fn_lim, |Fs| <= fs_lim keep every stress below its strength), as Move512 does.
+  /// |M| <= mom_lim, Fn >= fn_lim, |Fs| <= fs_lim keep every stress below its strength), as Move512 does; also
+  /// with one lane, since the exact check fetches the bond's area, radius, inertia and strengths (LinkArgs).
   unsigned break_candidates(unsigned lb, const V& fn, const V& fs, const V& mo) const {
-    if (W == 1) return lb;  // one lane: the exact check costs no more than the limits (measured)
     const unsigned safe = vbits(vle(vabs(mo), V(C.mom_lim))) & vbits(vge(fn, V(C.fn_lim))) & vbits(vle(vabs(fs), V(C.fs_lim)));
     return lb & ~safe;
   }

@@ -410,7 +410,7 @@ void Simulation::derive_lists() {
   red_.assign(nblk_, Red{});
   wall_part_.assign(nblk_, {});
   partition_items(pairs.i, pairs.j, block_start_, pair_blocks_, pair_boundary_);
-  // bonds: block split and the per-bond constants of the hot loop (kbar_n*A, kbar_s*A, kbar_n*I, 1/A, Rbar/I)
+  // bonds: block split and the per-bond constants of the hot loop (kbar_n*A, kbar_s*A, kbar_n*I)
   partition_items(bonds.i, bonds.j, block_start_, bond_blocks_, bond_boundary_);
   build_chunks();  // also sizes the packed records (resultants zeroed) and their slots
   // inverse masses for the integrator
