@@ -219,10 +219,7 @@ struct Move512 {
   V8 knI() const { return V8(_mm512_load_pd(C.knI)); }
   // the exact check's bond values, gathered from the bond arrays (0 in lanes without a bond)
   const LinkArgs& A;
-  __m512d bond_gather(const double* base) const {
-    const __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(K.kb));
-    return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), static_cast<__mmask8>(C.bmask), k, base, 8);
-  }
+  __m512d bond_gather(const double* base) const { return load_state(base, C.bmask, C.kb0, false, K.kb); }
   V8 ia() const {
     return V8(_mm512_maskz_div_pd(static_cast<__mmask8>(C.bmask), _mm512_set1_pd(1.0), bond_gather(A.bond_area)));
   }
